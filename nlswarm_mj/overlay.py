@@ -17,6 +17,16 @@ from numpy.typing import ArrayLike, NDArray
 
 Color = tuple[int, int, int]
 
+AGENT_COLORS: dict[str, Color] = {
+    "holonomic": (38, 89, 230),
+    "tank": (242, 128, 26),
+    "bicycle": (38, 191, 64),
+}
+"""Body colour of each agent type (the MJCF materials' rgba): holonomic blue, tank orange, bicycle green."""
+
+TOP_VIEW_MARGIN = 0.3
+"""World margin (m) shown beyond each wall in the top-down views (the arena camera's extent)."""
+
 # 3×5 bitmap glyphs: five rows of three columns, "#" = ink. Enough for agent numbers, short
 # words ("T", "K3", "ERR") and signs; letters render upper-case.
 _GLYPH_ROWS: dict[str, tuple[str, str, str, str, str]] = {
