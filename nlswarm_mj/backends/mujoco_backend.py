@@ -1,0 +1,386 @@
+"""The MuJoCo physics backend: real robots with wheels, contact, friction and rangefinders.
+
+The world is composed by :mod:`nlswarm_mj.swarm_model` from the single-agent MJCF files. One
+discrete action is held for one control period (``config.control_dt``) of ``substeps`` physics
+steps of about 5 ms. Actions map onto actuator set-points as follows:
+
+- holonomic (velocity actuators on world-frame slides; the heading is held by a position
+  actuator at its reset value): up (vx, vy) = (0, +s), down (0, -s), left (-s, 0), right (+s, 0),
+  s = ``holonomic_speed``.
+- tank (velocity actuators on the wheel hinges, wheel radius r, track T): forward both wheels
+  +v/r, backward both -v/r (v = ``tank_speed``); rotate_left left -w*T/(2r), right +w*T/(2r);
+  rotate_right the opposite (w = ``tank_turn_rate``), so it turns in place.
+- bicycle (position actuator on the steering hinge, velocity actuator on the rear wheel):
+  forward steer 0, rear wheel +v/r; backward steer 0, -v/r (v = ``bicycle_speed``); actions 2..5
+  steer to ``agents.BICYCLE_STEER_ANGLES[k-2]`` and drive forward at +v/r.
+
+Observations (``agents.SPECS``) come from the physics state: x, y and heading theta of the
+chassis, v the forward speed in the body frame, omega the yaw rate, steer the steering hinge's
+actual angle, vx, vy world-frame velocity. The lidar is the rangefinders' sensordata, measured
+from the robot's centre; a ray that hits nothing (-1) reads ``lidar_range``. The rangefinders
+are computed in the last substep of each period only (MuJoCo computes sensors at the start of a
+step, so a reading is one substep, ~5 ms, old); the other substeps skip them, which is most of
+the cost of a step with many rays.
+
+A collision is a contact between one of an agent's geoms and a wall, an obstacle or another
+agent in any substep of the period (wheel/caster-floor contact does not count). MuJoCo warnings
+that fired during the period are reported; a non-finite state or MuJoCo's bad-acceleration
+reset marks the run diverged, and later steps refuse to run until ``reset``.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # off-screen rendering without a display (Mesa on CPU)
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+from numpy.typing import NDArray  # noqa: E402
+
+from nlswarm_mj import model_paths as mp  # noqa: E402
+from nlswarm_mj import overlay  # noqa: E402
+from nlswarm_mj.agents import BICYCLE_STEER_ANGLES, SPECS  # noqa: E402
+from nlswarm_mj.backends.base import StepReport  # noqa: E402
+from nlswarm_mj.config import WorldConfig  # noqa: E402
+from nlswarm_mj.swarm_model import compile_swarm  # noqa: E402
+
+log = logging.getLogger(__name__)
+
+PHYSICS_TIMESTEP = 0.005
+"""Target physics step (s); the actual one divides control_dt exactly."""
+
+TYPE_COLORS: dict[str, tuple[int, int, int]] = {
+    "holonomic": (38, 89, 230),
+    "tank": (242, 128, 26),
+    "bicycle": (38, 191, 64),
+}
+"""Overlay colour (RGB) per agent type, matching the MJCF materials."""
+
+RENDER_MARGIN = 0.3
+"""World distance (m) shown beyond each wall in renders (the same view as overlay.world_to_pixel)."""
+
+_FEATURES = ("x", "y", "theta", "v", "omega", "steer", "vx", "vy")
+_DIVERGENCE_WARNINGS = {mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL}
+_SPAWN_TRIES = 2000
+
+
+def _wrap(angle: NDArray[np.float64]) -> NDArray[np.float64]:
+    return (angle + np.pi) % (2.0 * np.pi) - np.pi
+
+
+class MujocoBackend:
+    """All agents of a WorldConfig in one MuJoCo model, stepped together.
+
+    Attributes:
+        config: the world.
+        model: the compiled ``mujoco.MjModel``.
+        data: its ``mujoco.MjData``.
+        substeps: physics steps per control period; one ``step`` equals
+            ``mujoco.mj_step(model, data, nstep=substeps)`` plus bookkeeping.
+    """
+
+    def __init__(self, config: WorldConfig) -> None:
+        self.config = config
+        self.model = compile_swarm(config)
+        self.substeps = max(1, round(config.control_dt / PHYSICS_TIMESTEP))
+        self.model.opt.timestep = config.control_dt / self.substeps
+        self.data = mujoco.MjData(self.model)
+        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        self._gl_logged = False
+        self._diverged = False
+        self._lookup_ids()
+        self._build_action_tables()
+        self._warn_counts = self._warning_counts()
+        self.reset(np.random.default_rng(0), poses=self._grid_poses())
+
+    # --- ids and addresses, once ---------------------------------------------------------------
+    def _lookup_ids(self) -> None:
+        m, cfg = self.model, self.config
+        n = cfg.n_agents
+        self._types = np.array(cfg.agent_types)
+        self._is_holo = self._types == "holonomic"
+        self._qpos_adr = np.zeros(n, dtype=np.int64)
+        self._qvel_adr = np.zeros(n, dtype=np.int64)
+        self._steer_qpos = np.full(n, -1, dtype=np.int64)
+        self._root_z = np.zeros(n)
+        root_body = np.zeros(n, dtype=np.int64)
+        for i, t in enumerate(cfg.agent_types):
+            pre = mp.agent_prefix(i)
+            root_body[i] = m.body(pre + mp.ROOT_BODY).id
+            joint = m.joint(pre + (mp.HOLONOMIC_JOINTS[0] if t == "holonomic" else "root"))
+            self._qpos_adr[i] = m.jnt_qposadr[joint.id]
+            self._qvel_adr[i] = m.jnt_dofadr[joint.id]
+            if t != "holonomic":
+                self._root_z[i] = m.qpos0[self._qpos_adr[i] + 2]
+            if t == "bicycle":
+                self._steer_qpos[i] = m.jnt_qposadr[m.joint(pre + mp.BICYCLE_STEER_JOINT).id]
+        rays = cfg.lidar_rays
+        self._lidar_adr = np.array(
+            [[m.sensor_adr[m.sensor(mp.agent_prefix(i) + mp.LIDAR_SENSOR.format(r=r)).id] for r in range(rays)] for i in range(n)],
+            dtype=np.int64,
+        )
+        # geom -> owning agent (-1: world); walls/obstacles are world geoms other than the floor
+        body_agent = np.full(m.nbody, -1, dtype=np.int64)
+        body_agent[root_body] = np.arange(n)
+        self._geom_agent = body_agent[m.body_rootid[m.geom_bodyid]]
+        floor = m.geom(mp.FLOOR_GEOM).id
+        self._geom_static = (self._geom_agent < 0) & (np.arange(m.ngeom) != floor)
+        self._camera = m.camera(mp.TOP_CAMERA).id
+        self._free_idx = np.flatnonzero(~self._is_holo)
+        self._holo_idx = np.flatnonzero(self._is_holo)
+        self._bike_idx = np.flatnonzero(self._types == "bicycle")
+        self._holo_yaw_ctrl = np.array(
+            [m.actuator(mp.agent_prefix(i) + mp.HOLONOMIC_ACTUATORS[2]).id for i in self._holo_idx], dtype=np.int64
+        )
+        self._obs_cols = [np.array([_FEATURES.index(c) for c in SPECS[t].observation]) for t in cfg.agent_types]
+
+    def _build_action_tables(self) -> None:
+        """Per type: actuator ids (n_t × 2) and a table action -> the two set-points."""
+        cfg, m = self.config, self.model
+        s = cfg.holonomic_speed
+        wheel_v = cfg.tank_speed / mp.TANK_WHEEL_RADIUS
+        wheel_w = cfg.tank_turn_rate * mp.TANK_TRACK / (2.0 * mp.TANK_WHEEL_RADIUS)
+        bike_v = cfg.bicycle_speed / mp.BICYCLE_WHEEL_RADIUS
+        tables = {
+            "holonomic": np.array([[0.0, s], [0.0, -s], [-s, 0.0], [s, 0.0]]),
+            "tank": np.array([[wheel_v, wheel_v], [-wheel_v, -wheel_v], [-wheel_w, wheel_w], [wheel_w, -wheel_w]]),
+            "bicycle": np.array([[0.0, bike_v], [0.0, -bike_v]] + [[a, bike_v] for a in BICYCLE_STEER_ANGLES]),
+        }
+        names = {
+            "holonomic": mp.HOLONOMIC_ACTUATORS[:2],
+            "tank": mp.TANK_ACTUATORS,
+            "bicycle": mp.BICYCLE_ACTUATORS,
+        }
+        self._groups: list[tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]] = []
+        for t in ("holonomic", "tank", "bicycle"):
+            idx = np.flatnonzero(self._types == t)
+            if len(idx):
+                ids = np.array([[m.actuator(mp.agent_prefix(i) + a).id for a in names[t]] for i in idx], dtype=np.int64)
+                self._groups.append((idx, ids, tables[t]))
+        self._n_actions = np.array([len(SPECS[t].actions) for t in cfg.agent_types])
+
+    # --- reset ---------------------------------------------------------------------------------
+    def _footprint(self) -> float:
+        reach = self.config.bicycle_wheelbase / 2.0 + mp.BICYCLE_WHEEL_RADIUS if "bicycle" in self.config.agent_types else 0.0
+        return max(self.config.agent_radius, reach)
+
+    def _grid_poses(self) -> NDArray[np.float64]:
+        n = self.config.n_agents
+        side = math.ceil(math.sqrt(n))
+        pitch = min(self.config.arena_size / (side + 1), 1.0)
+        k = np.arange(n)
+        xy = (np.stack([k % side, k // side], axis=1) - (side - 1) / 2.0) * pitch
+        return np.column_stack([xy, np.zeros(n)])
+
+    def _random_poses(self, rng: np.random.Generator) -> NDArray[np.float64]:
+        cfg = self.config
+        r = self._footprint()
+        gap = 0.1
+        lim = cfg.arena_size / 2.0 - r - gap
+        placed: list[NDArray[np.float64]] = []
+        for i in range(cfg.n_agents):
+            for _ in range(_SPAWN_TRIES):
+                p = rng.uniform(-lim, lim, size=2)
+                if any(abs(p[0] - o.x) < o.half_x + r + gap and abs(p[1] - o.y) < o.half_y + r + gap for o in cfg.obstacles):
+                    continue
+                if placed and np.min(np.linalg.norm(np.asarray(placed) - p, axis=1)) < 2 * r + gap:
+                    continue
+                placed.append(p)
+                break
+            else:
+                raise ValueError(
+                    f"could not place agent {i} of {cfg.n_agents} (footprint {r:.2f} m) in a "
+                    f"{cfg.arena_size} m arena with {len(cfg.obstacles)} obstacles; use fewer agents or a larger arena"
+                )
+        theta = rng.uniform(-np.pi, np.pi, size=cfg.n_agents)
+        return np.column_stack([np.asarray(placed), theta])
+
+    def _check_poses(self, poses: NDArray[np.float64]) -> NDArray[np.float64]:
+        arr = np.asarray(poses, dtype=np.float64)
+        n = self.config.n_agents
+        if arr.shape != (n, 3) or not np.isfinite(arr).all():
+            raise ValueError(f"poses must be a finite {n}×3 array of x, y, theta; got shape {arr.shape}")
+        half = self.config.arena_size / 2.0
+        if np.abs(arr[:, :2]).max() >= half:
+            raise ValueError(f"poses must lie inside the arena (|x|, |y| < {half} m); got {arr[:, :2].tolist()}")
+        return arr
+
+    def reset(self, rng: np.random.Generator, poses: NDArray[np.float64] | None = None) -> None:
+        """Place the robots at ``poses`` (N×3) or at random non-overlapping free poses; zero velocities."""
+        poses = self._random_poses(rng) if poses is None else self._check_poses(poses)
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        h = self._holo_idx
+        if len(h):
+            a = self._qpos_adr[h]
+            d.qpos[a], d.qpos[a + 1], d.qpos[a + 2] = poses[h, 0], poses[h, 1], poses[h, 2]
+            d.ctrl[self._holo_yaw_ctrl] = _wrap(poses[h, 2])
+        f = self._free_idx
+        if len(f):
+            a = self._qpos_adr[f]
+            half = poses[f, 2] / 2.0
+            d.qpos[a], d.qpos[a + 1], d.qpos[a + 2] = poses[f, 0], poses[f, 1], self._root_z[f]
+            d.qpos[a + 3], d.qpos[a + 4], d.qpos[a + 5], d.qpos[a + 6] = np.cos(half), 0.0, 0.0, np.sin(half)
+        mujoco.mj_forward(m, d)
+        self._diverged = False
+        self._warn_counts = self._warning_counts()
+
+    # --- step ----------------------------------------------------------------------------------
+    def _warning_counts(self) -> NDArray[np.int64]:
+        return np.array([w.number for w in self.data.warning], dtype=np.int64)
+
+    def _check_actions(self, actions: NDArray[np.int64]) -> NDArray[np.int64]:
+        a = np.asarray(actions)
+        if a.shape != (self.config.n_agents,) or not np.issubdtype(a.dtype, np.integer):
+            raise ValueError(f"actions must be {self.config.n_agents} integers, one per agent; got {actions!r}")
+        bad = (a < 0) | (a >= self._n_actions)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise ValueError(
+                f"action {int(a[i])} of agent {i} ({self._types[i]}) is outside 0..{self._n_actions[i] - 1} "
+                f"({', '.join(SPECS[self._types[i]].actions)})"
+            )
+        return a
+
+    def step(self, actions: NDArray[np.int64]) -> StepReport:
+        """Hold one action per agent for one control period; report collisions, warnings, divergence."""
+        a = self._check_actions(actions)
+        n = self.config.n_agents
+        collisions = np.zeros(n, dtype=np.int32)
+        if self._diverged:
+            return StepReport(collisions, ["physics diverged earlier; call reset()"], diverged=True)
+        m, d = self.model, self.data
+        for idx, ids, table in self._groups:
+            d.ctrl[ids] = table[a[idx]]
+        geom_agent, geom_static = self._geom_agent, self._geom_static
+        sensors_on = int(m.opt.disableflags) & ~int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+        m.opt.disableflags = sensors_on | int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+        for k in range(self.substeps):
+            if k == self.substeps - 1:
+                # the rangefinders (the costliest part of a step) are read once per period
+                m.opt.disableflags = sensors_on
+            mujoco.mj_step(m, d)
+            if d.ncon:
+                g = d.contact.geom
+                a1, a2 = geom_agent[g[:, 0]], geom_agent[g[:, 1]]
+                hit1 = (a1 >= 0) & (geom_static[g[:, 1]] | ((a2 >= 0) & (a2 != a1)))
+                hit2 = (a2 >= 0) & (geom_static[g[:, 0]] | ((a1 >= 0) & (a1 != a2)))
+                collisions[a1[hit1]] = 1
+                collisions[a2[hit2]] = 1
+        counts = self._warning_counts()
+        fired = np.flatnonzero(counts > self._warn_counts)
+        self._warn_counts = counts
+        warnings = [mujoco.mjtWarning(int(k)).name for k in fired]
+        finite = np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()
+        if not finite:
+            warnings.append("non-finite qpos/qvel")
+        self._diverged = (not finite) or any(int(k) in _DIVERGENCE_WARNINGS for k in fired)
+        return StepReport(collisions, warnings, diverged=self._diverged)
+
+    # --- state ---------------------------------------------------------------------------------
+    def _features(self) -> NDArray[np.float64]:
+        """N × len(_FEATURES) physics state: x, y, theta, v, omega, steer, vx, vy."""
+        d = self.data
+        out = np.zeros((self.config.n_agents, len(_FEATURES)))
+        h = self._holo_idx
+        if len(h):
+            qa, va = self._qpos_adr[h], self._qvel_adr[h]
+            out[h, 0], out[h, 1], out[h, 2] = d.qpos[qa], d.qpos[qa + 1], _wrap(d.qpos[qa + 2])
+            out[h, 6], out[h, 7], out[h, 4] = d.qvel[va], d.qvel[va + 1], d.qvel[va + 2]
+        f = self._free_idx
+        if len(f):
+            qa, va = self._qpos_adr[f], self._qvel_adr[f]
+            qw, qx, qy, qz = d.qpos[qa + 3], d.qpos[qa + 4], d.qpos[qa + 5], d.qpos[qa + 6]
+            out[f, 0], out[f, 1] = d.qpos[qa], d.qpos[qa + 1]
+            out[f, 2] = np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+            out[f, 6], out[f, 7] = d.qvel[va], d.qvel[va + 1]
+            wx, wy, wz = d.qvel[va + 3], d.qvel[va + 4], d.qvel[va + 5]  # body-frame angular velocity
+            out[f, 4] = 2.0 * (qx * qz - qw * qy) * wx + 2.0 * (qy * qz + qw * qx) * wy + (1.0 - 2.0 * (qx * qx + qy * qy)) * wz
+        b = self._bike_idx
+        if len(b):
+            out[b, 5] = d.qpos[self._steer_qpos[b]]
+        out[:, 3] = out[:, 6] * np.cos(out[:, 2]) + out[:, 7] * np.sin(out[:, 2])
+        return out
+
+    def observations(self) -> list[NDArray[np.float32]]:
+        """One float32 observation per agent, components as ``agents.SPECS[type].observation``."""
+        feats = self._features()
+        return [feats[i, cols].astype(np.float32) for i, cols in enumerate(self._obs_cols)]
+
+    def poses(self) -> NDArray[np.float64]:
+        """N×3: x, y (m) and heading theta in [-pi, pi) of each chassis."""
+        return self._features()[:, :3]
+
+    def lidar(self) -> NDArray[np.float64]:
+        """N×R rangefinder readings (m) from each robot's centre; no hit reads lidar_range."""
+        ranges = self.data.sensordata[self._lidar_adr]
+        return np.where(ranges < 0.0, self.config.lidar_range, ranges)
+
+    # --- rendering -----------------------------------------------------------------------------
+    def _renderer(self, width: int, height: int) -> mujoco.Renderer:
+        key = (width, height)
+        if key not in self._renderers:
+            vis = self.model.vis.global_
+            if not (0 < width <= vis.offwidth and 0 < height <= vis.offheight):
+                raise ValueError(f"render size {width}×{height} px outside 1..{vis.offwidth}×1..{vis.offheight}")
+            renderer = mujoco.Renderer(self.model, height=height, width=width)
+            for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION, mujoco.mjtRndFlag.mjRND_SKYBOX):
+                renderer.scene.flags[flag] = False
+            self._renderers[key] = renderer
+            if not self._gl_logged:
+                self._gl_logged = True
+                self._log_gl_renderer()
+        return self._renderers[key]
+
+    @staticmethod
+    def _log_gl_renderer() -> None:
+        try:
+            from OpenGL import GL
+
+            log.debug("GL_RENDERER: %s", GL.glGetString(GL.GL_RENDERER))
+        except Exception as exc:  # the log line is a diagnostic, never a reason to fail a render
+            log.debug("GL_RENDERER unknown (%s)", exc)
+
+    def render(
+        self,
+        width: int,
+        height: int,
+        targets: NDArray[np.float64] | None = None,
+        trails: list[NDArray[np.float64]] | None = None,
+    ) -> NDArray[np.uint8]:
+        """Top-down frame (H×W×3 uint8) of the arena; labels, targets and trails drawn over it.
+
+        The orthographic camera shows the arena plus ``RENDER_MARGIN`` on its shorter image side,
+        the same view as ``overlay.world_to_pixel``, so overlay marks land on the robots.
+        """
+        cfg = self.config
+        renderer = self._renderer(int(width), int(height))
+        extent = cfg.arena_size + 2.0 * RENDER_MARGIN
+        self.model.cam_fovy[self._camera] = extent * max(1.0, height / width)
+        renderer.update_scene(self.data, camera=self._camera)
+        frame = renderer.render().copy()
+        to_px = lambda xy: overlay.world_to_pixel(xy, cfg.arena_size, width, height, RENDER_MARGIN)  # noqa: E731
+        ppm = overlay.pixels_per_metre(cfg.arena_size, width, height, RENDER_MARGIN)
+        if trails is not None:
+            for i, trail in enumerate(trails):
+                if trail is not None and len(trail):
+                    overlay.draw_polyline(frame, to_px(np.asarray(trail)[:, :2]), TYPE_COLORS[self._types[i]], alpha=0.8)
+        if targets is not None:
+            tg = np.asarray(targets, dtype=np.float64)
+            for i in range(min(len(tg), cfg.n_agents)):
+                if np.isfinite(tg[i]).all():
+                    x, y = to_px(tg[i, :2])
+                    overlay.draw_cross(frame, x, y, max(2.0, 0.12 * ppm), TYPE_COLORS[self._types[i]], thickness=2)
+        scale = max(1, int(round(cfg.agent_radius * ppm / 5.0)))
+        for i, (x, y) in enumerate(to_px(self.poses()[:, :2])):
+            overlay.draw_label(frame, x, y, str(i), (255, 255, 255), scale=scale)
+        return frame
+
+    def close(self) -> None:
+        """Free the renderers (their GL contexts)."""
+        for renderer in self._renderers.values():
+            renderer.close()
+        self._renderers.clear()
