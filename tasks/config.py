@@ -1,0 +1,46 @@
+"""FormationConfig: the few numbers that turn a Command into targets. Units: metres."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+ASSIGNMENTS: tuple[str, ...] = ("optimal", "bottleneck", "fixed")
+"""How agents are matched to targets: least total travel, least largest travel (ties broken by
+total), or the paper's fixed order (agent i to point i)."""
+
+
+@dataclass(frozen=True)
+class FormationConfig:
+    """Geometry of formations and how agents are assigned to them.
+
+    Raises:
+        ValueError: a length that is not positive (margin: negative), or an unknown assignment.
+    """
+
+    spacing: float = 1.0
+    """Distance between neighbouring targets along the outline (m); a minimum for ``around``."""
+    around_distance: float = 1.5
+    """Closest approach of an ``around`` formation to its object (m): the outline's inradius."""
+    side_gap: float = 1.0
+    """Gap between the object and the near edge of a ``left_of``/``right_of``/``above``/``below`` shape (m)."""
+    arena_size: float = 10.0
+    """Side of the square arena centred on the origin (m)."""
+    margin: float = 0.5
+    """Clearance every target and outline keeps from the arena's walls (m)."""
+    assignment: str = "optimal"
+    """One of :data:`ASSIGNMENTS`."""
+    reassign_distance: float = 2.0
+    """How far a moving object may go before a tracker assigns agents afresh (m); inf: never."""
+
+    def __post_init__(self) -> None:
+        for name in ("spacing", "around_distance", "side_gap", "arena_size", "reassign_distance"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and value > 0 and not math.isnan(value)):
+                raise ValueError(f"{name} must be a number > 0 (m), got {value!r}")
+        if not (isinstance(self.margin, (int, float)) and 0 <= self.margin < self.arena_size / 2):
+            raise ValueError(
+                f"margin must be >= 0 m and below half the arena ({self.arena_size / 2} m), got {self.margin!r}"
+            )
+        if self.assignment not in ASSIGNMENTS:
+            raise ValueError(f"unknown assignment {self.assignment!r}; allowed: {', '.join(ASSIGNMENTS)}")
