@@ -17,6 +17,10 @@ import numpy as np
 from nlswarm_mj import model_paths as mp
 from nlswarm_mj.config import WorldConfig
 
+WALL_CONTACT_BITS = 2
+"""Contact bit shared by walls, obstacles and robot hulls; wheels and the floor use bit 1, so a
+wheel touches only the floor and a robot meets walls and other robots with its hull alone."""
+
 MIN_AGENT_RADIUS = 0.18
 """Smallest hull radius (m) that still covers the wheels (tank wheels reach 0.175 m sideways)."""
 
@@ -87,6 +91,8 @@ def _add_box(spec: mujoco.MjSpec, name: str, x: float, y: float, half_x: float, 
         pos=[x, y, mp.WALL_HEIGHT / 2.0],
         rgba=[0.45, 0.45, 0.5, 1.0],
         friction=[0.5, 0.005, 0.0001],
+        contype=WALL_CONTACT_BITS,
+        conaffinity=WALL_CONTACT_BITS,
     )
 
 

@@ -10,6 +10,7 @@
     <global offwidth="1920" offheight="1080"/>
     <quality shadowsize="0"/>
     <map znear="0.01"/>
+    <headlight ambient="0.25 0.25 0.25" diffuse="0.2 0.2 0.2" specular="0 0 0"/>
   </visual>
 
   <default>
@@ -26,7 +27,7 @@
 
   <worldbody>
     <light name="sun" pos="0 0 10" dir="0 0 -1" directional="true" castshadow="false"
-           diffuse="0.8 0.8 0.8" ambient="0.3 0.3 0.3"/>
+           diffuse="0.5 0.5 0.5" ambient="0.2 0.2 0.2" specular="0 0 0"/>
     <geom name="floor" type="plane" size="0 0 0.05" material="grid"/>
     <camera name="top" pos="0 0 20" projection="orthographic" fovy="10.6"/>
   </worldbody>

@@ -15,21 +15,23 @@
         <geom contype="0" conaffinity="0" group="2" density="0"/>
       </default>
       <default class="bicycle/collision">
-        <geom group="3" friction="0.5"/>
+        <geom group="0" friction="0.5" contype="2" conaffinity="2"/>
         <default class="bicycle/wheel">
-          <geom type="cylinder" size="0.06 0.025" zaxis="0 1 0" friction="2.0" mass="0.3"/>
+          <geom type="cylinder" size="0.06 0.025" zaxis="0 1 0" friction="2.0" mass="0.3"
+                contype="1" conaffinity="1"/>
         </default>
         <default class="bicycle/outrigger">
-          <geom type="sphere" size="0.025" condim="1" friction="0" mass="0.05"/>
+          <geom type="sphere" size="0.025" condim="1" friction="0" mass="0.05"
+                contype="1" conaffinity="1"/>
         </default>
       </default>
     </default>
   </default>
 
   <asset>
-    <material name="bicycle_body" rgba="0.15 0.75 0.25 1"/>
-    <material name="bicycle_mark" rgba="0.95 0.95 0.95 1"/>
-    <material name="bicycle_tyre" rgba="0.1 0.1 0.1 1"/>
+    <material name="bicycle_body" rgba="0.15 0.75 0.25 1" specular="0.1"/>
+    <material name="bicycle_mark" rgba="0.95 0.95 0.95 1" specular="0.1"/>
+    <material name="bicycle_tyre" rgba="0.1 0.1 0.1 1" specular="0.1"/>
   </asset>
 
   <worldbody>

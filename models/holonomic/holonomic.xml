@@ -12,14 +12,14 @@
         <geom contype="0" conaffinity="0" group="2" density="0"/>
       </default>
       <default class="holonomic/collision">
-        <geom group="3" friction="0.5"/>
+        <geom group="0" friction="0.5" contype="2" conaffinity="2"/>
       </default>
     </default>
   </default>
 
   <asset>
-    <material name="holonomic_body" rgba="0.15 0.35 0.9 1"/>
-    <material name="holonomic_mark" rgba="0.95 0.95 0.95 1"/>
+    <material name="holonomic_body" rgba="0.15 0.35 0.9 1" specular="0.1"/>
+    <material name="holonomic_mark" rgba="0.95 0.95 0.95 1" specular="0.1"/>
   </asset>
 
   <worldbody>

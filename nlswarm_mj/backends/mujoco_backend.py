@@ -52,16 +52,6 @@ log = logging.getLogger(__name__)
 PHYSICS_TIMESTEP = 0.005
 """Target physics step (s); the actual one divides control_dt exactly."""
 
-TYPE_COLORS: dict[str, tuple[int, int, int]] = {
-    "holonomic": (38, 89, 230),
-    "tank": (242, 128, 26),
-    "bicycle": (38, 191, 64),
-}
-"""Overlay colour (RGB) per agent type, matching the MJCF materials."""
-
-RENDER_MARGIN = 0.3
-"""World distance (m) shown beyond each wall in renders (the same view as overlay.world_to_pixel)."""
-
 _FEATURES = ("x", "y", "theta", "v", "omega", "steer", "vx", "vy")
 _DIVERGENCE_WARNINGS = {mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL}
 _SPAWN_TRIES = 2000
@@ -89,6 +79,8 @@ class MujocoBackend:
         self.model.opt.timestep = config.control_dt / self.substeps
         self.data = mujoco.MjData(self.model)
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        self._scene_option = mujoco.MjvOption()
+        self._scene_option.flags[mujoco.mjtVisFlag.mjVIS_RANGEFINDER] = False
         self._gl_logged = False
         self._diverged = False
         self._lookup_ids()
@@ -353,30 +345,30 @@ class MujocoBackend:
     ) -> NDArray[np.uint8]:
         """Top-down frame (H×W×3 uint8) of the arena; labels, targets and trails drawn over it.
 
-        The orthographic camera shows the arena plus ``RENDER_MARGIN`` on its shorter image side,
+        The orthographic camera shows the arena plus ``overlay.TOP_VIEW_MARGIN`` on its shorter image side,
         the same view as ``overlay.world_to_pixel``, so overlay marks land on the robots.
         """
         cfg = self.config
         renderer = self._renderer(int(width), int(height))
-        extent = cfg.arena_size + 2.0 * RENDER_MARGIN
+        extent = cfg.arena_size + 2.0 * overlay.TOP_VIEW_MARGIN
         self.model.cam_fovy[self._camera] = extent * max(1.0, height / width)
-        renderer.update_scene(self.data, camera=self._camera)
+        renderer.update_scene(self.data, camera=self._camera, scene_option=self._scene_option)
         frame = renderer.render().copy()
-        to_px = lambda xy: overlay.world_to_pixel(xy, cfg.arena_size, width, height, RENDER_MARGIN)  # noqa: E731
-        ppm = overlay.pixels_per_metre(cfg.arena_size, width, height, RENDER_MARGIN)
+        to_px = lambda xy: overlay.world_to_pixel(xy, cfg.arena_size, width, height, overlay.TOP_VIEW_MARGIN)  # noqa: E731
+        ppm = overlay.pixels_per_metre(cfg.arena_size, width, height, overlay.TOP_VIEW_MARGIN)
         if trails is not None:
             for i, trail in enumerate(trails):
                 if trail is not None and len(trail):
-                    overlay.draw_polyline(frame, to_px(np.asarray(trail)[:, :2]), TYPE_COLORS[self._types[i]], alpha=0.8)
+                    overlay.draw_polyline(frame, to_px(np.asarray(trail)[:, :2]), overlay.AGENT_COLORS[self._types[i]], alpha=0.8)
         if targets is not None:
             tg = np.asarray(targets, dtype=np.float64)
             for i in range(min(len(tg), cfg.n_agents)):
                 if np.isfinite(tg[i]).all():
                     x, y = to_px(tg[i, :2])
-                    overlay.draw_cross(frame, x, y, max(2.0, 0.12 * ppm), TYPE_COLORS[self._types[i]], thickness=2)
+                    overlay.draw_cross(frame, x, y, max(2.0, 0.12 * ppm), overlay.AGENT_COLORS[self._types[i]], thickness=2)
         scale = max(1, int(round(cfg.agent_radius * ppm / 5.0)))
         for i, (x, y) in enumerate(to_px(self.poses()[:, :2])):
-            overlay.draw_label(frame, x, y, str(i), (255, 255, 255), scale=scale)
+            overlay.draw_label(frame, x, y, str(i), (0, 0, 0), scale=scale)
         return frame
 
     def close(self) -> None:
