@@ -1,0 +1,178 @@
+"""Planning options on top of the CML that keep it a CML: k-step latent lookahead, revisit suppression.
+
+The paper's planner is greedy: the action with the largest utility u = W_vᵀ (s* − s) wins. It loops
+where the learned map is locally wrong, and it cannot plan "turn, then drive" for robots whose
+forward depends on the heading (RESEARCH.md). Two options, both off by default so that
+``Planner(model)`` is exactly :meth:`CognitiveMapLearner.act`:
+
+* **Lookahead** (``lookahead=k > 1``): imagine every action sequence of length k in latent space,
+  ŝ_j = s + Σ_{i≤j} W_v a_i (eq. 2 chained), score it by the closest it comes to the goal,
+  max_j −‖s* − ŝ_j‖², and take the first action of the best one. The first action must be
+  permitted by the mask; later ones only need to be able to follow it (``successors``, which
+  :func:`action_successors` learns from the same transitions, e.g. after "turn left from heading 2"
+  only heading-3 codes follow). Scores need no d-dimensional rollout per agent: with r = s* − s,
+  ‖r − Σv‖² = ‖r‖² − 2 Σ u_{a_i} + ‖Σv‖², i.e. the utilities of eq. 5 plus a per-sequence constant
+  from the Gram matrix W_vᵀ W_v.
+* **Revisit suppression** (``revisit_memory=M > 0``): each agent remembers its last M
+  (node, action) decisions. Back at a node it occupied within them, it rules out the actions it
+  already took there, unless nothing else is permitted (then the least repeated one). This breaks
+  greedy loops and blocked-move repetitions without any map beyond the CML. The memory of an agent
+  is cleared when its goal changes, or by :meth:`Planner.reset`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from numpy.typing import ArrayLike, NDArray
+
+from cml.model import CognitiveMapLearner, GoalLike, winner_take_all
+
+
+def action_successors(
+    nodes: ArrayLike, actions: ArrayLike, next_nodes: ArrayLike, n_actions: int
+) -> NDArray[np.bool_]:
+    """Which action codes were seen to be usable right after which, learned from transitions.
+
+    ``follows[a, b]`` is True when some transition with action a ended at a node from which action
+    b was taken in the data. For heading-conditioned codes this recovers "after a turn, the next
+    heading's codes", so lookahead does not imagine impossible sequences.
+
+    Returns:
+        bool array (n_actions, n_actions).
+    """
+    n, a, m = (np.asarray(v, dtype=np.int64).ravel() for v in (nodes, actions, next_nodes))
+    n_nodes = int(max(n.max(initial=0), m.max(initial=0))) + 1
+    used_at = np.zeros((n_nodes, n_actions), dtype=bool)
+    used_at[n, a] = True
+    follows = np.zeros((n_actions, n_actions), dtype=bool)
+    np.logical_or.at(follows, a, used_at[m])
+    return follows
+
+
+class Planner:
+    """Chooses one action per agent for a whole swarm, with optional lookahead and revisit memory.
+
+    Args:
+        model: the trained CML.
+        lookahead: sequence length k >= 1 imagined in latent space (1 = the paper's greedy eq. 5).
+        revisit_memory: decisions each agent remembers, M >= 0 (0 = off).
+        successors: bool (n_actions, n_actions), which action may follow which in a lookahead
+            sequence (e.g. from :func:`action_successors`); None = any.
+
+    Raises:
+        ValueError: lookahead < 1, revisit_memory < 0, or successors of the wrong shape.
+    """
+
+    def __init__(
+        self,
+        model: CognitiveMapLearner,
+        *,
+        lookahead: int = 1,
+        revisit_memory: int = 0,
+        successors: ArrayLike | None = None,
+    ) -> None:
+        if lookahead < 1:
+            raise ValueError(f"lookahead must be >= 1, got {lookahead}")
+        if revisit_memory < 0:
+            raise ValueError(f"revisit_memory must be >= 0, got {revisit_memory}")
+        self.model = model
+        self.lookahead = int(lookahead)
+        self.revisit_memory = int(revisit_memory)
+        n_a = model.n_actions
+        follows = np.ones((n_a, n_a), bool) if successors is None else np.asarray(successors, bool)
+        if follows.shape != (n_a, n_a):
+            raise ValueError(f"successors must have shape ({n_a}, {n_a}), got {follows.shape}")
+        self._sequences = _sequences(follows, self.lookahead).to(model.device)  # (n_seq, k)
+        self._memory_nodes: torch.Tensor | None = None  # (B, M), −1 = empty
+        self._memory_actions: torch.Tensor | None = None  # (B, M)
+        self._goals: torch.Tensor | None = None  # (B, dim), the goals the memory belongs to
+        self._steps: torch.Tensor | None = None  # (B,), decisions since the last reset
+
+    def reset(self, agents: ArrayLike | None = None) -> None:
+        """Forget the visit memory of the given agents (all when None), e.g. at a new episode."""
+        if self._memory_nodes is None:
+            return
+        if agents is None:
+            self._memory_nodes = None
+            return
+        idx = torch.as_tensor(np.asarray(agents, dtype=np.int64), device=self.model.device)
+        self._memory_nodes[idx] = -1
+        self._steps[idx] = 0
+
+    def act(
+        self,
+        nodes: ArrayLike | torch.Tensor,
+        goals: GoalLike,
+        mask: ArrayLike | torch.Tensor | None = None,
+    ) -> NDArray[np.int64]:
+        """One action per agent, like :meth:`CognitiveMapLearner.act`, with this planner's options."""
+        model = self.model
+        node_t = model._nodes(nodes)
+        goal_states = model.goal_states(goals, len(node_t))
+        permitted = model.gate(mask, len(node_t))
+        scores = self._scores(node_t, goal_states)
+        if self.revisit_memory:
+            permitted = self._least_repeated(node_t, goal_states, permitted)
+        actions = winner_take_all(scores, permitted)
+        if self.revisit_memory:
+            self._remember(node_t, torch.as_tensor(actions, device=model.device))
+        return actions
+
+    def _scores(self, nodes: torch.Tensor, goal_states: torch.Tensor) -> torch.Tensor:
+        """(B, n_actions): eq. 5 for k = 1; the best imagined closeness to the goal for k > 1."""
+        model = self.model
+        u = (goal_states - model.embed(nodes)) @ model.W_v  # eq. 5
+        if self.lookahead == 1:
+            return u
+        seq = self._sequences
+        gram = model.W_v.T @ model.W_v
+        # ‖Σ_{i≤j} v_{a_i}‖² for every prefix j of every sequence
+        pair = gram[seq[:, :, None], seq[:, None, :]]  # (n_seq, k, k)
+        prefix_norm2 = pair.cumsum(1).cumsum(2).diagonal(dim1=1, dim2=2)  # (n_seq, k)
+        prefix_utility = u[:, seq].cumsum(dim=2)  # (B, n_seq, k)
+        closeness = (2 * prefix_utility - prefix_norm2).amax(dim=2)  # −‖r − Σv‖² + ‖r‖²
+        best = torch.full_like(u, -torch.inf)
+        first = seq[:, 0].expand(len(u), -1)
+        return best.scatter_reduce(1, first, closeness, reduce="amax")
+
+    def _least_repeated(self, nodes: torch.Tensor, goal_states: torch.Tensor, permitted: torch.Tensor) -> torch.Tensor:
+        """Restrict ``permitted`` to the actions this agent repeated least at its current node."""
+        self._start_memory(goal_states)
+        here = self._memory_nodes == nodes[:, None]  # (B, M)
+        repeats = torch.zeros(permitted.shape, device=permitted.device)
+        repeats.scatter_add_(1, self._memory_actions.clamp_min(0), here.float())
+        repeats = torch.where(permitted, repeats, torch.full_like(repeats, torch.inf))
+        fewest = repeats.amin(dim=1, keepdim=True)
+        return permitted & (repeats == fewest)
+
+    def _start_memory(self, goal_states: torch.Tensor) -> None:
+        batch, device = len(goal_states), self.model.device
+        if self._memory_nodes is None or len(self._memory_nodes) != batch:
+            self._memory_nodes = torch.full((batch, self.revisit_memory), -1, dtype=torch.long, device=device)
+            self._memory_actions = torch.zeros_like(self._memory_nodes)
+            self._steps = torch.zeros(batch, dtype=torch.long, device=device)
+            self._goals = goal_states.clone()
+            return
+        changed = (self._goals != goal_states).any(dim=1)
+        self._memory_nodes[changed] = -1
+        self._steps[changed] = 0
+        self._goals = goal_states.clone()
+
+    def _remember(self, nodes: torch.Tensor, actions: torch.Tensor) -> None:
+        rows = torch.arange(len(nodes), device=nodes.device)
+        slot = self._steps % self.revisit_memory
+        self._memory_nodes[rows, slot] = nodes
+        self._memory_actions[rows, slot] = actions
+        self._steps += 1
+
+
+def _sequences(follows: NDArray[np.bool_], length: int) -> torch.Tensor:
+    """All action sequences of ``length`` whose consecutive actions are allowed by ``follows``."""
+    seqs = np.arange(follows.shape[0])[:, None]
+    for _ in range(length - 1):
+        prefix, nxt = np.nonzero(follows[seqs[:, -1]])
+        seqs = np.concatenate([seqs[prefix], nxt[:, None]], axis=1)
+    if len(seqs) == 0:
+        raise ValueError(f"successors allow no action sequence of length {length}")
+    return torch.as_tensor(seqs, dtype=torch.long)
