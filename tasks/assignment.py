@@ -16,7 +16,9 @@ from scipy.spatial.distance import cdist
 from tasks.config import ASSIGNMENTS
 
 
-def travel_costs(positions: NDArray[np.float64], points: NDArray[np.float64]) -> NDArray[np.float64]:
+def travel_costs(
+    positions: NDArray[np.float64], points: NDArray[np.float64]
+) -> NDArray[np.float64]:
     """``cost[i, j]``: distance from agent position i to target point j (m)."""
     return cdist(np.asarray(positions, dtype=float), np.asarray(points, dtype=float))
 
@@ -44,7 +46,9 @@ def _least_largest(cost: NDArray[np.float64]) -> NDArray[np.intp]:
     return _least_total(np.where(cost <= thresholds[lo], cost, np.inf))
 
 
-def assign(positions: NDArray[np.float64], points: NDArray[np.float64], method: str = "optimal") -> NDArray[np.intp]:
+def assign(
+    positions: NDArray[np.float64], points: NDArray[np.float64], method: str = "optimal"
+) -> NDArray[np.intp]:
     """Match ``M`` agents to ``M`` target points.
 
     Args:
@@ -62,7 +66,9 @@ def assign(positions: NDArray[np.float64], points: NDArray[np.float64], method: 
         raise ValueError(f"unknown assignment {method!r}; allowed: {', '.join(ASSIGNMENTS)}")
     positions, points = np.asarray(positions, dtype=float), np.asarray(points, dtype=float)
     if len(positions) != len(points):
-        raise ValueError(f"{len(positions)} agents cannot be matched one to one with {len(points)} points")
+        raise ValueError(
+            f"{len(positions)} agents cannot be matched one to one with {len(points)} points"
+        )
     if method == "fixed" or len(points) == 0:
         return np.arange(len(points), dtype=np.intp)
     cost = travel_costs(positions, points)

@@ -23,7 +23,7 @@ class FormationConfig:
     around_distance: float = 1.5
     """Closest approach of an ``around`` formation to its object (m): the outline's inradius."""
     side_gap: float = 1.0
-    """Gap between the object and the near edge of a ``left_of``/``right_of``/``above``/``below`` shape (m)."""
+    """Gap from the object to the near edge of a shape beside it (``left_of`` ... ``below``, m)."""
     arena_size: float = 10.0
     """Side of the square arena centred on the origin (m)."""
     margin: float = 0.5
@@ -40,7 +40,10 @@ class FormationConfig:
                 raise ValueError(f"{name} must be a number > 0 (m), got {value!r}")
         if not (isinstance(self.margin, (int, float)) and 0 <= self.margin < self.arena_size / 2):
             raise ValueError(
-                f"margin must be >= 0 m and below half the arena ({self.arena_size / 2} m), got {self.margin!r}"
+                f"margin must be >= 0 m and below half the arena ({self.arena_size / 2} m), "
+                f"got {self.margin!r}"
             )
         if self.assignment not in ASSIGNMENTS:
-            raise ValueError(f"unknown assignment {self.assignment!r}; allowed: {', '.join(ASSIGNMENTS)}")
+            raise ValueError(
+                f"unknown assignment {self.assignment!r}; allowed: {', '.join(ASSIGNMENTS)}"
+            )

@@ -33,7 +33,7 @@ from tasks.placement import anchored_centre, beside_place, bounds_of, check_fits
 from tasks.shapes import MIN_POINTS, is_closed, outline, shape_points, size_around, size_for_spacing
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Formation:
     """Targets for one Command, and what a plot or a tracker needs to know about them."""
 
@@ -46,7 +46,7 @@ class Formation:
     points: NDArray[np.float64]
     """``M × 2`` formation points in outline order (m), arena coordinates."""
     centre: NDArray[np.float64]
-    """The shape's centre (m): its circumcentre, the line's midpoint, or the object agent's position."""
+    """The shape's centre (m): circumcentre, the line's midpoint, or the object agent's position."""
     outline: NDArray[np.float64]
     """The outline as a polyline for plotting (m), arena coordinates."""
     object_agent: int | None
@@ -72,7 +72,9 @@ class Formation:
         return _matched(self, self.formation_agents, positions, method)
 
 
-def _matched(formation: Formation, agents: NDArray[np.intp], positions: NDArray[np.float64], method: str) -> Formation:
+def _matched(
+    formation: Formation, agents: NDArray[np.intp], positions: NDArray[np.float64], method: str
+) -> Formation:
     """``formation`` with ``agents`` matched to its points by ``method``."""
     order = assign(positions[agents], formation.points, method)
     assignment = np.full(len(positions), -1, dtype=np.intp)
@@ -93,7 +95,10 @@ def check_positions(positions: ArrayLike) -> NDArray[np.float64]:
     """
     array = np.asarray(positions, dtype=float)
     if array.ndim != 2 or array.shape[1] != 2 or len(array) == 0:
-        raise ValueError(f"positions must be an N x 2 array of (x, y) in metres with N >= 1, got shape {array.shape}")
+        raise ValueError(
+            "positions must be an N x 2 array of (x, y) in metres with N >= 1, "
+            f"got shape {array.shape}"
+        )
     if not np.isfinite(array).all():
         raise ValueError("positions must be finite; found NaN or inf")
     return array
@@ -111,10 +116,19 @@ def check_object_agent(command: Command, n_agents: int) -> int | None:
     return agent
 
 
-def describe(command: Command, n_points: int, centre: NDArray[np.float64]) -> str:
-    """A short phrase naming a placed formation, for error messages."""
+def check_inside(formation: Formation, config: FormationConfig) -> None:
+    """Refuse a placed formation whose outline leaves the arena less its margin.
+
+    Raises:
+        ValueError: naming the formation, its size, where it would reach and the room there is.
+    """
+    command, (x, y) = formation.command, formation.centre
     where = command.preposition.replace("_", " ")
-    return f"a {command.shape} of {n_points} agents {where} {command.object} (centre {centre[0]:.2f}, {centre[1]:.2f} m)"
+    description = (
+        f"a {command.shape} of {len(formation.points)} agents {where} {command.object} "
+        f"(centre {x:.2f}, {y:.2f} m)"
+    )
+    check_fits(formation.outline, config.arena_size, config.margin, description)
 
 
 def _local_layout(
@@ -159,9 +173,12 @@ def formation_targets(
     agents = np.array([i for i in range(n_agents) if i != object_agent], dtype=np.intp)
     needed = MIN_POINTS[command.shape]
     if len(agents) < needed:
-        excluded = f" (agent {object_agent} is the object and has no target)" if object_agent is not None else ""
+        excluded = ""
+        if object_agent is not None:
+            excluded = f" (agent {object_agent} is the object and has no target)"
         raise ValueError(
-            f"a {command.shape} needs at least {needed} formation agents, got {len(agents)}{excluded}; "
+            f"a {command.shape} needs at least {needed} formation agents, "
+            f"got {len(agents)}{excluded}; "
             f"use a swarm of at least {needed + (object_agent is not None)} agents"
         )
 
@@ -177,9 +194,9 @@ def formation_targets(
         centre = side_centre(command.preposition, positions[object_agent], bounds, config.side_gap)
     else:
         centre = beside_place(
-            command.preposition, command.object, bounds, config.arena_size, config.margin, config.side_gap
+            command.preposition, command.object, bounds, config.arena_size, config.margin,
+            config.side_gap,
         )
-    check_fits(local_outline + centre, config.arena_size, config.margin, describe(command, len(agents), centre))
 
     unmatched = Formation(
         command=command,
@@ -191,4 +208,5 @@ def formation_targets(
         object_agent=object_agent,
         size=float(size),
     )
+    check_inside(unmatched, config)
     return _matched(unmatched, agents, positions, config.assignment)

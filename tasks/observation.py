@@ -38,13 +38,21 @@ def target_observation(
     components = tuple(components)
     missing = [name for name in ("x", "y") if name not in components]
     if missing:
-        raise ValueError(f"the observation layout {components} has no {' or '.join(missing)} component")
+        raise ValueError(
+            f"the observation layout {components} has no {' or '.join(missing)} component"
+        )
     obs = np.array(current_obs, dtype=float)
     target = np.asarray(target_xy, dtype=float)
     if obs.shape[-1:] != (len(components),):
-        raise ValueError(f"current_obs has shape {obs.shape}; its last axis must have the {len(components)} components {components}")
+        raise ValueError(
+            f"current_obs has shape {obs.shape}; its last axis must have the "
+            f"{len(components)} components {components}"
+        )
     if target.shape != obs.shape[:-1] + (2,):
-        raise ValueError(f"target_xy has shape {target.shape}; expected {obs.shape[:-1] + (2,)} to match current_obs")
+        raise ValueError(
+            f"target_xy has shape {target.shape}; expected {obs.shape[:-1] + (2,)} "
+            "to match current_obs"
+        )
     has_target = ~np.isnan(target).any(axis=-1)
     xy = [components.index("x"), components.index("y")]
     obs[..., xy] = np.where(has_target[..., None], target, obs[..., xy])

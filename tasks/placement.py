@@ -62,7 +62,9 @@ def place_point(place: str, arena_size: float) -> NDArray[np.float64]:
     return np.array(_PLACE_DIRECTIONS[place]) * arena_size / 2.0
 
 
-def anchored_centre(place: str, bounds: Bounds, arena_size: float, margin: float) -> NDArray[np.float64]:
+def anchored_centre(
+    place: str, bounds: Bounds, arena_size: float, margin: float
+) -> NDArray[np.float64]:
     """The centre that puts a shape at ``place``, its outline ``margin`` from the walls it faces."""
     dx, dy = place_point(place, 1.0)
     x_min, x_max, y_min, y_max = bounds
@@ -72,7 +74,9 @@ def anchored_centre(place: str, bounds: Bounds, arena_size: float, margin: float
     return np.array([x, y])
 
 
-def side_centre(preposition: str, object_xy: NDArray[np.float64], bounds: Bounds, side_gap: float) -> NDArray[np.float64]:
+def side_centre(
+    preposition: str, object_xy: NDArray[np.float64], bounds: Bounds, side_gap: float
+) -> NDArray[np.float64]:
     """The centre that puts a shape ``side_gap`` beyond ``object_xy`` on the preposition's side."""
     if preposition not in SIDES:
         raise ValueError(f"unknown side {preposition!r}; allowed: {', '.join(SIDES)}")
@@ -113,8 +117,9 @@ def check_fits(
         return
     width, height = x_max - x_min, y_max - y_min
     raise ValueError(
-        f"{description} does not fit in the arena: the shape is {width:.2f} m wide and {height:.2f} m "
-        f"tall and would span x {x_min:.2f}..{x_max:.2f} m, y {y_min:.2f}..{y_max:.2f} m, but the "
-        f"{arena_size:g} m arena less its {margin:g} m margin leaves {-room:.2f}..{room:.2f} m "
-        f"({2 * room:.2f} m) on each axis; use fewer agents, a smaller spacing or another place"
+        f"{description} does not fit in the arena: the shape is {width:.2f} m wide and "
+        f"{height:.2f} m tall and would span x {x_min:.2f}..{x_max:.2f} m, "
+        f"y {y_min:.2f}..{y_max:.2f} m, but the {arena_size:g} m arena less its "
+        f"{margin:g} m margin leaves {-room:.2f}..{room:.2f} m ({2 * room:.2f} m) on each axis; "
+        "use fewer agents, a smaller spacing or another place"
     )

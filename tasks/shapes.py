@@ -102,10 +102,13 @@ def unit_perimeter(shape: str) -> float:
     return float(np.linalg.norm(segments, axis=1).sum())
 
 
-def _distance_to_segments(point: NDArray[np.float64], polyline: NDArray[np.float64]) -> NDArray[np.float64]:
+def _distance_to_segments(
+    point: NDArray[np.float64], polyline: NDArray[np.float64]
+) -> NDArray[np.float64]:
     start, end = polyline[:-1], polyline[1:]
     direction = end - start
-    t = np.clip(np.einsum("ij,ij->i", point - start, direction) / np.einsum("ij,ij->i", direction, direction), 0, 1)
+    along = np.einsum("ij,ij->i", point - start, direction)
+    t = np.clip(along / np.einsum("ij,ij->i", direction, direction), 0.0, 1.0)
     return np.linalg.norm(start + t[:, None] * direction - point, axis=1)
 
 
@@ -136,7 +139,8 @@ def shape_points(shape: str, n: int, size: float) -> NDArray[np.float64]:
     """
     _check_shape(shape)
     if not isinstance(n, (int, np.integer)) or n < (2 if shape == "line" else 1):
-        raise ValueError(f"a {shape} needs at least {2 if shape == 'line' else 1} points, got {n!r}")
+        least = 2 if shape == "line" else 1
+        raise ValueError(f"a {shape} needs at least {least} points, got {n!r}")
     if not size > 0:
         raise ValueError(f"size must be > 0 m, got {size!r}")
     if shape == "circle":

@@ -14,8 +14,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from tasks.command import Command
 from tasks.config import FormationConfig
-from tasks.formation import Formation, check_positions, describe, formation_targets
-from tasks.placement import check_fits
+from tasks.formation import Formation, check_inside, check_positions, formation_targets
 
 
 class FormationTracker:
@@ -30,7 +29,9 @@ class FormationTracker:
         ValueError: as :func:`tasks.formation.formation_targets`.
     """
 
-    def __init__(self, command: Command, positions: ArrayLike, config: FormationConfig = FormationConfig()) -> None:
+    def __init__(
+        self, command: Command, positions: ArrayLike, config: FormationConfig = FormationConfig()
+    ) -> None:
         self.config = config
         self.formation: Formation = formation_targets(command, positions, config)
         """The current formation."""
@@ -48,16 +49,16 @@ class FormationTracker:
         """
         positions = check_positions(positions)
         if len(positions) != self._n_agents:
-            raise ValueError(f"the tracker was made for {self._n_agents} agents, got positions for {len(positions)}")
+            raise ValueError(
+                f"the tracker was made for {self._n_agents} agents, "
+                f"got positions for {len(positions)}"
+            )
         agent = self.formation.object_agent
         if agent is None:
             return self.formation
         anchor: NDArray[np.float64] = positions[agent]
         moved = self.formation.translated(anchor + self._offset - self.formation.centre)
-        check_fits(
-            moved.outline, self.config.arena_size, self.config.margin,
-            describe(moved.command, len(moved.points), moved.centre),
-        )
+        check_inside(moved, self.config)
         if np.linalg.norm(anchor - self._assigned_at) > self.config.reassign_distance:
             moved = moved.reassigned(positions, self.config.assignment)
             self._assigned_at = anchor.copy()

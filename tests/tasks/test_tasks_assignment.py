@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from tasks.assignment import assign, travel_costs
+from tasks.config import ASSIGNMENTS
 from tasks.shapes import shape_points
 
 
@@ -26,12 +27,19 @@ coordinates = st.floats(-5.0, 5.0, allow_nan=False, allow_infinity=False)
 
 
 @settings(max_examples=80, deadline=None)
-@given(st.integers(1, 12).flatmap(lambda n: st.tuples(arrays(float, (n, 2), elements=coordinates), st.sampled_from(["circle", "square", "star"]))))
+@given(
+    st.integers(1, 12).flatmap(
+        lambda n: st.tuples(
+            arrays(float, (n, 2), elements=coordinates),
+            st.sampled_from(["circle", "square", "star"]),
+        )
+    )
+)
 def test_optimal_is_never_worse_than_fixed(case: tuple[np.ndarray, str]) -> None:
     positions, shape = case
     points = shape_points(shape, len(positions), 2.0)
     cost = travel_costs(positions, points)
-    optimal, bottleneck, fixed = (assign(positions, points, m) for m in ("optimal", "bottleneck", "fixed"))
+    optimal, bottleneck, fixed = (assign(positions, points, m) for m in ASSIGNMENTS)
     for order in (optimal, bottleneck, fixed):
         assert sorted(order) == list(range(len(positions)))
     assert _total(cost, optimal) <= _total(cost, fixed) + 1e-9
@@ -47,7 +55,8 @@ def test_optimal_and_bottleneck_equal_brute_force_on_small_swarms(seed: int) -> 
     permutations = [np.array(p) for p in itertools.permutations(range(n))]
     best_total = min(_total(cost, p) for p in permutations)
     best_largest = min(_largest(cost, p) for p in permutations)
-    assert _total(cost, assign(positions, points, "optimal")) == pytest.approx(best_total, abs=1e-12)
+    optimal = assign(positions, points, "optimal")
+    assert _total(cost, optimal) == pytest.approx(best_total, abs=1e-12)
     bottleneck = assign(positions, points, "bottleneck")
     assert _largest(cost, bottleneck) == pytest.approx(best_largest, abs=1e-12)
     # among the least-largest assignments, the bottleneck one has the least total
@@ -62,7 +71,7 @@ def test_fixed_is_agent_i_to_point_i_and_agents_already_in_place_stay() -> None:
 
 
 def test_bad_arguments_are_refused() -> None:
-    with pytest.raises(ValueError, match="unknown assignment 'nearest'; allowed: optimal, bottleneck, fixed"):
+    with pytest.raises(ValueError, match="'nearest'; allowed: optimal, bottleneck, fixed"):
         assign(np.zeros((2, 2)), np.zeros((2, 2)), "nearest")
     with pytest.raises(ValueError, match="3 agents cannot be matched one to one with 2 points"):
         assign(np.zeros((3, 2)), np.zeros((2, 2)))

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tasks import PLACES, SHAPES, Command, FormationConfig, formation_targets
+from tasks import PLACES, PREPOSITIONS, SHAPES, Command, FormationConfig, formation_targets
 from tasks.shapes import MIN_POINTS
 
 CONFIG = FormationConfig()
@@ -33,7 +33,7 @@ def test_at_a_place_every_agent_gets_a_target_inside_the_arena(shape: str, place
     assert sorted(formation.assignment) == list(range(8))
 
 
-@pytest.mark.parametrize("place", ["top_left", "top_right", "bottom_left", "bottom_right", "top", "bottom", "left", "right"])
+@pytest.mark.parametrize("place", [p for p in PLACES if p != "center"])
 def test_at_a_corner_or_side_the_outline_touches_those_walls_less_the_margin(place: str) -> None:
     formation = formation_targets(Command("square", "at", place), _swarm(8))
     lo, hi = formation.outline.min(axis=0), formation.outline.max(axis=0)
@@ -61,7 +61,9 @@ def test_at_center_centres_the_shape_on_the_origin() -> None:
     x=st.floats(-0.8, 0.8),
     y=st.floats(-0.8, 0.8),
 )
-def test_around_agent_k_keeps_every_target_at_the_distance(shape: str, n: int, k: int, x: float, y: float) -> None:
+def test_around_agent_k_keeps_every_target_at_the_distance(
+    shape: str, n: int, k: int, x: float, y: float
+) -> None:
     positions = _swarm(n, seed=n)
     positions[k] = (x, y)
     formation = formation_targets(Command(shape, "around", f"agent {k}"), positions)
@@ -119,8 +121,13 @@ def test_spacing_between_neighbours_is_the_configured_one() -> None:
     np.testing.assert_allclose(np.diff(line.points[:, 0]), 0.7)
 
 
-@pytest.mark.parametrize("preposition,axis,sign", [("left_of", 0, -1), ("right_of", 0, 1), ("above", 1, 1), ("below", 1, -1)])
-def test_side_of_an_agent_leaves_the_gap_and_gives_that_agent_no_target(preposition: str, axis: int, sign: int) -> None:
+@pytest.mark.parametrize(
+    "preposition,axis,sign",
+    [("left_of", 0, -1), ("right_of", 0, 1), ("above", 1, 1), ("below", 1, -1)],
+)
+def test_side_of_an_agent_leaves_the_gap_and_gives_that_agent_no_target(
+    preposition: str, axis: int, sign: int
+) -> None:
     positions = _swarm(9, spread=0.4)
     formation = formation_targets(Command("triangle", preposition, "agent 5"), positions)
     assert np.isnan(formation.targets[5]).all()
@@ -165,7 +172,8 @@ def test_a_shape_that_does_not_fit_says_how_big_it_is_and_how_much_room_there_is
 def test_too_few_agents_are_refused_with_the_minimum(shape: str) -> None:
     needed = MIN_POINTS[shape]
     formation_targets(Command(shape, "at", "center"), _swarm(needed))
-    with pytest.raises(ValueError, match=f"a {shape} needs at least {needed} formation agents, got {needed - 1}"):
+    too_few = f"a {shape} needs at least {needed} formation agents, got {needed - 1}"
+    with pytest.raises(ValueError, match=too_few):
         formation_targets(Command(shape, "at", "center"), _swarm(needed - 1))
     with pytest.raises(ValueError, match=f"agent 0 is the object.*at least {needed + 1} agents"):
         formation_targets(Command(shape, "around", "agent 0"), _swarm(needed))
@@ -178,12 +186,13 @@ def test_bad_positions_and_config_are_refused() -> None:
         formation_targets(Command("circle", "at", "center"), np.full((4, 2), np.nan))
     with pytest.raises(ValueError, match="spacing must be a number > 0"):
         FormationConfig(spacing=0.0)
-    with pytest.raises(ValueError, match="unknown assignment 'greedy'; allowed: optimal, bottleneck, fixed"):
+    with pytest.raises(ValueError, match="'greedy'; allowed: optimal, bottleneck, fixed"):
         FormationConfig(assignment="greedy")
 
 
 def test_fixed_assignment_is_the_papers_order() -> None:
-    formation = formation_targets(Command("pentagon", "around", "agent 2"), _swarm(6), FormationConfig(assignment="fixed"))
+    fixed = FormationConfig(assignment="fixed")
+    formation = formation_targets(Command("pentagon", "around", "agent 2"), _swarm(6), fixed)
     np.testing.assert_array_equal(formation.assignment, [0, 1, -1, 2, 3, 4])
     np.testing.assert_allclose(np.delete(formation.targets, 2, axis=0), formation.points)
 
@@ -192,3 +201,38 @@ def test_same_input_same_targets() -> None:
     a = formation_targets(Command("star", "at", "center"), _swarm(10, seed=3))
     b = formation_targets(Command("star", "at", "center"), _swarm(10, seed=3))
     np.testing.assert_array_equal(a.targets, b.targets)
+
+
+objects = st.one_of(st.sampled_from(PLACES), st.integers(0, 14).map(lambda k: f"agent {k}"))
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    shape=st.sampled_from(SHAPES),
+    preposition=st.sampled_from(PREPOSITIONS),
+    obj=objects,
+    n=st.integers(1, 14),
+    seed=st.integers(0, 2**16),
+)
+def test_any_command_gives_targets_inside_the_arena_or_a_value_error(
+    shape: str, preposition: str, obj: str, n: int, seed: int
+) -> None:
+    command = Command(shape, preposition, obj)
+    positions = np.random.default_rng(seed).uniform(-4.0, 4.0, (n, 2))
+    try:
+        formation = formation_targets(command, positions)
+    except ValueError:
+        return
+    has_target = formation.assignment >= 0
+    assert has_target.sum() == n - (command.agent is not None)
+    assert _inside(formation.targets[has_target]) and _inside(formation.outline)
+    assert np.isnan(formation.targets[~has_target]).all()
+    chosen = formation.points[formation.assignment[has_target]]
+    np.testing.assert_allclose(formation.targets[has_target], chosen)
+
+
+@pytest.mark.parametrize("shape", ["square", "triangle", "pentagon", "hexagon", "diamond", "star"])
+def test_polygon_neighbours_are_the_spacing_apart_along_the_outline(shape: str) -> None:
+    formation = formation_targets(Command(shape, "at", "center"), _swarm(10))
+    perimeter = np.linalg.norm(np.diff(formation.outline, axis=0), axis=1).sum()
+    assert perimeter / len(formation.points) == pytest.approx(CONFIG.spacing)

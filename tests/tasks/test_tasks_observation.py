@@ -20,7 +20,8 @@ def test_only_x_and_y_change() -> None:
 
 def test_x_and_y_are_found_by_name_not_position() -> None:
     layout = ("theta", "y", "x")
-    np.testing.assert_array_equal(target_observation([0.2, 1.0, 2.0], [5.0, 6.0], layout), [0.2, 6.0, 5.0])
+    result = target_observation([0.2, 1.0, 2.0], [5.0, 6.0], layout)
+    np.testing.assert_array_equal(result, [0.2, 6.0, 5.0])
 
 
 def test_a_batch_with_the_object_agents_nan_target_keeps_its_current_observation() -> None:

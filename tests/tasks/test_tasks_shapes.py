@@ -77,7 +77,8 @@ def test_orientations_are_the_documented_ones() -> None:
     diamond = outline("diamond", 1.0)[:-1]
     np.testing.assert_allclose(diamond, [[0, 1], [-1, 0], [0, -1], [1, 0]], atol=1e-12)
     for shape in ("pentagon", "hexagon", "star"):
-        np.testing.assert_allclose(shape_points(shape, MIN_POINTS[shape], 1.0)[0], [0.0, 1.0], atol=1e-12)
+        first = shape_points(shape, MIN_POINTS[shape], 1.0)[0]
+        np.testing.assert_allclose(first, [0.0, 1.0], atol=1e-12)
 
 
 def test_star_is_ten_vertices_alternating_outer_and_inner_radius() -> None:
@@ -86,14 +87,17 @@ def test_star_is_ten_vertices_alternating_outer_and_inner_radius() -> None:
     assert len(star) == 10
     np.testing.assert_allclose(radii[0::2], 2.0)
     np.testing.assert_allclose(radii[1::2], 2.0 * STAR_INNER_RATIO)
-    assert STAR_INNER_RATIO == pytest.approx(math.cos(math.radians(72)) / math.cos(math.radians(36)))
+    pentagram = math.cos(math.radians(72)) / math.cos(math.radians(36))
+    assert STAR_INNER_RATIO == pytest.approx(pentagram)
     # the pentagram: tip, inner vertex, inner vertex... of neighbouring edges are collinear
     a, b, c = star[0], star[1], star[3]
     assert abs((b - a)[0] * (c - a)[1] - (b - a)[1] * (c - a)[0]) < 1e-9
     np.testing.assert_allclose(shape_points("star", 5, 2.0), star[0::2], atol=1e-12)
 
 
-@pytest.mark.parametrize("shape,corners", [("triangle", 3), ("square", 4), ("pentagon", 5), ("hexagon", 6)])
+@pytest.mark.parametrize(
+    "shape,corners", [("triangle", 3), ("square", 4), ("pentagon", 5), ("hexagon", 6)]
+)
 def test_inradius_of_regular_polygons(shape: str, corners: int) -> None:
     assert unit_inradius(shape) == pytest.approx(math.cos(math.pi / corners))
 

@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tasks import Command, FormationConfig, FormationTracker, assign, formation_targets, travel_costs
+from tasks import (
+    Command,
+    FormationConfig,
+    FormationTracker,
+    assign,
+    formation_targets,
+    travel_costs,
+)
 
 
 def _swarm(n: int, seed: int = 0) -> np.ndarray:
@@ -23,7 +30,9 @@ def test_small_moves_translate_the_targets_and_keep_every_agent_on_its_point() -
         positions[1] = first.centre + step
         moved = tracker.update(positions)
         np.testing.assert_array_equal(moved.assignment, first.assignment)
-        np.testing.assert_allclose(moved.targets - moved.centre, first.targets - first.centre, equal_nan=True)
+        np.testing.assert_allclose(
+            moved.targets - moved.centre, first.targets - first.centre, equal_nan=True
+        )
         np.testing.assert_allclose(moved.centre, positions[1])
         assert np.isnan(moved.targets[1]).all()
 
@@ -40,7 +49,8 @@ def test_the_tracker_agrees_with_a_fresh_formation_where_the_object_now_is() -> 
 
 def test_a_long_move_reassigns_agents_optimally_from_where_they_are() -> None:
     positions = _swarm(9)
-    tracker = FormationTracker(Command("circle", "around", "agent 0"), positions, FormationConfig(reassign_distance=1.0))
+    config = FormationConfig(reassign_distance=1.0)
+    tracker = FormationTracker(Command("circle", "around", "agent 0"), positions, config)
     # agents (not the object) mirrored: the old assignment now has each agent cross the circle
     positions[1:] = -positions[1:]
     positions[0] = (1.5, 0.5)
@@ -48,7 +58,8 @@ def test_a_long_move_reassigns_agents_optimally_from_where_they_are() -> None:
     agents = moved.formation_agents
     cost = travel_costs(positions[agents], moved.points)
     best = assign(positions[agents], moved.points, "optimal")
-    assert cost[np.arange(8), moved.assignment[agents]].sum() == pytest.approx(cost[np.arange(8), best].sum())
+    kept_or_new = cost[np.arange(8), moved.assignment[agents]].sum()
+    assert kept_or_new == pytest.approx(cost[np.arange(8), best].sum())
 
 
 def test_a_formation_at_a_place_does_not_move() -> None:
