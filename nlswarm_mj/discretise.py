@@ -1,0 +1,153 @@
+"""Observation -> graph node: the discrete state space on which a CML learns its cognitive map.
+
+A CML is a graph learner: each node is one cell of the robot's configuration space, one-hot
+encoded. What a cell must contain depends on what the robot's actions depend on:
+
+- holonomic: the position grid only (its actions ignore its heading);
+- tank: position × heading (its "forward" depends on the heading);
+- bicycle: position × heading, × steering angle bins when ``n_steer > 1``.
+
+Positions cover the square arena (centred on the origin) with square cells of ``cell_size``;
+headings are ``n_headings`` bins centred on 0, 2*pi/n, ...; steering angles are ``n_steer``
+equal bins over ±``agents.BICYCLE_MAX_STEER``. Points outside the arena fall into the edge cells.
+
+Node index, row-major: ``((iy * n_side + ix) * n_headings + ih) * n_steer + is``.
+
+An observation and a pose share their first components (x, y, then theta and steer where the
+type has them, see ``agents.SPECS``), so ``node`` accepts either.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from nlswarm_mj.agents import AGENT_TYPES, BICYCLE_MAX_STEER
+
+
+class Discretiser:
+    """Map robot states to node indices and back, for one agent type.
+
+    Args:
+        agent_type: ``holonomic``, ``tank`` or ``bicycle``.
+        arena_size: side of the square arena (m).
+        cell_size: side of one position cell (m); ``arena_size`` must be a whole multiple of it.
+        n_headings: heading bins (tank and bicycle; ignored for holonomic).
+        n_steer: steering bins (bicycle only; 1 = steering not part of the node).
+
+    Raises:
+        ValueError: unknown type, non-positive sizes, arena not a multiple of the cell, fewer than
+            one bin, or steering bins for a robot without steering.
+    """
+
+    def __init__(
+        self,
+        agent_type: str,
+        arena_size: float,
+        cell_size: float = 0.5,
+        n_headings: int = 8,
+        n_steer: int = 1,
+    ) -> None:
+        if agent_type not in AGENT_TYPES:
+            raise ValueError(f"unknown agent type {agent_type!r}; allowed: {', '.join(AGENT_TYPES)}")
+        if not arena_size > 0 or not cell_size > 0:
+            raise ValueError(f"arena_size and cell_size must be > 0 m, got {arena_size}, {cell_size}")
+        if cell_size > arena_size:
+            raise ValueError(f"cell_size {cell_size} m is larger than the arena ({arena_size} m)")
+        ratio = arena_size / cell_size
+        n_side = round(ratio)
+        if abs(ratio - n_side) > 1e-6 * max(1.0, ratio):
+            lower, upper = arena_size / math.ceil(ratio), arena_size / max(1, math.floor(ratio))
+            raise ValueError(
+                f"arena_size {arena_size} m is not a whole multiple of cell_size {cell_size} m; "
+                f"nearby cell sizes that fit: {lower:g} m or {upper:g} m"
+            )
+        for name, value in (("n_headings", n_headings), ("n_steer", n_steer)):
+            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < 1:
+                raise ValueError(f"{name} must be a whole number >= 1, got {value!r}")
+        if n_steer > 1 and agent_type != "bicycle":
+            raise ValueError(f"n_steer={n_steer} needs a steered robot; only 'bicycle' has steering, not {agent_type!r}")
+        self.agent_type = agent_type
+        self.arena_size = float(arena_size)
+        self.cell_size = float(cell_size)
+        self.n_side = int(n_side)
+        """Position cells along each axis."""
+        self.n_headings = int(n_headings) if agent_type != "holonomic" else 1
+        self.n_steer = int(n_steer)
+        self.n_nodes = self.n_side * self.n_side * self.n_headings * self.n_steer
+        """Number of graph nodes (the one-hot length)."""
+        self._heading_width = 2.0 * np.pi / self.n_headings
+        self._steer_width = 2.0 * BICYCLE_MAX_STEER / self.n_steer
+        self._dims = 2 + (agent_type != "holonomic") + (agent_type == "bicycle")
+
+    def nodes(self, states: ArrayLike) -> NDArray[np.int64]:
+        """Node index of each row of ``states`` (M×k: x, y[, theta[, steer]] — observations or poses).
+
+        Raises:
+            ValueError: too few columns for this type's node, or non-finite values.
+        """
+        s = np.atleast_2d(np.asarray(states, dtype=np.float64))
+        need = 3 if self.agent_type != "holonomic" else 2
+        if s.ndim != 2 or s.shape[1] < need:
+            raise ValueError(f"{self.agent_type} states need at least {need} columns (x, y, theta), got shape {s.shape}")
+        used = s[:, : need + (self.n_steer > 1 and s.shape[1] > 3)]
+        if not np.isfinite(used).all():
+            raise ValueError(f"states must be finite, got {used.tolist()}")
+        half = self.arena_size / 2.0
+        ix = np.clip(np.floor((s[:, 0] + half) / self.cell_size), 0, self.n_side - 1).astype(np.int64)
+        iy = np.clip(np.floor((s[:, 1] + half) / self.cell_size), 0, self.n_side - 1).astype(np.int64)
+        node = iy * self.n_side + ix
+        if self.agent_type != "holonomic":
+            ih = np.round(s[:, 2] / self._heading_width).astype(np.int64) % self.n_headings
+            node = node * self.n_headings + ih
+        if self.n_steer > 1:
+            steer = s[:, 3] if s.shape[1] > 3 else np.zeros(len(s))
+            is_ = np.floor((steer + BICYCLE_MAX_STEER) / self._steer_width).astype(np.int64)
+            node = node * self.n_steer + np.clip(is_, 0, self.n_steer - 1)
+        return node
+
+    def node(self, state: ArrayLike) -> int:
+        """Node index of one observation or pose (x, y[, theta[, steer]] first)."""
+        return int(self.nodes(np.asarray(state, dtype=np.float64).reshape(1, -1))[0])
+
+    def cell(self, node: int) -> tuple[int, ...]:
+        """Bin indices of ``node``: (ix, iy) for holonomic, (ix, iy, ih) tank, (ix, iy, ih, is) bicycle.
+
+        Raises:
+            ValueError: a node outside 0..n_nodes-1.
+        """
+        if not isinstance(node, (int, np.integer)) or not 0 <= node < self.n_nodes:
+            raise ValueError(f"node must be an integer in 0..{self.n_nodes - 1}, got {node!r}")
+        rest, is_ = divmod(int(node), self.n_steer)
+        pos, ih = divmod(rest, self.n_headings)
+        iy, ix = divmod(pos, self.n_side)
+        return {2: (ix, iy), 3: (ix, iy, ih), 4: (ix, iy, ih, is_)}[self._dims]
+
+    def centre(self, node: int) -> tuple[float, ...]:
+        """Centre of ``node``'s cell: (x, y, theta) — theta 0.0 for holonomic — plus steer for bicycle."""
+        bins = self.cell(node)
+        half = self.arena_size / 2.0
+        x = -half + (bins[0] + 0.5) * self.cell_size
+        y = -half + (bins[1] + 0.5) * self.cell_size
+        if self.agent_type == "holonomic":
+            return (x, y, 0.0)
+        theta = float((bins[2] * self._heading_width + np.pi) % (2.0 * np.pi) - np.pi)
+        if self.agent_type == "tank":
+            return (x, y, theta)
+        steer = -BICYCLE_MAX_STEER + (bins[3] + 0.5) * self._steer_width
+        return (x, y, theta, float(steer))
+
+    def centres(self) -> NDArray[np.float64]:
+        """Centres of all nodes, n_nodes × k (k = len of :meth:`centre`'s tuple), in node order."""
+        return np.array([self.centre(n) for n in range(self.n_nodes)], dtype=np.float64)
+
+    def one_hot(self, nodes: ArrayLike) -> NDArray[np.float32]:
+        """One-hot rows (…×n_nodes, float32) of node indices: the CML's observation vector."""
+        idx = np.asarray(nodes, dtype=np.int64)
+        if ((idx < 0) | (idx >= self.n_nodes)).any():
+            raise ValueError(f"node indices must be in 0..{self.n_nodes - 1}, got {idx.tolist()}")
+        out = np.zeros(idx.shape + (self.n_nodes,), dtype=np.float32)
+        np.put_along_axis(out, idx[..., None], 1.0, axis=-1)
+        return out
