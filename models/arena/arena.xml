@@ -4,7 +4,7 @@
      5 ms steps, implicitfast integration (stable stiff velocity actuators). -->
 <mujoco model="arena">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.005" integrator="implicitfast"/>
+  <option timestep="0.005" integrator="implicitfast" cone="elliptic"/>
 
   <visual>
     <global offwidth="1920" offheight="1080"/>

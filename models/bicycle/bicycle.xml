@@ -2,8 +2,8 @@
      steering hinge (position actuator, range ±30°), both on the chassis centre line, moving by
      wheel-ground contact and friction. Wheelbase 0.35 m here; the swarm composer moves the two
      axles to WorldConfig.bicycle_wheelbase. Two frictionless outrigger balls 5 mm above the floor
-     at the sides (training wheels) keep it from tipping over without carrying its weight or
-     resisting its motion. The hull (z 0.015..0.19 m) spans the lidar plane (0.15 m); wheels stay
+     at the sides (training wheels, soft damped contacts) keep it from tipping over without carrying
+     its weight or resisting its motion. The hull (z 0.015..0.19 m) spans the lidar plane (0.15 m); wheels stay
      below 0.12 m. -->
 <mujoco model="bicycle">
   <compiler angle="radian" autolimits="true"/>
@@ -21,7 +21,7 @@
                 contype="1" conaffinity="1"/>
         </default>
         <default class="bicycle/outrigger">
-          <geom type="sphere" size="0.025" condim="1" friction="0" mass="0.05"
+          <geom type="sphere" size="0.025" condim="1" friction="0" mass="0.05" solref="0.05 1.5"
                 contype="1" conaffinity="1"/>
         </default>
       </default>

@@ -1,7 +1,7 @@
 <!-- One holonomic robot on a floor, for `python -m mujoco.viewer --mjcf=models/holonomic/scene.xml`. -->
 <mujoco model="holonomic scene">
   <include file="holonomic.xml"/>
-  <option timestep="0.005" integrator="implicitfast"/>
+  <option timestep="0.005" integrator="implicitfast" cone="elliptic"/>
 
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.82 0.82 0.82" rgb2="0.75 0.75 0.75"

@@ -1,7 +1,7 @@
 <!-- One tank robot on a floor, for `python -m mujoco.viewer --mjcf=models/tank/scene.xml`. -->
 <mujoco model="tank scene">
   <include file="tank.xml"/>
-  <option timestep="0.005" integrator="implicitfast"/>
+  <option timestep="0.005" integrator="implicitfast" cone="elliptic"/>
 
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.82 0.82 0.82" rgb2="0.75 0.75 0.75"

@@ -1,5 +1,7 @@
 <!-- Tank (differential drive), after MuJoCo's model/car/car.xml: two driven wheel hinges and two
      frictionless casters (front and back). It moves by wheel-ground contact and friction only.
+     The wheels carry the weight: the casters hang 3 mm above the floor with soft, damped contacts
+     and only catch pitching, and a battery below the axle keeps the chassis from rocking.
      Wheel radius 0.06 m, track 0.32 m. The hull cylinder (z 0.015..0.19 m above the floor) spans
      the lidar plane (0.15 m); the wheels stay below it (top at 0.12 m), so the lidar never sees
      the robot's own wheels. -->
@@ -19,7 +21,7 @@
                 contype="1" conaffinity="1"/>
         </default>
         <default class="tank/caster">
-          <geom type="sphere" size="0.03" condim="1" friction="0" mass="0.05"
+          <geom type="sphere" size="0.03" condim="1" friction="0" mass="0.05" solref="0.05 1.5"
                 contype="1" conaffinity="1"/>
         </default>
       </default>
