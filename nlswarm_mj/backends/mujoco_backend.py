@@ -61,6 +61,22 @@ def _wrap(angle: NDArray[np.float64]) -> NDArray[np.float64]:
     return (angle + np.pi) % (2.0 * np.pi) - np.pi
 
 
+def _use_egl_if_asked() -> None:
+    """Honour MUJOCO_GL=egl even when mujoco was imported before it was set.
+
+    mujoco picks its GL backend once, at import; a program that imported mujoco before this
+    module set MUJOCO_GL would otherwise try GLFW and fail without a display.
+    """
+    if os.environ.get("MUJOCO_GL", "").lower() != "egl":
+        return
+    from mujoco.rendering.classic import gl_context
+
+    if getattr(gl_context.GLContext, "__module__", "") != "mujoco.egl":
+        from mujoco.egl import GLContext
+
+        gl_context.GLContext = GLContext
+
+
 class MujocoBackend:
     """All agents of a WorldConfig in one MuJoCo model, stepped together.
 
@@ -315,6 +331,7 @@ class MujocoBackend:
     def _renderer(self, width: int, height: int) -> mujoco.Renderer:
         key = (width, height)
         if key not in self._renderers:
+            _use_egl_if_asked()
             vis = self.model.vis.global_
             if not (0 < width <= vis.offwidth and 0 < height <= vis.offheight):
                 raise ValueError(f"render size {width}×{height} px outside 1..{vis.offwidth}×1..{vis.offheight}")
