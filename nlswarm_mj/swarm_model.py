@@ -83,7 +83,9 @@ def agent_spec(agent_type: str, config: WorldConfig) -> mujoco.MjSpec:
     return spec
 
 
-def _add_box(spec: mujoco.MjSpec, name: str, x: float, y: float, half_x: float, half_y: float) -> None:
+def _add_box(
+    spec: mujoco.MjSpec, name: str, x: float, y: float, half_x: float, half_y: float
+) -> None:
     spec.worldbody.add_geom(
         name=name,
         type=mujoco.mjtGeom.mjGEOM_BOX,

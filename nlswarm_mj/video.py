@@ -25,9 +25,13 @@ VIDEO_SUFFIXES = (".mp4", ".gif")
 
 def _check_frame(frame: NDArray[np.uint8], shape: tuple[int, ...] | None, index: int) -> None:
     if frame.dtype != np.uint8 or frame.ndim != 3 or frame.shape[2] != 3:
-        raise ValueError(f"frame {index} must be a uint8 H×W×3 array, got dtype {frame.dtype} shape {frame.shape}")
+        raise ValueError(
+            f"frame {index} must be a uint8 H×W×3 array, got dtype {frame.dtype} shape {frame.shape}"
+        )
     if shape is not None and frame.shape != shape:
-        raise ValueError(f"frame {index} has shape {frame.shape} but the first frame has {shape}; all must match")
+        raise ValueError(
+            f"frame {index} has shape {frame.shape} but the first frame has {shape}; all must match"
+        )
 
 
 def _write(path: Path, frames: list[NDArray[np.uint8]], fps: float) -> None:
@@ -44,7 +48,9 @@ def _write(path: Path, frames: list[NDArray[np.uint8]], fps: float) -> None:
             writer.append_data(frame)
 
 
-def write_video(path: str | os.PathLike[str], frames: Iterable[NDArray[np.uint8]], fps: float = 10.0) -> Path:
+def write_video(
+    path: str | os.PathLike[str], frames: Iterable[NDArray[np.uint8]], fps: float = 10.0
+) -> Path:
     """Write ``frames`` to ``path`` (.mp4 or .gif), atomically.
 
     An mp4 that ffmpeg cannot write (no ffmpeg binary, codec missing) falls back to a GIF with
@@ -64,9 +70,13 @@ def write_video(path: str | os.PathLike[str], frames: Iterable[NDArray[np.uint8]
     """
     target = Path(path)
     if target.suffix.lower() not in VIDEO_SUFFIXES:
-        raise ValueError(f"video path {str(target)!r} must end in one of {', '.join(VIDEO_SUFFIXES)}")
+        raise ValueError(
+            f"video path {str(target)!r} must end in one of {', '.join(VIDEO_SUFFIXES)}"
+        )
     if not target.parent.is_dir():
-        raise ValueError(f"cannot write video {str(target)!r}: folder {str(target.parent)!r} does not exist")
+        raise ValueError(
+            f"cannot write video {str(target)!r}: folder {str(target.parent)!r} does not exist"
+        )
     if target.is_dir():
         raise ValueError(f"cannot write video {str(target)!r}: it is a folder")
     if not (isinstance(fps, (int, float)) and np.isfinite(fps) and fps > 0):
@@ -78,7 +88,9 @@ def write_video(path: str | os.PathLike[str], frames: Iterable[NDArray[np.uint8]
         _check_frame(frame, frames[0].shape if i else None, i)
     target = target.with_suffix(target.suffix.lower())
     if target.suffix == ".mp4" and (frames[0].shape[0] % 2 or frames[0].shape[1] % 2):
-        raise ValueError(f"mp4 needs even frame sizes, got {frames[0].shape[1]}×{frames[0].shape[0]}; use .gif or crop")
+        raise ValueError(
+            f"mp4 needs even frame sizes, got {frames[0].shape[1]}×{frames[0].shape[0]}; use .gif or crop"
+        )
     try:
         return _write_atomic(target, frames, fps)
     except (RuntimeError, OSError, ImportError) as exc:
@@ -90,7 +102,9 @@ def write_video(path: str | os.PathLike[str], frames: Iterable[NDArray[np.uint8]
 
 
 def _write_atomic(target: Path, frames: list[NDArray[np.uint8]], fps: float) -> Path:
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=target.suffix, dir=target.parent)
+    fd, tmp_name = tempfile.mkstemp(
+        prefix=f".{target.stem}.", suffix=target.suffix, dir=target.parent
+    )
     os.close(fd)
     tmp = Path(tmp_name)
     try:

@@ -36,16 +36,16 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # off-screen rendering without a display (Mesa on CPU)
 
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-from numpy.typing import NDArray  # noqa: E402
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
 
-from nlswarm_mj import model_paths as mp  # noqa: E402
-from nlswarm_mj import overlay  # noqa: E402
-from nlswarm_mj.agents import BICYCLE_STEER_ANGLES, SPECS  # noqa: E402
-from nlswarm_mj.backends.base import StepReport  # noqa: E402
-from nlswarm_mj.config import WorldConfig  # noqa: E402
-from nlswarm_mj.swarm_model import compile_swarm  # noqa: E402
+from nlswarm_mj import model_paths as mp
+from nlswarm_mj import overlay
+from nlswarm_mj.agents import BICYCLE_STEER_ANGLES, SPECS
+from nlswarm_mj.backends.base import StepReport
+from nlswarm_mj.config import WorldConfig
+from nlswarm_mj.swarm_model import compile_swarm
 
 log = logging.getLogger(__name__)
 
@@ -53,7 +53,11 @@ PHYSICS_TIMESTEP = 0.005
 """Target physics step (s); the actual one divides control_dt exactly."""
 
 _FEATURES = ("x", "y", "theta", "v", "omega", "steer", "vx", "vy")
-_DIVERGENCE_WARNINGS = {mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL}
+_DIVERGENCE_WARNINGS = {
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+}
 _SPAWN_TRIES = 2000
 
 
@@ -127,7 +131,13 @@ class MujocoBackend:
                 self._steer_qpos[i] = m.jnt_qposadr[m.joint(pre + mp.BICYCLE_STEER_JOINT).id]
         rays = cfg.lidar_rays
         self._lidar_adr = np.array(
-            [[m.sensor_adr[m.sensor(mp.agent_prefix(i) + mp.LIDAR_SENSOR.format(r=r)).id] for r in range(rays)] for i in range(n)],
+            [
+                [
+                    m.sensor_adr[m.sensor(mp.agent_prefix(i) + mp.LIDAR_SENSOR.format(r=r)).id]
+                    for r in range(rays)
+                ]
+                for i in range(n)
+            ],
             dtype=np.int64,
         )
         # geom -> owning agent (-1: world); walls/obstacles are world geoms other than the floor
@@ -141,9 +151,12 @@ class MujocoBackend:
         self._holo_idx = np.flatnonzero(self._is_holo)
         self._bike_idx = np.flatnonzero(self._types == "bicycle")
         self._holo_yaw_ctrl = np.array(
-            [m.actuator(mp.agent_prefix(i) + mp.HOLONOMIC_ACTUATORS[2]).id for i in self._holo_idx], dtype=np.int64
+            [m.actuator(mp.agent_prefix(i) + mp.HOLONOMIC_ACTUATORS[2]).id for i in self._holo_idx],
+            dtype=np.int64,
         )
-        self._obs_cols = [np.array([_FEATURES.index(c) for c in SPECS[t].observation]) for t in cfg.agent_types]
+        self._obs_cols = [
+            np.array([_FEATURES.index(c) for c in SPECS[t].observation]) for t in cfg.agent_types
+        ]
 
     def _build_action_tables(self) -> None:
         """Per type: actuator ids (n_t × 2) and a table action -> the two set-points."""
@@ -154,8 +167,12 @@ class MujocoBackend:
         bike_v = cfg.bicycle_speed / mp.BICYCLE_WHEEL_RADIUS
         tables = {
             "holonomic": np.array([[0.0, s], [0.0, -s], [-s, 0.0], [s, 0.0]]),
-            "tank": np.array([[wheel_v, wheel_v], [-wheel_v, -wheel_v], [-wheel_w, wheel_w], [wheel_w, -wheel_w]]),
-            "bicycle": np.array([[0.0, bike_v], [0.0, -bike_v]] + [[a, bike_v] for a in BICYCLE_STEER_ANGLES]),
+            "tank": np.array(
+                [[wheel_v, wheel_v], [-wheel_v, -wheel_v], [-wheel_w, wheel_w], [wheel_w, -wheel_w]]
+            ),
+            "bicycle": np.array(
+                [[0.0, bike_v], [0.0, -bike_v]] + [[a, bike_v] for a in BICYCLE_STEER_ANGLES]
+            ),
         }
         names = {
             "holonomic": mp.HOLONOMIC_ACTUATORS[:2],
@@ -166,13 +183,20 @@ class MujocoBackend:
         for t in ("holonomic", "tank", "bicycle"):
             idx = np.flatnonzero(self._types == t)
             if len(idx):
-                ids = np.array([[m.actuator(mp.agent_prefix(i) + a).id for a in names[t]] for i in idx], dtype=np.int64)
+                ids = np.array(
+                    [[m.actuator(mp.agent_prefix(i) + a).id for a in names[t]] for i in idx],
+                    dtype=np.int64,
+                )
                 self._groups.append((idx, ids, tables[t]))
         self._n_actions = np.array([len(SPECS[t].actions) for t in cfg.agent_types])
 
     # --- reset ---------------------------------------------------------------------------------
     def _footprint(self) -> float:
-        reach = self.config.bicycle_wheelbase / 2.0 + mp.BICYCLE_WHEEL_RADIUS if "bicycle" in self.config.agent_types else 0.0
+        reach = (
+            self.config.bicycle_wheelbase / 2.0 + mp.BICYCLE_WHEEL_RADIUS
+            if "bicycle" in self.config.agent_types
+            else 0.0
+        )
         return max(self.config.agent_radius, reach)
 
     def _grid_poses(self) -> NDArray[np.float64]:
@@ -192,7 +216,10 @@ class MujocoBackend:
         for i in range(cfg.n_agents):
             for _ in range(_SPAWN_TRIES):
                 p = rng.uniform(-lim, lim, size=2)
-                if any(abs(p[0] - o.x) < o.half_x + r + gap and abs(p[1] - o.y) < o.half_y + r + gap for o in cfg.obstacles):
+                if any(
+                    abs(p[0] - o.x) < o.half_x + r + gap and abs(p[1] - o.y) < o.half_y + r + gap
+                    for o in cfg.obstacles
+                ):
                     continue
                 if placed and np.min(np.linalg.norm(np.asarray(placed) - p, axis=1)) < 2 * r + gap:
                     continue
@@ -210,10 +237,14 @@ class MujocoBackend:
         arr = np.asarray(poses, dtype=np.float64)
         n = self.config.n_agents
         if arr.shape != (n, 3) or not np.isfinite(arr).all():
-            raise ValueError(f"poses must be a finite {n}×3 array of x, y, theta; got shape {arr.shape}")
+            raise ValueError(
+                f"poses must be a finite {n}×3 array of x, y, theta; got shape {arr.shape}"
+            )
         half = self.config.arena_size / 2.0
         if np.abs(arr[:, :2]).max() >= half:
-            raise ValueError(f"poses must lie inside the arena (|x|, |y| < {half} m); got {arr[:, :2].tolist()}")
+            raise ValueError(
+                f"poses must lie inside the arena (|x|, |y| < {half} m); got {arr[:, :2].tolist()}"
+            )
         return arr
 
     def reset(self, rng: np.random.Generator, poses: NDArray[np.float64] | None = None) -> None:
@@ -231,7 +262,12 @@ class MujocoBackend:
             a = self._qpos_adr[f]
             half = poses[f, 2] / 2.0
             d.qpos[a], d.qpos[a + 1], d.qpos[a + 2] = poses[f, 0], poses[f, 1], self._root_z[f]
-            d.qpos[a + 3], d.qpos[a + 4], d.qpos[a + 5], d.qpos[a + 6] = np.cos(half), 0.0, 0.0, np.sin(half)
+            d.qpos[a + 3], d.qpos[a + 4], d.qpos[a + 5], d.qpos[a + 6] = (
+                np.cos(half),
+                0.0,
+                0.0,
+                np.sin(half),
+            )
         mujoco.mj_forward(m, d)
         self._diverged = False
         self._warn_counts = self._warning_counts()
@@ -243,7 +279,9 @@ class MujocoBackend:
     def _check_actions(self, actions: NDArray[np.int64]) -> NDArray[np.int64]:
         a = np.asarray(actions)
         if a.shape != (self.config.n_agents,) or not np.issubdtype(a.dtype, np.integer):
-            raise ValueError(f"actions must be {self.config.n_agents} integers, one per agent; got {actions!r}")
+            raise ValueError(
+                f"actions must be {self.config.n_agents} integers, one per agent; got {actions!r}"
+            )
         bad = (a < 0) | (a >= self._n_actions)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
@@ -305,8 +343,16 @@ class MujocoBackend:
             out[f, 0], out[f, 1] = d.qpos[qa], d.qpos[qa + 1]
             out[f, 2] = np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
             out[f, 6], out[f, 7] = d.qvel[va], d.qvel[va + 1]
-            wx, wy, wz = d.qvel[va + 3], d.qvel[va + 4], d.qvel[va + 5]  # body-frame angular velocity
-            out[f, 4] = 2.0 * (qx * qz - qw * qy) * wx + 2.0 * (qy * qz + qw * qx) * wy + (1.0 - 2.0 * (qx * qx + qy * qy)) * wz
+            wx, wy, wz = (
+                d.qvel[va + 3],
+                d.qvel[va + 4],
+                d.qvel[va + 5],
+            )  # body-frame angular velocity
+            out[f, 4] = (
+                2.0 * (qx * qz - qw * qy) * wx
+                + 2.0 * (qy * qz + qw * qx) * wy
+                + (1.0 - 2.0 * (qx * qx + qy * qy)) * wz
+            )
         b = self._bike_idx
         if len(b):
             out[b, 5] = d.qpos[self._steer_qpos[b]]
@@ -334,9 +380,15 @@ class MujocoBackend:
             _use_egl_if_asked()
             vis = self.model.vis.global_
             if not (0 < width <= vis.offwidth and 0 < height <= vis.offheight):
-                raise ValueError(f"render size {width}×{height} px outside 1..{vis.offwidth}×1..{vis.offheight}")
+                raise ValueError(
+                    f"render size {width}×{height} px outside 1..{vis.offwidth}×1..{vis.offheight}"
+                )
             renderer = mujoco.Renderer(self.model, height=height, width=width)
-            for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION, mujoco.mjtRndFlag.mjRND_SKYBOX):
+            for flag in (
+                mujoco.mjtRndFlag.mjRND_SHADOW,
+                mujoco.mjtRndFlag.mjRND_REFLECTION,
+                mujoco.mjtRndFlag.mjRND_SKYBOX,
+            ):
                 renderer.scene.flags[flag] = False
             self._renderers[key] = renderer
             if not self._gl_logged:
@@ -350,7 +402,7 @@ class MujocoBackend:
             from OpenGL import GL
 
             log.debug("GL_RENDERER: %s", GL.glGetString(GL.GL_RENDERER))
-        except Exception as exc:  # the log line is a diagnostic, never a reason to fail a render
+        except Exception as exc:  # noqa: BLE001 - a diagnostic log line must never fail a render
             log.debug("GL_RENDERER unknown (%s)", exc)
 
     def render(
@@ -371,19 +423,33 @@ class MujocoBackend:
         self.model.cam_fovy[self._camera] = extent * max(1.0, height / width)
         renderer.update_scene(self.data, camera=self._camera, scene_option=self._scene_option)
         frame = renderer.render().copy()
-        to_px = lambda xy: overlay.world_to_pixel(xy, cfg.arena_size, width, height, overlay.TOP_VIEW_MARGIN)  # noqa: E731
+        to_px = lambda xy: overlay.world_to_pixel(
+            xy, cfg.arena_size, width, height, overlay.TOP_VIEW_MARGIN
+        )
         ppm = overlay.pixels_per_metre(cfg.arena_size, width, height, overlay.TOP_VIEW_MARGIN)
         if trails is not None:
             for i, trail in enumerate(trails):
                 if trail is not None and len(trail):
-                    overlay.draw_polyline(frame, to_px(np.asarray(trail)[:, :2]), overlay.AGENT_COLORS[self._types[i]], alpha=0.8)
+                    overlay.draw_polyline(
+                        frame,
+                        to_px(np.asarray(trail)[:, :2]),
+                        overlay.AGENT_COLORS[self._types[i]],
+                        alpha=0.8,
+                    )
         if targets is not None:
             tg = np.asarray(targets, dtype=np.float64)
             for i in range(min(len(tg), cfg.n_agents)):
                 if np.isfinite(tg[i]).all():
                     x, y = to_px(tg[i, :2])
-                    overlay.draw_cross(frame, x, y, max(2.0, 0.12 * ppm), overlay.AGENT_COLORS[self._types[i]], thickness=2)
-        scale = max(1, int(round(cfg.agent_radius * ppm / 5.0)))
+                    overlay.draw_cross(
+                        frame,
+                        x,
+                        y,
+                        max(2.0, 0.12 * ppm),
+                        overlay.AGENT_COLORS[self._types[i]],
+                        thickness=2,
+                    )
+        scale = max(1, round(cfg.agent_radius * ppm / 5.0))
         for i, (x, y) in enumerate(to_px(self.poses()[:, :2])):
             overlay.draw_label(frame, x, y, str(i), (0, 0, 0), scale=scale)
         return frame

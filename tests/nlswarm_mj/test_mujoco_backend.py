@@ -32,7 +32,9 @@ def _angle_diff(a: float, b: float) -> float:
     return (a - b + math.pi) % (2 * math.pi) - math.pi
 
 
-@pytest.mark.parametrize(("action", "direction"), [(0, (0, 1)), (1, (0, -1)), (2, (-1, 0)), (3, (1, 0))])
+@pytest.mark.parametrize(
+    ("action", "direction"), [(0, (0, 1)), (1, (0, -1)), (2, (-1, 0)), (3, (1, 0))]
+)
 def test_holonomic_translates_without_turning(action: int, direction: tuple[int, int]) -> None:
     backend = _backend("holonomic")
     backend.reset(np.random.default_rng(0), poses=np.array([[0.0, 0.0, 0.6]]))
@@ -43,7 +45,9 @@ def test_holonomic_translates_without_turning(action: int, direction: tuple[int,
     assert along == pytest.approx(2.0 * backend.config.holonomic_speed, rel=0.05)
     assert np.linalg.norm(moved - along * np.array(direction)) < 0.02
     obs = backend.observations()[0]  # x, y, vx, vy
-    np.testing.assert_allclose(obs[2:], np.array(direction) * backend.config.holonomic_speed, atol=0.05)
+    np.testing.assert_allclose(
+        obs[2:], np.array(direction) * backend.config.holonomic_speed, atol=0.05
+    )
 
 
 @pytest.mark.parametrize("heading", [0.0, 2.2])
@@ -54,7 +58,7 @@ def test_tank_forward_moves_along_its_heading(heading: float) -> None:
     step = poses[-1, 0, :2] - np.array([-1.0, -1.0])
     assert abs(_angle_diff(math.atan2(step[1], step[0]), heading)) < math.radians(3)
     assert np.linalg.norm(step) == pytest.approx(2.0 * backend.config.tank_speed, rel=0.15)
-    x, y, theta, v, omega = backend.observations()[0]
+    *_, v, omega = backend.observations()[0]
     assert v == pytest.approx(backend.config.tank_speed, rel=0.15)
     assert abs(omega) < 0.1
 
@@ -67,7 +71,9 @@ def test_tank_rotate_turns_in_place(action: int, sign: float) -> None:
     turned = np.unwrap(np.concatenate([[0.0], poses[:, 0, 2]]))[-1]
     assert turned == pytest.approx(sign * backend.config.tank_turn_rate * 1.0, rel=0.15)
     assert np.linalg.norm(poses[:, 0, :2] - 0.5, axis=1).max() < 0.03
-    assert backend.observations()[0][4] == pytest.approx(sign * backend.config.tank_turn_rate, rel=0.1)
+    assert backend.observations()[0][4] == pytest.approx(
+        sign * backend.config.tank_turn_rate, rel=0.1
+    )
 
 
 def _fit_circle(xy: np.ndarray) -> float:
@@ -86,14 +92,18 @@ def test_bicycle_drives_a_circle_of_radius_wheelbase_over_tan_steer(action: int)
     assert _fit_circle(poses[5:, 0, :2]) == pytest.approx(expected, rel=0.25)
     turned = np.unwrap(np.concatenate([[0.0], poses[:, 0, 2]]))[-1]
     assert math.copysign(1.0, turned) == math.copysign(1.0, steer)  # left steering turns left
-    assert backend.observations()[0][3] == pytest.approx(steer, abs=0.05)  # the steering hinge angle
+    assert backend.observations()[0][3] == pytest.approx(
+        steer, abs=0.05
+    )  # the steering hinge angle
 
 
 def test_bicycle_forward_and_backward_drive_straight() -> None:
     backend = _backend("bicycle")
     backend.reset(np.random.default_rng(0), poses=np.array([[0.0, 0.0, math.pi / 2]]))
     fwd = _drive(backend, 0, 1.5)[-1, 0]
-    assert fwd[1] == pytest.approx(1.5 * backend.config.bicycle_speed, rel=0.2) and abs(fwd[0]) < 0.05
+    assert (
+        fwd[1] == pytest.approx(1.5 * backend.config.bicycle_speed, rel=0.2) and abs(fwd[0]) < 0.05
+    )
     back = _drive(backend, 1, 3.0)[-1, 0]
     assert back[1] < -0.8 and abs(back[0]) < 0.15
 
@@ -113,10 +123,15 @@ def test_rangefinder_reads_the_distance_to_a_wall_it_faces(agent_type: str) -> N
 def test_rangefinder_sees_other_robots_but_not_itself() -> None:
     backend = _backend("tank", "bicycle", "holonomic")
     r = backend.config.agent_radius
-    backend.reset(np.random.default_rng(0), poses=np.array([[0.0, 0.0, 0.0], [1.5, 0.0, 0.0], [0.0, -1.0, 0.0]]))
+    backend.reset(
+        np.random.default_rng(0),
+        poses=np.array([[0.0, 0.0, 0.0], [1.5, 0.0, 0.0], [0.0, -1.0, 0.0]]),
+    )
     ranges = backend.lidar()
     assert ranges[0, 0] == pytest.approx(1.5 - r, abs=0.03)  # tank sees the bicycle's hull ahead
-    assert ranges[0, 6] == pytest.approx(1.0 - r, abs=0.03)  # ray 6 of 8 points to -y: the holonomic
+    assert ranges[0, 6] == pytest.approx(
+        1.0 - r, abs=0.03
+    )  # ray 6 of 8 points to -y: the holonomic
     assert ranges[1, 4] == pytest.approx(1.5 - r, abs=0.03)  # bicycle sees the tank behind it
     assert np.all(ranges > r)  # no ray hits its own wheels or hull
 
@@ -125,7 +140,9 @@ def test_obstacle_is_seen_and_counts_as_a_collision() -> None:
     backend = _backend("holonomic", obstacles=(Obstacle(2.0, 0.0, 0.3, 0.3),))
     backend.reset(np.random.default_rng(0), poses=np.array([[0.5, 0.0, 0.0]]))
     assert backend.lidar()[0, 0] == pytest.approx(2.0 - 0.3 - 0.5, abs=0.03)
-    hits = [backend.step(np.array([3])).collisions[0] for _ in range(15)]  # "right" = +x, into the box
+    hits = [
+        backend.step(np.array([3])).collisions[0] for _ in range(15)
+    ]  # "right" = +x, into the box
     assert hits[0] == 0 and max(hits) == 1
 
 
@@ -143,7 +160,10 @@ def test_collision_is_reported_when_driving_into_a_wall(agent_type: str) -> None
 
 def test_robots_touching_each_other_both_report_a_collision() -> None:
     backend = _backend("holonomic", "holonomic", "holonomic")
-    backend.reset(np.random.default_rng(0), poses=np.array([[-0.5, 0.0, 0.0], [0.5, 0.0, 0.0], [0.0, 3.0, 0.0]]))
+    backend.reset(
+        np.random.default_rng(0),
+        poses=np.array([[-0.5, 0.0, 0.0], [0.5, 0.0, 0.0], [0.0, 3.0, 0.0]]),
+    )
     report = backend.step(np.array([3, 2, 0]))  # 0 moves right, 1 left: they meet; 2 moves up alone
     for _ in range(5):
         report = backend.step(np.array([3, 2, 0]))
@@ -206,7 +226,9 @@ def test_render_shows_each_agent_in_its_type_colour_with_overlays() -> None:
     assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8
     px = world_to_pixel(poses[:, :2], backend.config.arena_size, 320, 240, TOP_VIEW_MARGIN)
     for (x, y), t in zip(px, backend.config.agent_types):
-        patch = frame[int(y) - 3 : int(y) + 4, int(x) + 2 : int(x) + 4].reshape(-1, 3).astype(int)  # beside the label
+        patch = (
+            frame[int(y) - 3 : int(y) + 4, int(x) + 2 : int(x) + 4].reshape(-1, 3).astype(int)
+        )  # beside the label
         colour = patch[np.argmax(patch.max(axis=1) - patch.min(axis=1))]
         assert np.argmax(colour) == np.argmax(AGENT_COLORS[t]), (t, colour)
     targets = np.array([[3.0, -3.0], [np.nan, np.nan], [-3.0, -3.0]])

@@ -60,7 +60,9 @@ SWARMS = {
     "bicycle": WorldConfig(("bicycle",) * 4),
     "mixed": WorldConfig(("holonomic", "tank", "bicycle") * 2),
     "obstacles": WorldConfig(
-        ("holonomic", "tank", "bicycle") * 2, arena_size=6.0, obstacles=(Obstacle(1.0, 1.0), Obstacle(-1.5, 0.5, 0.5, 0.2))
+        ("holonomic", "tank", "bicycle") * 2,
+        arena_size=6.0,
+        obstacles=(Obstacle(1.0, 1.0), Obstacle(-1.5, 0.5, 0.5, 0.2)),
     ),
 }
 
@@ -79,6 +81,8 @@ def test_swarm_steps_two_seconds_of_random_actions_without_warnings(name: str) -
     assert np.all(np.abs(poses[:, :2]) < config.arena_size / 2)
     # wheeled robots stay upright: the chassis z axis still points up
     for i in np.flatnonzero(np.array(config.agent_types) != "holonomic"):
-        zaxis = backend.data.xmat[backend.model.body(f"{mp.agent_prefix(i)}{mp.ROOT_BODY}").id].reshape(3, 3)[:, 2]
+        zaxis = backend.data.xmat[
+            backend.model.body(f"{mp.agent_prefix(i)}{mp.ROOT_BODY}").id
+        ].reshape(3, 3)[:, 2]
         assert zaxis[2] > 0.98
     backend.close()

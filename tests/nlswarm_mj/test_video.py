@@ -42,7 +42,9 @@ def test_existing_file_is_replaced(tmp_path: Path) -> None:
     ("name", "message"),
     [("missing/v.mp4", "does not exist"), ("v.avi", "must end in"), ("v.txt", "must end in")],
 )
-def test_bad_paths_are_refused_with_a_clear_message(tmp_path: Path, name: str, message: str) -> None:
+def test_bad_paths_are_refused_with_a_clear_message(
+    tmp_path: Path, name: str, message: str
+) -> None:
     with pytest.raises(ValueError, match=message):
         write_video(tmp_path / name, _frames(2))
 
@@ -51,7 +53,9 @@ def test_bad_frames_are_refused(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="at least one frame"):
         write_video(tmp_path / "v.mp4", [])
     with pytest.raises(ValueError, match="first frame"):
-        write_video(tmp_path / "v.mp4", [np.zeros((4, 4, 3), np.uint8), np.zeros((6, 4, 3), np.uint8)])
+        write_video(
+            tmp_path / "v.mp4", [np.zeros((4, 4, 3), np.uint8), np.zeros((6, 4, 3), np.uint8)]
+        )
     with pytest.raises(ValueError, match="uint8"):
         write_video(tmp_path / "v.mp4", [np.zeros((4, 4, 3), np.float32)])
     with pytest.raises(ValueError, match="fps"):
