@@ -184,17 +184,21 @@ class CognitiveMapLearner:
         return winner_take_all(self.utilities(nodes, goals), self.gate(mask, len(self._nodes(nodes))))
 
     # ---- goals -----------------------------------------------------------------------------------
-    def goal_embedding(self, node_sets: Sequence[Sequence[int]]) -> torch.Tensor:
+    def goal_embedding(self, node_sets: Sequence[Sequence[int]] | ArrayLike) -> torch.Tensor:
         """Goal states s* for goals that are sets of nodes: the mean embedding of each set.
 
         Used when several nodes are equally good, e.g. every heading bin of the target cell.
 
         Args:
-            node_sets: one non-empty sequence of node indices per agent.
+            node_sets: one non-empty sequence of node indices per agent; a rectangular int array
+                (B, k) is embedded in one vectorised call.
 
         Returns:
             Shape (B, dim).
         """
+        if isinstance(node_sets, (np.ndarray, torch.Tensor)) and node_sets.ndim == 2 and node_sets.shape[1] > 0:
+            sets = self._nodes(torch.as_tensor(node_sets).reshape(-1)).reshape(node_sets.shape)
+            return self.W_q[:, sets].mean(dim=2).T
         rows = []
         for i, node_set in enumerate(node_sets):
             if len(node_set) == 0:

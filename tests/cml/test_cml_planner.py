@@ -1,0 +1,93 @@
+"""Planner options: plain = the paper's CML; lookahead helps a heading-conditioned lattice; loops are broken."""
+
+import numpy as np
+import pytest
+
+from cml.graphs import HeadingLattice, rollout
+from cml.model import CognitiveMapLearner
+from cml.planner import Planner, action_successors
+from cml.reference import ShortestPathPolicy
+from cml.replay import ReplayBuffer
+from cml.train import TrainConfig, random_walks, train
+
+
+def test_plain_planner_is_exactly_the_papers_act():
+    model = CognitiveMapLearner(40, 6, dim=32, seed=0)
+    rng = np.random.default_rng(1)
+    nodes, goals = rng.integers(40, size=(2, 300))
+    mask = (rng.random((300, 6)) < 0.6).astype(np.int8)
+    mask[np.arange(300), rng.integers(6, size=300)] = 1
+    assert np.array_equal(Planner(model).act(nodes, goals, mask), model.act(nodes, goals, mask))
+
+
+def test_lookahead_never_picks_a_masked_first_action():
+    model = CognitiveMapLearner(40, 6, dim=32, seed=0)
+    rng = np.random.default_rng(2)
+    nodes, goals = rng.integers(40, size=(2, 300))
+    mask = np.zeros((300, 6), dtype=np.int8)
+    mask[np.arange(300), rng.integers(6, size=300)] = 1  # exactly one permitted action each
+    chosen = Planner(model, lookahead=3).act(nodes, goals, mask)
+    assert mask[np.arange(300), chosen].all()
+
+
+def test_revisit_memory_rules_out_the_action_already_taken_at_a_node_until_the_goal_changes():
+    model = CognitiveMapLearner(10, 4, dim=16, seed=0)
+    planner = Planner(model, revisit_memory=4)
+    first = planner.act([3], [7])
+    second = planner.act([3], [7])  # back at node 3 with the same goal: a different action
+    assert second[0] != first[0]
+    third = planner.act([3], [8])  # new goal: memory cleared, the greedy choice again
+    assert third[0] == model.act([3], [8])[0]
+    planner.act([3], [8])
+    planner.reset()
+    assert planner.act([3], [8])[0] == third[0]
+    with pytest.raises(ValueError, match="lookahead must be >= 1"):
+        Planner(model, lookahead=0)
+
+
+def test_action_successors_recovers_the_heading_structure_of_the_codes():
+    lattice = HeadingLattice(4, 4, 4)
+    data = random_walks(lattice.world, 100, 30, seed=0)
+    follows = action_successors(*data, lattice.world.n_actions)
+    heading_of = np.arange(16) // 4
+    move_of = np.arange(16) % 4
+    heading_after = (heading_of + np.select([move_of == 2, move_of == 3], [1, -1], 0)) % 4
+    expected = heading_after[:, None] == heading_of[None, :]
+    assert not (follows & ~expected).any()  # never an impossible sequence
+    assert follows.sum() >= 0.9 * expected.sum()  # nearly all possible ones seen
+
+
+@pytest.fixture(scope="module")
+def lattice_run():
+    lattice = HeadingLattice(6, 6, 4, heading_conditioned=True)
+    world = lattice.world
+    data = random_walks(world, 200, 31, seed=0)
+    buffer = ReplayBuffer(10_000, seed=0)
+    buffer.add(*data)
+    n = 10 * len(buffer) // 32
+    config = TrainConfig(batch_size=32, n_minibatches=n, eval_every=n, patience=0, seed=0)
+    model = config.new_model(world.n_states, world.n_actions)
+    train(model, buffer, lambda m: {"mean_final_distance": 0.0}, config, progress=False)
+    rng = np.random.default_rng(3)
+    starts, cells = rng.integers(world.n_states, size=400), rng.integers(36, size=400)
+    goals = lattice.cell_nodes(cells)
+    keep = ~(goals == starts[:, None]).any(axis=1)
+    return lattice, model, action_successors(*data, world.n_actions), starts[keep], goals[keep]
+
+
+def success_rate(lattice_run, lookahead: int) -> float:
+    lattice, model, successors, starts, goals = lattice_run
+    planner = Planner(model, lookahead=lookahead, successors=successors)
+    act = lambda n, g, m: planner.act(n, model.goal_embedding(g), m)  # noqa: E731
+    result = rollout(lattice.world, act, starts, goals, max_steps=100)
+    shortest = ShortestPathPolicy(lattice.world.table).distances(starts, goals)
+    ok = result.reached
+    assert result.steps[ok].sum() / shortest[ok].sum() <= 1.35
+    return float(ok.mean())
+
+
+def test_two_step_lookahead_beats_greedy_on_a_heading_lattice(lattice_run):
+    # Measured (6x6x4 lattice, 200 walks of 31 steps, 10 epochs, seed 0): greedy 0.964, k=2 0.997.
+    greedy, lookahead = success_rate(lattice_run, 1), success_rate(lattice_run, 2)
+    assert lookahead >= greedy
+    assert lookahead >= 0.98
