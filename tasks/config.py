@@ -14,14 +14,23 @@ total), or the paper's fixed order (agent i to point i)."""
 class FormationConfig:
     """Geometry of formations and how agents are assigned to them.
 
+    A minimum above its preferred value is read as the preferred one: that length is never
+    shrunk (``spacing=0.5`` stays 0.5 m).
+
     Raises:
         ValueError: a length that is not positive (margin: negative), or an unknown assignment.
     """
 
     spacing: float = 1.0
-    """Distance between neighbouring targets along the outline (m); a minimum for ``around``."""
+    """Preferred distance between neighbouring targets along the outline (m); at least this for
+    ``around``; shrunk towards ``min_spacing`` only where the shape would not fit."""
+    min_spacing: float = 0.6
+    """Smallest spacing a formation is shrunk to (m): two robot radii (0.2 m) plus a 0.2 m gap."""
     around_distance: float = 1.5
-    """Closest approach of an ``around`` formation to its object (m): the outline's inradius."""
+    """Preferred closest approach of an ``around`` formation to its object (m), the outline's
+    inradius; shrunk towards ``min_around_distance`` only where the shape would not fit."""
+    min_around_distance: float = 0.6
+    """Smallest around distance (m): the object agent keeps the neighbours' ``min_spacing``."""
     side_gap: float = 1.0
     """Gap from the object to the near edge of a shape beside it (``left_of`` ... ``below``, m)."""
     arena_size: float = 10.0
@@ -34,7 +43,11 @@ class FormationConfig:
     """How far a moving object may go before a tracker assigns agents afresh (m); inf: never."""
 
     def __post_init__(self) -> None:
-        for name in ("spacing", "around_distance", "side_gap", "arena_size", "reassign_distance"):
+        lengths = (
+            "spacing", "min_spacing", "around_distance", "min_around_distance", "side_gap",
+            "arena_size", "reassign_distance",
+        )
+        for name in lengths:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and value > 0 and not math.isnan(value)):
                 raise ValueError(f"{name} must be a number > 0 (m), got {value!r}")

@@ -17,11 +17,19 @@ unless the spacing needs a larger one). A line has no inside: "a line around age
 horizontal line through agent K, K in the gap in its middle, its two neighbours
 ``around_distance`` from it and the others ``spacing`` apart (with an odd count the extra agent
 is on the right).
+
+Fitting: ``spacing`` and ``around_distance`` are preferred lengths. Where the shape at them
+does not fit at its place, both are shrunk by one scale (:mod:`tasks.fitting`) to the largest
+formation that fits, never below ``min_spacing`` and ``min_around_distance``; only if that does
+not fit either is the command refused. The placement rules stay as they are while shrinking: a
+formation around agent K stays centred on K (near a wall it shrinks, and is refused rather than
+moved off K), one at a place stays inset against that place's walls, one beside an object keeps
+its gap from it.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -29,7 +37,15 @@ from numpy.typing import ArrayLike, NDArray
 from tasks.assignment import assign
 from tasks.command import Command
 from tasks.config import FormationConfig
-from tasks.placement import anchored_centre, beside_place, bounds_of, check_fits, side_centre
+from tasks.fitting import largest_fitting_scale, shrunk_lengths, smallest_scale
+from tasks.placement import (
+    anchored_centre,
+    beside_place,
+    bounds_of,
+    check_fits,
+    outline_fits,
+    side_centre,
+)
 from tasks.shapes import MIN_POINTS, is_closed, outline, shape_points, size_around, size_for_spacing
 
 
@@ -53,6 +69,13 @@ class Formation:
     """Index K of the object agent, or None when the object is a place."""
     size: float
     """Circumradius of a closed shape, or the line's half-length (m)."""
+    spacing: float
+    """The spacing it was laid out with (m): neighbours are at least this far apart along the
+    outline (exactly, unless the around distance needs a larger shape)."""
+    around_distance: float
+    """The around distance it was laid out with (m); unused unless it is laid around its centre."""
+    scale: float
+    """How far it was shrunk to fit (:mod:`tasks.fitting`): 1 at the preferred lengths."""
 
     @property
     def formation_agents(self) -> NDArray[np.intp]:
@@ -62,9 +85,9 @@ class Formation:
     def translated(self, offset: ArrayLike) -> Formation:
         """The same formation, same assignment, moved by ``offset`` (m)."""
         offset = np.asarray(offset, dtype=float)
-        return Formation(
-            self.command, self.targets + offset, self.assignment, self.points + offset,
-            self.centre + offset, self.outline + offset, self.object_agent, self.size,
+        return replace(
+            self, targets=self.targets + offset, points=self.points + offset,
+            centre=self.centre + offset, outline=self.outline + offset,
         )
 
     def reassigned(self, positions: NDArray[np.float64], method: str) -> Formation:
@@ -76,15 +99,17 @@ def _matched(
     formation: Formation, agents: NDArray[np.intp], positions: NDArray[np.float64], method: str
 ) -> Formation:
     """``formation`` with ``agents`` matched to its points by ``method``."""
-    order = assign(positions[agents], formation.points, method)
     assignment = np.full(len(positions), -1, dtype=np.intp)
-    assignment[agents] = order
-    targets = np.full((len(positions), 2), np.nan)
-    targets[agents] = formation.points[order]
-    return Formation(
-        formation.command, targets, assignment, formation.points, formation.centre,
-        formation.outline, formation.object_agent, formation.size,
-    )
+    assignment[agents] = assign(positions[agents], formation.points, method)
+    return with_assignment(formation, assignment)
+
+
+def with_assignment(formation: Formation, assignment: NDArray[np.intp]) -> Formation:
+    """``formation`` with agent i sent to point ``assignment[i]`` (-1: no target, a NaN row)."""
+    targets = np.full((len(assignment), 2), np.nan)
+    agents = assignment >= 0
+    targets[agents] = formation.points[assignment[agents]]
+    return replace(formation, targets=targets, assignment=assignment.copy())
 
 
 def check_positions(positions: ArrayLike) -> NDArray[np.float64]:
@@ -116,37 +141,123 @@ def check_object_agent(command: Command, n_agents: int) -> int | None:
     return agent
 
 
-def check_inside(formation: Formation, config: FormationConfig) -> None:
-    """Refuse a placed formation whose outline leaves the arena less its margin.
-
-    Raises:
-        ValueError: naming the formation, its size, where it would reach and the room there is.
-    """
+def _description(formation: Formation) -> str:
+    """How a refusal names the formation: shape, count, preposition, object, centre."""
     command, (x, y) = formation.command, formation.centre
     where = command.preposition.replace("_", " ")
-    description = (
+    return (
         f"a {command.shape} of {len(formation.points)} agents {where} {command.object} "
         f"(centre {x:.2f}, {y:.2f} m)"
     )
-    check_fits(formation.outline, config.arena_size, config.margin, description)
 
 
 def _local_layout(
-    shape: str, n_points: int, around: bool, config: FormationConfig
+    shape: str, n_points: int, around: bool, spacing: float, around_distance: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
     """Points, outline and size of the shape relative to its centre."""
     if not is_closed(shape) and around:
         n_left = n_points // 2
-        left = -(config.around_distance + config.spacing * np.arange(n_left))[::-1]
-        right = config.around_distance + config.spacing * np.arange(n_points - n_left)
+        left = -(around_distance + spacing * np.arange(n_left))[::-1]
+        right = around_distance + spacing * np.arange(n_points - n_left)
         x = np.concatenate([left, right])
         points = np.stack([x, np.zeros_like(x)], axis=1)
         return points, points[[0, -1]].copy(), float(x[-1] - x[0]) / 2.0
     if around:
-        size = size_around(shape, n_points, config.spacing, config.around_distance)
+        size = size_around(shape, n_points, spacing, around_distance)
     else:
-        size = size_for_spacing(shape, n_points, config.spacing)
+        size = size_for_spacing(shape, n_points, spacing)
     return shape_points(shape, n_points, size), outline(shape, size), size
+
+
+def _placed(
+    command: Command,
+    n_agents: int,
+    agents: NDArray[np.intp],
+    object_xy: NDArray[np.float64] | None,
+    config: FormationConfig,
+    scale: float,
+) -> Formation:
+    """The formation for ``agents`` at ``scale``, placed by the preposition, not yet assigned."""
+    object_agent = command.agent
+    centred_on_agent = object_agent is not None and command.preposition in ("around", "at")
+    around = _is_around(command)
+    spacing, around_distance = shrunk_lengths(config, scale)
+    local_points, local_outline, size = _local_layout(
+        command.shape, len(agents), around, spacing, around_distance
+    )
+    bounds = bounds_of(local_outline)
+    if object_xy is not None and centred_on_agent:
+        centre = np.array(object_xy, dtype=float)
+    elif command.preposition in ("around", "at"):
+        centre = anchored_centre(command.object, bounds, config.arena_size, config.margin)
+    elif object_xy is not None:
+        centre = side_centre(command.preposition, object_xy, bounds, config.side_gap)
+    else:
+        centre = beside_place(
+            command.preposition, command.object, bounds, config.arena_size, config.margin,
+            config.side_gap,
+        )
+    return Formation(
+        command=command,
+        targets=np.full((n_agents, 2), np.nan),
+        assignment=np.full(n_agents, -1, dtype=np.intp),
+        points=local_points + centre,
+        centre=centre,
+        outline=local_outline + centre,
+        object_agent=object_agent,
+        size=float(size),
+        spacing=spacing,
+        around_distance=around_distance,
+        scale=scale,
+    )
+
+
+def _is_around(command: Command) -> bool:
+    """Whether the shape is laid around its centre, so the around distance sizes it."""
+    return command.preposition == "around" or (
+        command.agent is not None and command.preposition == "at"
+    )
+
+
+def fitted_formation(
+    command: Command,
+    n_agents: int,
+    agents: NDArray[np.intp],
+    object_xy: NDArray[np.float64] | None,
+    config: FormationConfig,
+) -> Formation:
+    """The largest formation for ``agents`` that fits at its place, not yet assigned.
+
+    Args:
+        command: what to form; its object agent, if any, is at ``object_xy``.
+        n_agents: size of the swarm (rows of the targets).
+        agents: indices of the formation agents, one point each.
+        object_xy: the object agent's position (m), or None when the object is a place.
+        config: preferred and minimum lengths, arena and margin.
+
+    Raises:
+        ValueError: even at the minimum lengths the shape does not fit; the message gives those
+            lengths, the shape's size and span there, and the room the arena leaves.
+    """
+
+    def at(scale: float) -> Formation:
+        return _placed(command, n_agents, agents, object_xy, config, scale)
+
+    def fits(scale: float) -> bool:
+        return outline_fits(at(scale).outline, config.arena_size, config.margin)
+
+    smallest = smallest_scale(config)
+    scale = largest_fitting_scale(fits, smallest)
+    if scale is not None:
+        return at(scale)
+    tightest = at(smallest)
+    lengths = f"at the smallest spacing {tightest.spacing:.2f} m"
+    if _is_around(command):
+        lengths += f" and around distance {tightest.around_distance:.2f} m"
+    check_fits(
+        tightest.outline, config.arena_size, config.margin, f"{_description(tightest)} {lengths}"
+    )
+    raise AssertionError("check_fits passed a formation that outline_fits refused")
 
 
 def formation_targets(
@@ -157,19 +268,34 @@ def formation_targets(
     Args:
         command: what to form (DESIGN.md's schema).
         positions: ``N × 2`` current (x, y) of agents 0..N-1 (m), arena coordinates.
-        config: spacing, distances, arena and assignment method.
+        config: preferred and minimum lengths, arena and assignment method.
 
     Returns:
-        The :class:`Formation`, targets NaN for the object agent.
+        The :class:`Formation`, targets NaN for the object agent; shrunk (``scale`` < 1) where
+        the preferred lengths do not fit.
 
     Raises:
         ValueError: bad positions, an object agent the swarm lacks, fewer formation agents than
             the shape needs (the message gives the minimum), or a shape that does not fit in the
-            arena at that place (the message gives its size and the room).
+            arena at that place even shrunk to the minimum lengths (the message gives those
+            lengths, its size there and the room).
     """
     positions = check_positions(positions)
     n_agents = len(positions)
     object_agent = check_object_agent(command, n_agents)
+    agents = formation_agents(command, n_agents)
+    object_xy = None if object_agent is None else positions[object_agent]
+    unmatched = fitted_formation(command, n_agents, agents, object_xy, config)
+    return _matched(unmatched, agents, positions, config.assignment)
+
+
+def formation_agents(command: Command, n_agents: int) -> NDArray[np.intp]:
+    """The agents that form the shape: all but the object agent, ascending.
+
+    Raises:
+        ValueError: fewer than the shape needs; the message gives the minimum.
+    """
+    object_agent = command.agent
     agents = np.array([i for i in range(n_agents) if i != object_agent], dtype=np.intp)
     needed = MIN_POINTS[command.shape]
     if len(agents) < needed:
@@ -181,32 +307,4 @@ def formation_targets(
             f"got {len(agents)}{excluded}; "
             f"use a swarm of at least {needed + (object_agent is not None)} agents"
         )
-
-    centred_on_agent = object_agent is not None and command.preposition in ("around", "at")
-    around = centred_on_agent or command.preposition == "around"
-    local_points, local_outline, size = _local_layout(command.shape, len(agents), around, config)
-    bounds = bounds_of(local_outline)
-    if centred_on_agent:
-        centre = positions[object_agent].copy()
-    elif command.preposition in ("around", "at"):
-        centre = anchored_centre(command.object, bounds, config.arena_size, config.margin)
-    elif object_agent is not None:
-        centre = side_centre(command.preposition, positions[object_agent], bounds, config.side_gap)
-    else:
-        centre = beside_place(
-            command.preposition, command.object, bounds, config.arena_size, config.margin,
-            config.side_gap,
-        )
-
-    unmatched = Formation(
-        command=command,
-        targets=np.full((n_agents, 2), np.nan),
-        assignment=np.full(n_agents, -1, dtype=np.intp),
-        points=local_points + centre,
-        centre=centre,
-        outline=local_outline + centre,
-        object_agent=object_agent,
-        size=float(size),
-    )
-    check_inside(unmatched, config)
-    return _matched(unmatched, agents, positions, config.assignment)
+    return agents

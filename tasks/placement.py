@@ -96,6 +96,17 @@ def beside_place(
     return centre
 
 
+FIT_TOLERANCE: float = 1e-9
+"""How far an outline may poke past the arena less its margin and still fit (m): rounding only."""
+
+
+def outline_fits(outline: NDArray[np.float64], arena_size: float, margin: float) -> bool:
+    """Whether a placed outline (arena coordinates, m) stays ``margin`` inside the walls."""
+    room = arena_size / 2.0 - margin + FIT_TOLERANCE
+    x_min, x_max, y_min, y_max = bounds_of(outline)
+    return min(x_min, y_min) >= -room and max(x_max, y_max) <= room
+
+
 def check_fits(
     outline: NDArray[np.float64], arena_size: float, margin: float, description: str
 ) -> None:
@@ -105,21 +116,21 @@ def check_fits(
         outline: the placed outline, ``K × 2`` (m).
         arena_size: side of the arena (m).
         margin: clearance from the walls (m).
-        description: what was placed, for the message, e.g. "a square at top_left".
+        description: what was placed, for the message, e.g. "a square at top_left at the
+            smallest spacing 0.60 m".
 
     Raises:
         ValueError: saying how big the shape is, where it would reach and how much room there is.
     """
+    if outline_fits(outline, arena_size, margin):
+        return
     room = arena_size / 2.0 - margin
     x_min, x_max, y_min, y_max = bounds_of(outline)
-    tolerance = 1e-9
-    if min(x_min, y_min) >= -room - tolerance and max(x_max, y_max) <= room + tolerance:
-        return
     width, height = x_max - x_min, y_max - y_min
     raise ValueError(
         f"{description} does not fit in the arena: the shape is {width:.2f} m wide and "
         f"{height:.2f} m tall and would span x {x_min:.2f}..{x_max:.2f} m, "
         f"y {y_min:.2f}..{y_max:.2f} m, but the {arena_size:g} m arena less its "
         f"{margin:g} m margin leaves {-room:.2f}..{room:.2f} m ({2 * room:.2f} m) on each axis; "
-        "use fewer agents, a smaller spacing or another place"
+        "use fewer agents, smaller minimum lengths or another place"
     )

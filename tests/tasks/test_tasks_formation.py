@@ -71,7 +71,8 @@ def test_around_agent_k_keeps_every_target_at_the_distance(
     others = np.delete(formation.targets, k, axis=0)
     assert not np.isnan(others).any()
     np.testing.assert_allclose(formation.centre, (x, y))
-    assert np.min(np.linalg.norm(others - (x, y), axis=1)) >= CONFIG.around_distance - 1e-9
+    assert formation.around_distance >= CONFIG.min_around_distance
+    assert np.min(np.linalg.norm(others - (x, y), axis=1)) >= formation.around_distance - 1e-9
     assert _inside(formation.outline)
 
 
@@ -156,13 +157,16 @@ def test_an_agent_that_does_not_exist_is_refused() -> None:
 
 def test_a_shape_that_does_not_fit_says_how_big_it_is_and_how_much_room_there_is() -> None:
     with pytest.raises(ValueError) as error:
-        formation_targets(Command("line", "at", "center"), _swarm(12))
+        formation_targets(Command("line", "at", "center"), _swarm(40))
     message = str(error.value)
-    assert "a line of 12 agents at center" in message
-    assert "11.00 m wide" in message and "-5.50..5.50" in message and "9.00 m" in message
+    assert "a line of 40 agents at center (centre 0.00, 0.00 m) at the smallest spacing 0.60 m" in (
+        message
+    )
+    assert "23.40 m wide" in message and "-11.70..11.70" in message and "9.00 m" in message
     positions = _swarm(10)
     positions[1] = (4.0, 0.0)
-    with pytest.raises(ValueError, match=r"around agent 1 .* does not fit in the arena"):
+    around = r"around agent 1 .* smallest spacing 0.60 m and around distance 0.60 m does not fit"
+    with pytest.raises(ValueError, match=around):
         formation_targets(Command("circle", "around", "agent 1"), positions)
     with pytest.raises(ValueError, match="left of left"):
         formation_targets(Command("circle", "left_of", "left"), _swarm(6))

@@ -69,13 +69,15 @@ def test_a_formation_at_a_place_does_not_move() -> None:
     np.testing.assert_array_equal(moved.targets, tracker.formation.targets)
 
 
-def test_a_move_that_takes_the_shape_out_of_the_arena_is_refused_and_the_old_targets_kept() -> None:
+def test_a_move_where_even_the_smallest_shape_does_not_fit_keeps_the_old_targets() -> None:
     positions = _swarm(10)
     tracker = FormationTracker(Command("circle", "around", "agent 2"), positions)
     before = tracker.formation
     positions[2] = (4.2, 0.0)
-    with pytest.raises(ValueError, match="does not fit in the arena"):
-        tracker.update(positions)
+    assert tracker.update(positions) is before
     assert tracker.formation is before
+    assert tracker.refusal is not None and "does not fit in the arena" in tracker.refusal
+    positions[2] = (0.0, 0.0)
+    assert tracker.update(positions).scale == 1.0 and tracker.refusal is None
     with pytest.raises(ValueError, match="made for 10 agents, got positions for 9"):
         tracker.update(positions[:9])
