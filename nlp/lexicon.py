@@ -1,0 +1,319 @@
+"""The parser's word lists: every surface word it knows, with its kind and canonical value.
+
+The canonical values come from ``tasks.command`` (SHAPES, PREPOSITIONS, PLACES); these tables
+only map English words onto them, so adding a shape is one edit in ``tasks/`` plus its words
+here (DESIGN.md). Each kind is its own small vocabulary, and the stop-words are part of the
+table on purpose: a word that is *exactly* a stop-word ("for", "from", "round") is never
+fuzzily read as a nearby concept ("four", "form", "around" → circle).
+
+Decisions where the schema is silent (documented in ``nlp/__init__.py`` too):
+
+* ``around``-words ("around", "surround", "encircle", "orbit", "flank", ...) imply a circle
+  when no shape is named ("gather around agent 3" → circle around agent 3).
+* "line up" implies a line when no other shape is named ("line up in a square" → square).
+* Shapes the controller cannot build ("rectangle", "oval", "octagon", ...) are refused with a
+  suggestion of the nearest shape it can build, never silently swapped.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+from tasks.command import PLACES, PREPOSITIONS, SHAPES
+
+
+class Kind(Enum):
+    """What role a word can play in a command."""
+
+    SHAPE = "shape"  # value: a canonical shape
+    UNKNOWN_SHAPE = "unknown_shape"  # value: the nearest buildable shape, for "did you mean"
+    AROUND = "around"  # relation word meaning 'around' (implies a circle if no shape is named)
+    RELATION = "relation"  # value: above / below (words that need no "of")
+    SIDE = "side"  # value: left / right / top / bottom (a place, or a relation before "of")
+    CORNER = "corner"  # value: a corner place named by one word ("northwest")
+    CORNER_WORD = "corner_word"  # "corner": needs a vertical and a horizontal side
+    CENTER = "center"  # the middle: a place, or "agent K in the middle of a <shape>"
+    INSIDE = "inside"  # "inside", "within": like CENTER but never the object of a relation
+    OF = "of"  # joins a side to its object ("left of", "north of", "top of")
+    AGENT = "agent"  # a singular agent noun: wants a number
+    COLLECTIVE = "collective"  # the swarm itself ("robots", "everyone", "each", "all")
+    NUMBER_MARK = "number_mark"  # "number", "no", "#": introduces an agent number
+    CARDINAL = "cardinal"  # value: int
+    ORDINAL = "ordinal"  # value: int
+    SCALE = "scale"  # value: int multiplier ("hundred")
+    TOO_BIG = "too_big"  # "thousand", "million", "infinity": numbers no swarm has
+    FRACTION = "fraction"  # "half", "point", "minus": not a whole non-negative number
+    LAST = "last"  # "the last robot": the number depends on the swarm size
+    SIDED = "sided"  # "five-sided", "five-pointed": consumes the number before it
+    UP = "up"  # "line up"
+    NEGATION = "negation"  # "don't", "stop", "cancel": not a command to carry out
+    QUESTION = "question"  # wh-words opening a question
+    UNSUPPORTED = "unsupported"  # value: why ("between", "behind", "in front of")
+    FILLER = "filler"  # stop-words and politeness: carry no slot
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One surface word: its kind and, where it has one, its canonical value."""
+
+    word: str
+    kind: Kind
+    value: str | int | None = None
+
+
+_SHAPE_WORDS: dict[str, tuple[str, ...]] = {
+    "circle": ("circle", "circles", "circular", "ring", "rings", "loop", "circlet"),
+    "square": ("square", "squares", "box", "boxes", "quadrate"),
+    "triangle": ("triangle", "triangles", "triangular", "trigon"),
+    "line": ("line", "lines", "row", "rows", "column", "columns", "queue", "file", "linear",
+             "lined", "lining"),
+    "pentagon": ("pentagon", "pentagons", "pentagonal"),
+    "hexagon": ("hexagon", "hexagons", "hexagonal", "hex"),
+    "diamond": ("diamond", "diamonds", "rhombus", "rhomb", "rhombic", "lozenge"),
+    "star": ("star", "stars", "starry"),
+}
+
+_UNKNOWN_SHAPES: dict[str, str] = {
+    "rectangle": "square", "rectangular": "square", "oblong": "square", "cube": "square",
+    "trapezoid": "square", "trapezium": "square", "quadrilateral": "square",
+    "oval": "circle", "ellipse": "circle", "elliptical": "circle", "sphere": "circle",
+    "semicircle": "circle", "arc": "circle", "crescent": "circle", "donut": "circle",
+    "spiral": "circle", "cylinder": "circle", "globe": "circle",
+    "octagon": "hexagon", "heptagon": "hexagon", "septagon": "hexagon", "nonagon": "hexagon",
+    "decagon": "hexagon", "dodecagon": "hexagon", "dodecahedron": "hexagon",
+    "polygon": "hexagon", "octahedron": "diamond", "parallelogram": "diamond",
+    "kite": "diamond", "rhomboid": "diamond", "pyramid": "triangle", "cone": "triangle",
+    "tetrahedron": "triangle", "wedge": "triangle", "pentagram": "star", "hexagram": "star",
+    "asterisk": "star", "heart": "circle", "cross": "star", "arrow": "triangle",
+    "zigzag": "line", "wave": "line", "curve": "line", "helix": "circle",
+    "cuboid": "square", "prism": "triangle", "blob": "circle", "smiley": "circle",
+}
+
+_AROUND_WORDS = (
+    "around", "round", "surround", "surrounds", "surrounding", "surrounded", "encircle",
+    "encircles", "encircling", "encircled", "enclose", "encloses", "enclosing", "circling",
+    "orbit", "orbits", "orbiting", "flank", "flanks", "flanking", "guard", "guarding",
+    "protect", "protecting", "escort", "escorting", "envelop", "enveloping", "encompass",
+    "encompassing", "ringing", "circumscribe",
+)
+
+_RELATION_WORDS: dict[str, str] = {
+    "above": "above", "over": "above", "atop": "above", "overhead": "above",
+    "below": "below", "under": "below", "underneath": "below", "beneath": "below",
+    "beneth": "below",
+}
+
+_SIDE_WORDS: dict[str, tuple[str, ...]] = {
+    "left": ("left", "leftmost", "lefthand", "west", "western", "westward", "westwards",
+             "westerly"),
+    "right": ("right", "rightmost", "righthand", "east", "eastern", "eastward", "eastwards",
+              "easterly"),
+    "top": ("top", "topmost", "upper", "uppermost", "north", "northern", "northward",
+            "northwards", "northerly"),
+    "bottom": ("bottom", "bottommost", "lower", "lowermost", "south", "southern", "southward",
+               "southwards", "southerly"),
+}
+
+_CORNER_WORDS: dict[str, tuple[str, ...]] = {
+    "top_left": ("northwest", "northwestern", "topleft", "upperleft"),
+    "top_right": ("northeast", "northeastern", "topright", "upperright"),
+    "bottom_left": ("southwest", "southwestern", "bottomleft", "lowerleft"),
+    "bottom_right": ("southeast", "southeastern", "bottomright", "lowerright"),
+}
+
+_CENTER_WORDS = (
+    "center", "centre", "middle", "central", "centrally", "centered", "centred", "centering",
+    "centring", "midpoint", "origin", "midst", "centerpoint", "centrepoint", "mid",
+)
+_INSIDE_WORDS = ("inside", "within", "amid", "amidst", "interior", "enclosed")
+
+_AGENT_NOUNS = (
+    "agent", "robot", "bot", "unit", "drone", "rover", "member", "vehicle", "droid", "machine",
+    "node", "roboter", "automaton", "car", "buggy", "tank", "bicycle", "bike", "player",
+)
+_COLLECTIVE_WORDS = (
+    "agents", "robots", "bots", "units", "drones", "rovers", "members", "vehicles", "droids",
+    "machines", "nodes", "cars", "tanks", "bikes", "players",
+    "swarm", "swarms", "team", "group", "fleet", "squad", "squadron", "everyone", "everybody",
+    "all", "each", "every", "any", "other", "others", "rest", "remaining", "both", "whole",
+    "entire", "yall", "guys", "folks", "crew", "you", "yourselves",
+)
+_NUMBER_MARKS = ("number", "no", "nr", "num", "id", "#", "numbered", "labelled", "labeled",
+                 "called", "named", "tagged", "designated")
+
+_CARDINALS: dict[str, int] = {
+    "zero": 0, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7,
+    "eight": 8, "nine": 9, "ten": 10, "eleven": 11, "twelve": 12, "thirteen": 13,
+    "fourteen": 14, "fifteen": 15, "sixteen": 16, "seventeen": 17, "eighteen": 18,
+    "nineteen": 19, "twenty": 20, "thirty": 30, "forty": 40, "fourty": 40, "fifty": 50,
+    "sixty": 60, "seventy": 70, "eighty": 80, "ninety": 90,
+}
+_ORDINALS: dict[str, int] = {
+    "zeroth": 0, "first": 1, "second": 2, "third": 3, "fourth": 4, "fifth": 5, "sixth": 6,
+    "seventh": 7, "eighth": 8, "ninth": 9, "tenth": 10, "eleventh": 11, "twelfth": 12,
+    "thirteenth": 13, "fourteenth": 14, "fifteenth": 15, "sixteenth": 16, "seventeenth": 17,
+    "eighteenth": 18, "nineteenth": 19, "twentieth": 20, "thirtieth": 30, "fortieth": 40,
+    "fiftieth": 50, "sixtieth": 60, "seventieth": 70, "eightieth": 80, "ninetieth": 90,
+}
+_SCALES: dict[str, int] = {"hundred": 100, "hundredth": 100}
+_TOO_BIG = ("thousand", "thousandth", "million", "millionth", "billion", "trillion",
+            "zillion", "gazillion", "bazillion", "googol", "infinity", "infinite", "infinitely")
+_FRACTIONS = ("half", "halves", "quarter", "point", "minus", "negative", "decimal", "fraction",
+              "percent", "plus", "times", "squared", "root", "pi", "nan", "null", "none")
+_LAST = ("last", "final", "penultimate", "next", "previous", "nearest", "closest",
+         "farthest", "furthest", "random", "some", "another")
+_SIDED = ("sided", "sides", "edged", "edges", "cornered", "corners", "pointed", "points",
+          "angled", "angles", "vertices", "vertex", "gon")
+_NEGATIONS = ("not", "dont", "doesnt", "never", "cancel", "stop", "abort", "cease", "halt",
+              "quit", "undo", "nevermind", "shouldnt", "wont", "cant", "cannot", "without",
+              "neither", "nor")
+_QUESTIONS = ("what", "why", "who", "whom", "whose", "when", "where", "which", "how",
+              "whats", "wheres", "whos", "hows")
+_UNSUPPORTED: dict[str, str] = {
+    "between": "a shape between two objects is not supported",
+    "behind": "'behind' depends on which way an agent faces; say left of/right of/above/below",
+    "front": "'in front of' depends on which way an agent faces; say left of/right of/"
+             "above/below",
+    "ahead": "'ahead of' depends on which way an agent faces; say left of/right of/above/below",
+    "diagonal": "diagonal relations are not supported; say left of/right of/above/below",
+    "diagonally": "diagonal relations are not supported; say left of/right of/above/below",
+}
+
+_FILLERS = (
+    # articles, pronouns, auxiliaries
+    "a", "an", "the", "this", "that", "these", "those", "it", "its", "them", "they", "their",
+    "there", "here", "we", "us", "our", "i", "me", "my", "mine", "your", "yours", "he", "she",
+    "his", "her", "him", "do", "does", "did", "doing", "done", "be", "is", "are", "am", "was",
+    "were", "been", "being", "have", "has", "had", "having", "can", "could", "would", "will",
+    "shall", "should", "may", "might", "must", "let", "lets", "ok", "okay", "alright",
+    # prepositions and conjunctions that carry no slot
+    "to", "for", "with", "by", "on", "in", "at", "into", "onto", "as", "and", "or", "but",
+    "then", "also", "so", "now", "just", "too", "than", "via", "toward", "towards", "upon",
+    "out", "off", "away", "down", "near", "nearby", "next", "beside", "besides", "alongside",
+    "along", "close", "closely", "across", "against", "along", "throughout", "per", "if",
+    "while", "after", "before", "once", "again", "there", "where", "whereever", "wherever",
+    "like", "such", "some", "kind", "sort", "type", "style", "way", "manner", "fashion",
+    # politeness, urgency
+    "please", "pls", "plz", "kindly", "thanks", "thank", "thx", "hey", "hi", "hello", "yo",
+    "quickly", "quick", "fast", "now", "immediately", "asap", "right", "away", "soon",
+    "slowly", "carefully", "gently", "together", "everyone", "folks", "team",
+    # command verbs
+    "form", "forms", "formed", "forming", "make", "makes", "making", "made", "create",
+    "creating", "build", "building", "arrange", "arranged", "arranging", "assemble",
+    "assembled", "assembling", "gather", "gathered", "gathering", "group", "grouped",
+    "organize", "organise", "organized", "organised", "put", "putting", "place", "placed",
+    "placing", "position", "positioned", "positioning", "set", "setup", "lay", "laid", "get",
+    "got", "getting", "go", "goes", "going", "move", "moving", "moved", "come", "coming",
+    "take", "taking", "drive", "driving", "head", "stand", "standing", "stay", "staying",
+    "spread", "align", "aligned", "aligning", "deploy", "deployed", "deploying", "want",
+    "wanna", "need", "needs", "would", "love", "try", "attempt", "show", "draw", "trace",
+    "shape", "shaped", "shapes", "formation", "formations", "pattern", "configuration",
+    "layout", "figure", "outline", "arrangement", "perimeter", "cluster", "huddle",
+    "assume", "adopt", "become", "turn", "fall", "keep", "hold", "start", "begin",
+    "navigate", "travel", "proceed", "relocate", "reposition", "rearrange", "regroup",
+    # size and manner words
+    "nice", "big", "small", "large", "little", "tight", "wide", "perfect", "neat", "proper",
+    "straight", "regular", "equal", "equally", "even", "evenly", "spaced", "spacing", "nicely",
+    "good", "great", "giant", "huge", "tiny", "compact", "loose", "exact", "exactly",
+    "single", "simple", "basic", "new", "same",
+    # places' filler nouns and the arena itself
+    "side", "edge", "border", "boundary", "wall", "end", "half", "part", "portion", "area",
+    "region", "zone", "quadrant", "section", "sector", "margin", "hand", "spot", "location",
+    "point", "position", "arena", "field", "map", "world", "board", "grid", "floor", "room",
+    "environment", "space", "stage", "workspace", "screen", "playground", "ground", "terrain",
+    "scene", "pitch", "court", "canvas", "frame", "window", "view", "plane", "table",
+    # misc
+    "is", "located", "sits", "sitting", "currently", "standing", "where", "relative",
+    "respect", "regards", "regarding", "thing", "stuff", "guy", "one", "ones", "of",
+    "from", "up", "yourself", "themselves", "itself", "selves", "robotic", "all", "yeah",
+)
+
+# Kinds whose words are looked up only exactly, never by similarity: either they are so
+# short that a typo of them is a different word, or they must never be "found" in noise.
+EXACT_ONLY_KINDS: frozenset[Kind] = frozenset({Kind.NUMBER_MARK, Kind.OF, Kind.UP})
+
+
+def _build() -> dict[str, Entry]:
+    table: dict[str, Entry] = {}
+
+    def add(words: tuple[str, ...] | list[str], kind: Kind, value: str | int | None = None) -> None:
+        for word in words:
+            if word not in table:  # the first kind listed for a word wins
+                table[word] = Entry(word, kind, value)
+
+    for shape, words in _SHAPE_WORDS.items():
+        add(words, Kind.SHAPE, shape)
+    for word, nearest in _UNKNOWN_SHAPES.items():
+        add((word,), Kind.UNKNOWN_SHAPE, nearest)
+    add(_AROUND_WORDS, Kind.AROUND, "around")
+    for word, relation in _RELATION_WORDS.items():
+        add((word,), Kind.RELATION, relation)
+    for side, words in _SIDE_WORDS.items():
+        add(words, Kind.SIDE, side)
+    for corner, words in _CORNER_WORDS.items():
+        add(words, Kind.CORNER, corner)
+    add(("corner", "corners"), Kind.CORNER_WORD)
+    add(_CENTER_WORDS, Kind.CENTER, "center")
+    add(_INSIDE_WORDS, Kind.INSIDE, "center")
+    add(("of", "from"), Kind.OF)
+    add(_AGENT_NOUNS, Kind.AGENT)
+    add(_NUMBER_MARKS, Kind.NUMBER_MARK)
+    for word, value in _CARDINALS.items():
+        add((word,), Kind.CARDINAL, value)
+    for word, value in _ORDINALS.items():
+        add((word,), Kind.ORDINAL, value)
+    for word, value in _SCALES.items():
+        add((word,), Kind.SCALE, value)
+    add(_TOO_BIG, Kind.TOO_BIG)
+    add(_FRACTIONS, Kind.FRACTION)
+    add(_LAST, Kind.LAST)
+    add(_SIDED, Kind.SIDED)
+    add(("up",), Kind.UP)
+    add(_NEGATIONS, Kind.NEGATION)
+    add(_QUESTIONS, Kind.QUESTION)
+    for word, why in _UNSUPPORTED.items():
+        add((word,), Kind.UNSUPPORTED, why)
+    add(_COLLECTIVE_WORDS, Kind.COLLECTIVE)
+    add(_FILLERS, Kind.FILLER)
+    return table
+
+
+LEXICON: dict[str, Entry] = _build()
+"""Every known surface word → its entry."""
+
+SIDE_TO_RELATION: dict[str, str] = {
+    "left": "left_of", "right": "right_of", "top": "above", "bottom": "below",
+}
+"""A side word before "of" names a relation: "north of agent 2" → above agent 2."""
+
+CORNER_OF: dict[frozenset[str], str] = {
+    frozenset({"top", "left"}): "top_left", frozenset({"top", "right"}): "top_right",
+    frozenset({"bottom", "left"}): "bottom_left", frozenset({"bottom", "right"}): "bottom_right",
+}
+"""A vertical and a horizontal side together name a corner ("upper right" → top_right)."""
+
+SIDED_SHAPES: dict[int, str] = {3: "triangle", 4: "square", 5: "pentagon", 6: "hexagon"}
+""""five-sided" names a pentagon; "five-pointed" only decorates a star and names nothing."""
+
+
+def _check_values() -> None:
+    """Every canonical value in the tables is one the task controller knows."""
+    for entry in LEXICON.values():
+        if entry.kind in (Kind.SHAPE, Kind.UNKNOWN_SHAPE):
+            assert entry.value in SHAPES, entry
+        elif entry.kind in (Kind.AROUND, Kind.RELATION):
+            assert entry.value in PREPOSITIONS, entry
+        elif entry.kind in (Kind.SIDE, Kind.CORNER, Kind.CENTER, Kind.INSIDE):
+            assert entry.value in PLACES, entry
+    for relation in SIDE_TO_RELATION.values():
+        assert relation in PREPOSITIONS
+    for place in CORNER_OF.values():
+        assert place in PLACES
+    for shape in SIDED_SHAPES.values():
+        assert shape in SHAPES
+    missing = set(SHAPES) - {e.value for e in LEXICON.values() if e.kind is Kind.SHAPE}
+    assert not missing, f"shapes without words: {missing}"
+
+
+_check_values()

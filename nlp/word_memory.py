@@ -1,0 +1,100 @@
+"""Typo-robust word → concept lookup: a hyperdimensional item memory over the lexicon.
+
+Every surface word of :data:`nlp.lexicon.LEXICON` (concept words *and* stop-words) is stored
+as its character n-gram hypervector. A word of the input is encoded the same way and read as
+the nearest stored word if that one is similar enough; otherwise it is unknown (and ignored,
+but remembered for "did you mean"). The stop-words compete in the same memory, so "for" is
+read as the filler "for", never as "four", and "round" stays a relation word.
+
+An exact hit is read from a dictionary first: its own stored vector is identical to the
+query, so the item memory would return it anyway (``tests`` check this); the dictionary only
+saves the matrix product on the common path.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache, lru_cache
+
+import numpy as np
+
+from nlp.hypervectors import ItemMemory, NgramEncoder
+from nlp.lexicon import EXACT_ONLY_KINDS, LEXICON, Entry
+
+DIM = 4096
+"""Hypervector dimension: noise between unrelated words ~ 1/sqrt(DIM) ≈ 0.016."""
+
+SEED = 20260412
+"""Seed of the letter atoms; fixed so the parser is deterministic across runs and machines."""
+
+MIN_FUZZY_LENGTH = 4
+"""Words shorter than this are looked up exactly only: a typo of "two" is another word."""
+
+
+def accept_threshold(length: int) -> float:
+    """Similarity a word of ``length`` letters needs to its nearest lexicon word to be read as it.
+
+    Short words share a larger fraction of n-grams by chance, so they need more.
+    """
+    return 0.58 if length <= 4 else 0.5 if length <= 6 else 0.45
+
+
+SUGGEST_THRESHOLD = 0.3
+"""Similarity above which an unknown word's nearest concept word is offered as "did you mean"."""
+
+CONTEXT_THRESHOLD = 0.36
+"""Similarity enough for an unknown word when its place in the sentence allows only a few kinds.
+
+Before a number only an agent noun fits ("agnet 3"), before "of" only a side ("rigth of"),
+and when no shape is named only a shape word can supply one: the small vocabulary of that
+slot is searched with this lower bar, so a typo is read where a general lookup must refuse.
+"""
+
+
+@dataclass(frozen=True)
+class Reading:
+    """How one input word was read."""
+
+    word: str
+    entry: Entry | None  # None: unknown word
+    similarity: float
+    nearest: str  # the most similar lexicon word (for suggestions), even when not accepted
+
+
+@cache
+def _memory() -> tuple[NgramEncoder, ItemMemory]:
+    """The encoder and the item memory over the whole lexicon, built once on first use."""
+    encoder = NgramEncoder(DIM, SEED)
+    words = [w for w, e in LEXICON.items() if e.kind not in EXACT_ONLY_KINDS]
+    return encoder, ItemMemory(words, encoder.encode_many(words))
+
+
+@lru_cache(maxsize=4096)
+def read_word(word: str) -> Reading:
+    """Read one lower-case word as a lexicon entry, tolerating typos.
+
+    Returns:
+        The reading; ``entry`` is None when no lexicon word is similar enough.
+    """
+    entry = LEXICON.get(word)
+    if entry is not None:
+        return Reading(word, entry, 1.0, word)
+    encoder, memory = _memory()
+    sims = memory.similarities(encoder.encode(word))[0]
+    best = int(np.argmax(sims))
+    nearest, similarity = memory.labels[best], float(sims[best])
+    accepted = len(word) >= MIN_FUZZY_LENGTH and similarity >= accept_threshold(len(word))
+    return Reading(word, LEXICON[nearest] if accepted else None, similarity, nearest)
+
+
+@lru_cache(maxsize=4096)
+def nearest_of_kinds(word: str, kinds: frozenset) -> tuple[str | None, float]:
+    """The lexicon word of one of ``kinds`` most similar to ``word`` (a slot's own vocabulary)."""
+    encoder, memory = _memory()
+    sims = memory.similarities(encoder.encode(word))[0]
+    order = np.argsort(-sims)
+    for index in order:
+        label = memory.labels[int(index)]
+        if LEXICON[label].kind in kinds:
+            return label, float(sims[int(index)])
+    return None, 0.0
