@@ -151,22 +151,71 @@ def _description(formation: Formation) -> str:
     )
 
 
-def _local_layout(
+def _line_around_x(n_points: int, spacing: float, around_distance: float) -> NDArray[np.float64]:
+    """x of a line's points relative to the agent in its gap, left to right (m)."""
+    n_left = n_points // 2
+    left = -(around_distance + spacing * np.arange(n_left))[::-1]
+    right = around_distance + spacing * np.arange(n_points - n_left)
+    return np.concatenate([left, right])
+
+
+def _local_outline(
     shape: str, n_points: int, around: bool, spacing: float, around_distance: float
-) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
-    """Points, outline and size of the shape relative to its centre."""
+) -> tuple[NDArray[np.float64], float]:
+    """Outline and size of the shape relative to its centre (all a fit check needs)."""
     if not is_closed(shape) and around:
-        n_left = n_points // 2
-        left = -(around_distance + spacing * np.arange(n_left))[::-1]
-        right = around_distance + spacing * np.arange(n_points - n_left)
-        x = np.concatenate([left, right])
-        points = np.stack([x, np.zeros_like(x)], axis=1)
-        return points, points[[0, -1]].copy(), float(x[-1] - x[0]) / 2.0
+        x = _line_around_x(n_points, spacing, around_distance)[[0, -1]]
+        return np.stack([x, np.zeros(2)], axis=1), float(x[1] - x[0]) / 2.0
     if around:
         size = size_around(shape, n_points, spacing, around_distance)
     else:
         size = size_for_spacing(shape, n_points, spacing)
-    return shape_points(shape, n_points, size), outline(shape, size), size
+    return outline(shape, size), size
+
+
+def _local_points(
+    shape: str, n_points: int, around: bool, spacing: float, around_distance: float, size: float
+) -> NDArray[np.float64]:
+    """The shape's points relative to its centre, for the size :func:`_local_outline` gave."""
+    if not is_closed(shape) and around:
+        x = _line_around_x(n_points, spacing, around_distance)
+        return np.stack([x, np.zeros_like(x)], axis=1)
+    return shape_points(shape, n_points, size)
+
+
+def _centre(
+    command: Command,
+    object_xy: NDArray[np.float64] | None,
+    local_outline: NDArray[np.float64],
+    config: FormationConfig,
+) -> NDArray[np.float64]:
+    """Where the preposition puts the centre of a shape with this outline (m)."""
+    bounds = bounds_of(local_outline)
+    if object_xy is not None and command.preposition in ("around", "at"):
+        return np.array(object_xy, dtype=float)
+    if command.preposition in ("around", "at"):
+        return anchored_centre(command.object, bounds, config.arena_size, config.margin)
+    if object_xy is not None:
+        return side_centre(command.preposition, object_xy, bounds, config.side_gap)
+    return beside_place(
+        command.preposition, command.object, bounds, config.arena_size, config.margin,
+        config.side_gap,
+    )
+
+
+def _placed_outline(
+    command: Command,
+    n_points: int,
+    object_xy: NDArray[np.float64] | None,
+    config: FormationConfig,
+    scale: float,
+) -> NDArray[np.float64]:
+    """The placed outline at ``scale`` (m, arena coordinates): the cheap half of :func:`_placed`."""
+    spacing, around_distance = shrunk_lengths(config, scale)
+    local_outline, _ = _local_outline(
+        command.shape, n_points, _is_around(command), spacing, around_distance
+    )
+    return local_outline + _centre(command, object_xy, local_outline, config)
 
 
 def _placed(
@@ -178,25 +227,15 @@ def _placed(
     scale: float,
 ) -> Formation:
     """The formation for ``agents`` at ``scale``, placed by the preposition, not yet assigned."""
-    object_agent = command.agent
-    centred_on_agent = object_agent is not None and command.preposition in ("around", "at")
     around = _is_around(command)
     spacing, around_distance = shrunk_lengths(config, scale)
-    local_points, local_outline, size = _local_layout(
+    local_outline, size = _local_outline(
         command.shape, len(agents), around, spacing, around_distance
     )
-    bounds = bounds_of(local_outline)
-    if object_xy is not None and centred_on_agent:
-        centre = np.array(object_xy, dtype=float)
-    elif command.preposition in ("around", "at"):
-        centre = anchored_centre(command.object, bounds, config.arena_size, config.margin)
-    elif object_xy is not None:
-        centre = side_centre(command.preposition, object_xy, bounds, config.side_gap)
-    else:
-        centre = beside_place(
-            command.preposition, command.object, bounds, config.arena_size, config.margin,
-            config.side_gap,
-        )
+    local_points = _local_points(
+        command.shape, len(agents), around, spacing, around_distance, size
+    )
+    centre = _centre(command, object_xy, local_outline, config)
     return Formation(
         command=command,
         targets=np.full((n_agents, 2), np.nan),
@@ -204,7 +243,7 @@ def _placed(
         points=local_points + centre,
         centre=centre,
         outline=local_outline + centre,
-        object_agent=object_agent,
+        object_agent=command.agent,
         size=float(size),
         spacing=spacing,
         around_distance=around_distance,
@@ -244,7 +283,8 @@ def fitted_formation(
         return _placed(command, n_agents, agents, object_xy, config, scale)
 
     def fits(scale: float) -> bool:
-        return outline_fits(at(scale).outline, config.arena_size, config.margin)
+        placed = _placed_outline(command, len(agents), object_xy, config, scale)
+        return outline_fits(placed, config.arena_size, config.margin)
 
     smallest = smallest_scale(config)
     scale = largest_fitting_scale(fits, smallest)

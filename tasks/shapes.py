@@ -22,6 +22,7 @@ count.
 from __future__ import annotations
 
 import math
+from functools import cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -94,6 +95,7 @@ def outline(shape: str, size: float) -> NDArray[np.float64]:
     return np.vstack([vertices, vertices[:1]]) if is_closed(shape) else vertices
 
 
+@cache
 def unit_perimeter(shape: str) -> float:
     """Length of the outline at size 1 (2π for the circle, 2 for the line)."""
     if shape == "circle":
@@ -112,6 +114,7 @@ def _distance_to_segments(
     return np.linalg.norm(start + t[:, None] * direction - point, axis=1)
 
 
+@cache
 def unit_inradius(shape: str) -> float:
     """Closest approach of the outline to the centre at size 1 (0 for the line).
 
