@@ -177,6 +177,11 @@ class _Swarm:
         self.action_spaces = {name: Discrete(len(SPECS[t].actions)) for name, t in zip(self.agent_names, types)}
         self._low = [self.observation_spaces[name].low for name in self.agent_names]
         self._high = [self.observation_spaces[name].high for name in self.agent_names]
+        self._low_flat, self._high_flat = np.concatenate(self._low), np.concatenate(self._high)
+        self._n_actions_list = self.n_actions.tolist()
+        self._all_permitted = np.ones((n, int(self.n_actions.max())), dtype=np.int8)
+        self._zero_rewards = [0.0] * n
+        self._has_targets = False
         self.gate = (
             LidarGate(types, self.config.lidar_rays, a["clearance"], self.config.agent_radius, self.config.bicycle_wheelbase)
             if a["gating"]
@@ -216,6 +221,8 @@ class _Swarm:
         n = self.config.n_agents
         if targets is None:
             self.targets = np.full((n, 2), np.nan)
+            self._has_targets = False
+            self.rewards = self._zero_rewards
             return
         t = np.asarray(targets, dtype=np.float64)
         if t.shape != (n, 2):
@@ -223,6 +230,7 @@ class _Swarm:
         if np.isinf(t).any():
             raise ValueError("targets must be finite or NaN, got infinite values")
         self.targets = t.copy()
+        self._has_targets = bool(np.isfinite(t).any())
         self.rewards = self._rewards()
 
     def render(self) -> NDArray[np.uint8] | None:
@@ -237,29 +245,32 @@ class _Swarm:
         return self.backend.render(self.args["render_width"], self.args["render_height"], targets, trails)
 
     def _rewards(self) -> list[float]:
+        if not self._has_targets:
+            return self._zero_rewards
         dist = np.linalg.norm(self.backend.poses()[:, :2] - self.targets, axis=1)
         return np.where(np.isnan(dist), 0.0, -dist).tolist()
 
     def _collect(self, collisions: NDArray[np.int32], warnings: list[str], diverged: bool) -> None:
         obs = self.backend.observations()
-        clipped = []
-        for i, o in enumerate(obs):
-            if (o < self._low[i]).any() or (o > self._high[i]).any() or not np.isfinite(o).all():
-                clipped.append(self.agent_names[i])
-                obs[i] = np.clip(np.nan_to_num(o), self._low[i], self._high[i]).astype(np.float32)
-        if clipped:
+        flat = np.concatenate(obs)
+        if not ((flat >= self._low_flat).all() and (flat <= self._high_flat).all()):  # NaN fails too
+            clipped = []
+            for i, o in enumerate(obs):
+                if not ((o >= self._low[i]).all() and (o <= self._high[i]).all()):
+                    clipped.append(self.agent_names[i])
+                    obs[i] = np.clip(np.nan_to_num(o), self._low[i], self._high[i]).astype(np.float32)
             warnings = [*warnings, f"observation out of bounds, clipped: {', '.join(clipped)}"]
         self.observations = obs
         self.rewards = self._rewards()
         if self.gate is not None:
-            poses = self.backend.poses()
-            masks = self.gate.masks(self.backend.lidar(), poses[:, 2])
+            masks = self.gate.masks(self.backend.lidar(), self.backend.poses()[:, 2])
         else:
-            masks = np.ones((self.config.n_agents, int(self.n_actions.max())), dtype=np.int8)
+            masks = self._all_permitted.copy()
         col = collisions.tolist()
+        diverged = bool(diverged)
         self.infos = [
-            {"action_mask": masks[i, :k], "collisions": col[i], "warnings": list(warnings), "diverged": bool(diverged)}
-            for i, k in enumerate(self.n_actions.tolist())
+            {"action_mask": masks[i, :k], "collisions": col[i], "warnings": list(warnings), "diverged": diverged}
+            for i, k in enumerate(self._n_actions_list)
         ]
 
 

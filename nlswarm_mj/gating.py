@@ -87,10 +87,18 @@ class LidarGate:
             body[i, : self.n_actions[i]] = _action_directions(t, self.threshold, bicycle_wheelbase)
             world[i] = t == "holonomic"
         self._direction = body
-        self._world_frame = world
         self._valid = np.arange(width)[None, :] < self.n_actions[:, None]
         self._ray_angles = 2.0 * np.pi * np.arange(lidar_rays) / lidar_rays
         self._cone = cone + 1e-9  # rays exactly at the cone's edge count
+        # Body-frame directions do not change: their covering rays are found once.
+        self._static_rows = ~world.any(axis=1)
+        self._holo_rows = np.flatnonzero(~self._static_rows)
+        self._static_covered = self._covers(np.where(world, np.nan, body))
+
+    def _covers(self, direction: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """Which rays (…×R) lie within the cone of each body-frame direction (NaN: none)."""
+        gap = np.abs((direction[..., None] - self._ray_angles + np.pi) % (2.0 * np.pi) - np.pi)
+        return gap <= self._cone  # NaN compares False: actions that move nothing are never gated
 
     def masks(self, lidar: NDArray[np.float64], headings: NDArray[np.float64]) -> NDArray[np.int8]:
         """Action masks of all robots.
@@ -111,12 +119,14 @@ class LidarGate:
         n, r = len(self.agent_types), len(self._ray_angles)
         if lidar.shape != (n, r) or headings.shape != (n,):
             raise ValueError(f"need lidar of shape {(n, r)} and headings of shape {(n,)}; got {lidar.shape}, {headings.shape}")
-        direction = np.where(self._world_frame, self._direction - headings[:, None], self._direction)
-        moves = np.isfinite(direction)
-        gap = np.abs((direction[..., None] - self._ray_angles + np.pi) % (2.0 * np.pi) - np.pi)  # (N, A, R)
-        covered = gap <= self._cone
-        nearest = np.where(covered, lidar[:, None, :], np.inf).min(axis=2)  # (N, A)
-        nearest = np.where(moves, nearest, np.inf)
+        if self._static_rows.all():
+            covered = self._static_covered
+        else:
+            covered = self._static_covered.copy()
+            h = self._holo_rows
+            body = self._direction[h] - headings[h, None]  # world-frame directions into the body frame
+            covered[h] = self._covers(body)
+        nearest = np.where(covered, lidar[:, None, :], np.inf).min(axis=2)  # (N, A); inf = nothing to hit
         permitted = (nearest >= self.threshold) & self._valid
         boxed = ~permitted.any(axis=1)
         if boxed.any():

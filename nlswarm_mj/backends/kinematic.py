@@ -60,9 +60,14 @@ def _wrap(angle: NDArray[np.float64]) -> NDArray[np.float64]:
     return (angle + np.pi) % (2.0 * np.pi) - np.pi
 
 
-def _approach(value: NDArray[np.float64], target: NDArray[np.float64], step: float) -> NDArray[np.float64]:
-    """Move ``value`` towards ``target`` by at most ``step``."""
-    return value + np.clip(target - value, -step, step)
+def _arc(theta: NDArray[np.float64], distance: NDArray[np.float64], turn: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Displacement (…×2) after driving ``distance`` along a circle while the heading turns by ``turn``.
+
+    Exact for a constant curvature: the chord 2R sin(turn/2) = distance * sinc, along the mean heading.
+    """
+    chord = distance * np.sinc(turn / (2.0 * np.pi))
+    mid = theta + 0.5 * turn
+    return np.stack([chord * np.cos(mid), chord * np.sin(mid)], axis=-1)
 
 
 class KinematicBackend:
@@ -82,6 +87,9 @@ class KinematicBackend:
         self._tank = types == "tank"
         self._bike = types == "bicycle"
         self._n_actions = np.array([len(SPECS[t].actions) for t in config.agent_types])
+        self._holo_idx, self._tank_idx, self._bike_idx = (np.flatnonzero(m) for m in (self._holo, self._tank, self._bike))
+        self._rows = np.arange(n)
+        self._k = np.arange(1, self.substeps + 1)[None, :]
         self._dt = config.control_dt / self.substeps
         self._half = config.arena_size / 2.0
         self._radius = config.agent_radius
@@ -104,6 +112,7 @@ class KinematicBackend:
         self._box_lo = np.array([[o.x - o.half_x, o.y - o.half_y] for o in obs]).reshape(-1, 2)
         self._box_hi = np.array([[o.x + o.half_x, o.y + o.half_y] for o in obs]).reshape(-1, 2)
         self._off_diag = ~np.eye(n, dtype=bool)
+        self._self_block = np.where(self._off_diag, 0.0, np.inf)[:, None, :]
         self._order = np.sign(np.arange(n)[:, None] - np.arange(n)[None, :]).astype(np.float64)
         self._background: dict[tuple[int, int], NDArray[np.uint8]] = {}
 
@@ -156,40 +165,48 @@ class KinematicBackend:
                 f"action {int(actions[i])} is not in 0..{self._n_actions[i] - 1} for agent {i} "
                 f"({self.config.agent_types[i]})"
             )
-        cmd = self._cmd[np.arange(n), actions]
-        dt, bike = self._dt, self._bike
-        k = np.arange(1, self.substeps + 1)[None, :]
-        # Speed and steering after each substep (N×K): set-points are constant over the period, so
-        # rate-limited approach after k substeps is a clip of the gap at k times the per-substep rate.
-        v0, s0 = self._v[:, None], self._steer[:, None]
-        v_bike = v0 + np.clip(cmd[:, :1] - v0, -k * BICYCLE_ACCEL * dt, k * BICYCLE_ACCEL * dt)
-        steer = np.where(bike[:, None], s0 + np.clip(cmd[:, 1:] - s0, -k * BICYCLE_STEER_RATE * dt, k * BICYCLE_STEER_RATE * dt), 0.0)
-        v = np.where(bike[:, None], v_bike, np.where(self._tank, cmd[:, 0], 0.0)[:, None])
-        omega = np.where(
-            bike[:, None], v / self.config.bicycle_wheelbase * np.tan(steer), np.where(self._tank, cmd[:, 1], 0.0)[:, None]
-        )
-        turn = omega * dt
-        theta_start = self._theta[:, None] + np.cumsum(turn, axis=1) - turn
-        chord = v * dt * np.sinc(0.5 * turn / np.pi)  # exact arc: chord of the circle driven in a substep
-        mid = theta_start + 0.5 * turn
-        moved = np.where(self._holo[:, None], cmd, 0.0) * self.config.control_dt
-        moved[:, 0] += (chord * np.cos(mid)).sum(axis=1)
-        moved[:, 1] += (chord * np.sin(mid)).sum(axis=1)
+        cmd = self._cmd[self._rows, actions]
+        T = self.config.control_dt
+        moved = np.zeros((n, 2))
+        turn = np.zeros(n)
+        v_end = np.zeros(n)
+        omega_end = np.zeros(n)
+        steer_end = np.zeros(n)
+        h, t, b = self._holo_idx, self._tank_idx, self._bike_idx
+        if len(h):
+            moved[h] = cmd[h] * T
+        if len(t):
+            # Constant v and omega over the period: the arc is exact in one go.
+            v, omega = cmd[t, 0], cmd[t, 1]
+            turn[t] = omega * T
+            moved[t] = _arc(self._theta[t], v * T, turn[t])
+            v_end[t], omega_end[t] = v, omega
+        if len(b):
+            # Speed and steering after each substep (Nb×K): the set-points are constant over the
+            # period, so rate-limited approach after k substeps clips the gap at k times the rate.
+            dt, k = self._dt, self._k
+            v0, s0 = self._v[b, None], self._steer[b, None]
+            v = v0 + np.clip(cmd[b, :1] - v0, -k * (BICYCLE_ACCEL * dt), k * (BICYCLE_ACCEL * dt))
+            steer = s0 + np.clip(cmd[b, 1:] - s0, -k * (BICYCLE_STEER_RATE * dt), k * (BICYCLE_STEER_RATE * dt))
+            omega = v * np.tan(steer) / self.config.bicycle_wheelbase
+            dturn = omega * dt
+            start = self._theta[b, None] + np.cumsum(dturn, axis=1) - dturn
+            moved[b] = _arc(start, v * dt, dturn).sum(axis=1)
+            turn[b] = dturn.sum(axis=1)
+            v_end[b], omega_end[b], steer_end[b] = v[:, -1], omega[:, -1], steer[:, -1]
         # One control period moves a robot at most ~0.1 m, under its radius, so resolving contacts
         # once at the end of the period cannot tunnel through a wall or another robot.
         new_pos, hit = self._resolve(self._pos + moved)
-        self._vel = (new_pos - self._pos) / self.config.control_dt
+        self._vel = (new_pos - self._pos) / T
         self._pos = new_pos
-        self._theta = _wrap(self._theta + turn.sum(axis=1))
-        heading = np.stack([np.cos(self._theta), np.sin(self._theta)], axis=1)
-        along = np.einsum("ij,ij->i", self._vel, heading)
-        self._v = np.where(self._holo, 0.0, np.where(bike & ~hit, v[:, -1], along))
-        self._steer = steer[:, -1]
-        self._omega = omega[:, -1]
+        self._theta = _wrap(self._theta + turn)
+        if hit.any():  # blocked robots move (and the bicycle keeps rolling) only as far as they could
+            along = self._vel[:, 0] * np.cos(self._theta) + self._vel[:, 1] * np.sin(self._theta)
+            v_end = np.where(hit & ~self._holo, along, v_end)
+        self._v, self._omega, self._steer = v_end, omega_end, steer_end
         self._lidar = None
         report = StepReport(collisions=hit.astype(np.int32))
-        state = (self._pos, self._theta, self._vel, self._v, self._steer)
-        if not all(np.isfinite(a).all() for a in state):
+        if not (np.isfinite(self._pos).all() and np.isfinite(self._theta).all() and np.isfinite(v_end).all()):
             report.diverged = True
             report.warnings.append("kinematic state became non-finite")
         return report
@@ -265,17 +282,23 @@ class KinematicBackend:
         p0 = p
         if len(self._box_lo):
             p = p + self._box_push(p)
-        diff = p[:, None, :] - p[None, :, :]
-        dist = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
-        overlap = (dist < 2.0 * r) & self._off_diag
-        if overlap.any():
-            safe = np.where(dist > 1e-12, dist, 1.0)
-            normal = np.where((dist > 1e-12)[..., None], diff / safe[..., None], 0.0)
-            normal[..., 0] += np.where(dist > 1e-12, 0.0, self._order)  # coincident centres: split along x
-            depth = np.where(overlap, 0.5 * (2.0 * r - dist), 0.0)
-            p = p + np.einsum("ij,ijk->ik", depth, normal)
+        if len(p) > 1:
+            dx = p[:, 0:1] - p[:, 0]  # (N, N): from robot j to robot i
+            dy = p[:, 1:2] - p[:, 1]
+            d2 = dx * dx + dy * dy
+            overlap = (d2 < 4.0 * r * r) & self._off_diag
+            if overlap.any():
+                dist = np.sqrt(d2)
+                apart = dist > 1e-12
+                safe = np.where(apart, dist, 1.0)
+                # Each robot of an overlapping pair moves half the overlap along the line of centres;
+                # coincident centres split along x by index.
+                depth = np.where(overlap, 0.5 * (2.0 * r - dist), 0.0)
+                nx = np.where(apart, dx / safe, self._order)
+                ny = np.where(apart, dy / safe, 0.0)
+                p = p + np.stack([(depth * nx).sum(axis=1), (depth * ny).sum(axis=1)], axis=1)
         p = np.clip(p, -limit, limit)
-        pushed = (np.abs(p - p0) > 1e-12).any(axis=1)
+        pushed = (p != p0).any(axis=1)
         return p, pushed
 
     def _box_push(self, p: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -305,33 +328,33 @@ class KinematicBackend:
     def _cast_rays(self) -> NDArray[np.float64]:
         """Ranges of all rays against walls, boxes and other robots' discs, capped at lidar_range."""
         cfg = self.config
-        o = self._pos
-        ang = self._theta[:, None] + self._ray_angles[None, :]
-        d = np.stack([np.cos(ang), np.sin(ang)], axis=2)  # (N, R, 2)
-        d = np.where(np.abs(d) < 1e-12, 1e-12, d)  # no exact zeros: slabs stay finite, never 0*inf
-        inv = 1.0 / d
+        x, y = self._pos[:, 0:1], self._pos[:, 1:2]
+        ang = self._theta[:, None] + self._ray_angles  # (N, R)
+        c, s = np.cos(ang), np.sin(ang)
+        c = np.where(np.abs(c) < 1e-12, 1e-12, c)  # no exact zeros: slabs stay finite, never 0*inf
+        s = np.where(np.abs(s) < 1e-12, 1e-12, s)
         h = self._half
-        # Walls: inner faces of the square; the exit distance through the slab |x|,|y| <= h.
-        wall = np.maximum((-h - o[:, None, :]) * inv, (h - o[:, None, :]) * inv).min(axis=2)
-        best = np.minimum(wall, cfg.lidar_range)
+        # Walls: exit distance through the slabs |x| <= h and |y| <= h (inner faces of the walls).
+        best = np.minimum((np.copysign(h, c) - x) / c, (np.copysign(h, s) - y) / s)
+        np.minimum(best, cfg.lidar_range, out=best)
         if len(self._box_lo):
-            t1 = (self._box_lo[None, None] - o[:, None, None, :]) * inv[:, :, None, :]  # (N, R, M, 2)
-            t2 = (self._box_hi[None, None] - o[:, None, None, :]) * inv[:, :, None, :]
-            t_near = np.minimum(t1, t2).max(axis=3)
-            t_far = np.maximum(t1, t2).min(axis=3)
+            ic, is_ = (1.0 / c)[..., None], (1.0 / s)[..., None]  # (N, R, 1) against M boxes
+            tx1, tx2 = (self._box_lo[:, 0] - x[..., None]) * ic, (self._box_hi[:, 0] - x[..., None]) * ic
+            ty1, ty2 = (self._box_lo[:, 1] - y[..., None]) * is_, (self._box_hi[:, 1] - y[..., None]) * is_
+            t_near = np.maximum(np.minimum(tx1, tx2), np.minimum(ty1, ty2))
+            t_far = np.minimum(np.maximum(tx1, tx2), np.maximum(ty1, ty2))
             hit = t_far >= np.maximum(t_near, 0.0)
-            t_box = np.where(hit, np.maximum(t_near, 0.0), np.inf).min(axis=2)
-            best = np.minimum(best, t_box)
+            np.minimum(best, np.where(hit, np.maximum(t_near, 0.0), np.inf).min(axis=2), out=best)
         if cfg.n_agents > 1:
-            rel = o[None, :, :] - o[:, None, :]  # (N, N, 2): from robot i to robot j
-            b = np.einsum("irk,ijk->irj", d, rel)
-            c = np.einsum("ijk,ijk->ij", rel, rel) - self._radius**2
-            c = np.where(self._off_diag, c, np.inf)  # a robot does not see itself
-            disc = b * b - c[:, None, :]
-            t = b - np.sqrt(np.maximum(disc, 0.0))
-            t = np.where(c[:, None, :] < 0.0, 0.0, t)  # origin inside another robot: contact
-            t_agent = np.where((disc >= 0.0) & (t >= 0.0), t, np.inf).min(axis=2)
-            best = np.minimum(best, t_agent)
+            rx = (self._pos[:, 0] - x)[:, None, :]  # (N, 1, N): from robot i to robot j
+            ry = (self._pos[:, 1] - y)[:, None, :]
+            b = c[..., None] * rx + s[..., None] * ry  # (N, R, N): distance along the ray to the closest approach
+            q = rx * rx + ry * ry - self._radius**2 + self._self_block  # a robot does not see itself
+            disc = b * b - q
+            t = np.where((disc >= 0.0) & (b >= 0.0), b - np.sqrt(np.maximum(disc, 0.0)), np.inf)
+            if (q < 0.0).any():  # inside another robot's disc (overlap): contact at range 0
+                t = np.where(q < 0.0, 0.0, t)
+            np.minimum(best, t.min(axis=2), out=best)
         return best
 
     def _random_poses(self, rng: np.random.Generator) -> NDArray[np.float64]:

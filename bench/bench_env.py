@@ -1,0 +1,238 @@
+"""Env throughput, shim overhead, kinematic-vs-physics speed and render fps, side by side.
+
+Run:  MUJOCO_GL=egl .venv/bin/python bench/bench_env.py [--json PATH] [--seconds S] [--rounds K]
+
+For N = 3, 10, 30 robots of each type and both backends, it times the parallel env stepping
+random actions (agent-steps/s) and then replays the same episode on the bare simulator:
+``mujoco.mj_step(model, data, nstep=backend.substeps)`` on the env's own compiled model (the
+shim's overhead is env time / bare time), or ``KinematicBackend.step`` for the kinematic
+baseline. It also reports how many times faster the kinematic env is than the physics env per
+agent-step, and render fps at 320×240 for both backends. Absolute figures depend on the
+(shared) machine; the ratios are what to compare.
+
+Bare MuJoCo is timed twice: as the backend steps (rangefinders computed in the last substep of
+each period only; this is the reference for the shim's overhead) and as plain
+``mj_step(nstep=substeps)`` with every sensor in every substep, as compiled.
+
+JSON keys: ``machine`` (platform, python, mujoco, cpu count), ``seconds_per_measure``, ``rounds``,
+``throughput`` (list of {backend, agent_type, n_agents, steps, env_agent_steps_per_s,
+bare_agent_steps_per_s, bare_all_sensors_agent_steps_per_s (NaN for kinematic), shim_overhead}), ``kinematic_speedup`` (list of {agent_type, n_agents,
+env_ratio, bare_ratio}: kinematic / mujoco agent-steps per second), ``render_fps`` (list of
+{backend, agent_type, n_agents, width, height, fps}).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from collections.abc import Callable
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from nlswarm_mj.env import SwarmParallelEnv  # noqa: E402
+
+TYPES = ("holonomic", "tank", "bicycle")
+SIZES = (3, 10, 30)
+BACKENDS = ("mujoco", "kinematic")
+RENDER_SIZE = (320, 240)
+
+
+def _rate(fn: Callable[[], object], seconds: float, min_calls: int = 5) -> float:
+    """Calls per second of ``fn``, timed for about ``seconds`` after one warm-up call."""
+    fn()
+    calls, start = 0, time.perf_counter()
+    while True:
+        fn()
+        calls += 1
+        elapsed = time.perf_counter() - start
+        if calls >= min_calls and elapsed >= seconds:
+            return calls / elapsed
+
+
+def _env(backend: str, agent_type: str, n: int, render: bool = False) -> SwarmParallelEnv:
+    return SwarmParallelEnv(
+        agent_types=agent_type,
+        n_agents=n,
+        backend=backend,
+        max_cycles=10**9,
+        render_mode="rgb_array" if render else None,
+        render_width=RENDER_SIZE[0],
+        render_height=RENDER_SIZE[1],
+    )
+
+
+def _timed(fn: Callable[[int], None], steps: int) -> float:
+    """Seconds to run ``fn(i)`` for i = 0..steps-1."""
+    start = time.perf_counter()
+    for i in range(steps):
+        fn(i)
+    return time.perf_counter() - start
+
+
+def measure_throughput(backend: str, agent_type: str, n: int, seconds: float, rounds: int = 3, min_steps: int = 5) -> dict:
+    """Env and bare-simulator agent-steps/s for one swarm, over the very same trajectory.
+
+    The env runs random actions for about ``seconds``; the bare simulator replays that episode
+    from the same initial state (MuJoCo: the recorded control vectors; kinematic: the same
+    actions), so both meet the same contacts. Env and bare runs alternate ``rounds`` times and the
+    fastest of each is kept, which filters out other processes' load on a shared machine.
+    """
+    env = _env(backend, agent_type, n)
+    sim = env.backend
+    rng = np.random.default_rng(0)
+    n_actions = env.action_space(env.possible_agents[0]).n
+    actions = rng.integers(n_actions, size=(64, n))
+    plans = [dict(zip(env.possible_agents, row.tolist())) for row in actions]
+    env.reset(seed=0)
+    if backend == "mujoco":
+        model = sim.model
+        start_state = mujoco.MjData(model)
+        mujoco.mj_copyData(start_state, model, sim.data)
+        sensor_bit = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+        flags = int(model.opt.disableflags) & ~sensor_bit
+    controls: list[np.ndarray] = []
+    steps, start = 0, time.perf_counter()
+    while steps < min_steps or time.perf_counter() - start < seconds:
+        env.step(plans[steps % 64])
+        if backend == "mujoco":
+            controls.append(sim.data.ctrl.copy())
+        steps += 1
+    env_times = [time.perf_counter() - start]
+
+    def env_replay() -> float:
+        env.reset(seed=0)
+        return _timed(lambda i: env.step(plans[i % 64]), steps)
+
+    def bare_replay(all_sensors: bool = False) -> float:
+        if backend == "kinematic":
+            env.reset(seed=0)
+            return _timed(lambda i: sim.step(actions[i % 64]), steps)
+        data = mujoco.MjData(model)
+        mujoco.mj_copyData(data, model, start_state)
+
+        def bare_step(i: int) -> None:
+            data.ctrl[:] = controls[i]
+            if all_sensors:
+                mujoco.mj_step(model, data, nstep=sim.substeps)
+            else:  # as the backend steps: rangefinders in the last substep only
+                model.opt.disableflags = flags | sensor_bit
+                mujoco.mj_step(model, data, nstep=sim.substeps - 1)
+                model.opt.disableflags = flags
+                mujoco.mj_step(model, data)
+
+        return _timed(bare_step, steps)
+
+    bare_times, every_times = [bare_replay()], []
+    for _ in range(rounds - 1):
+        env_times.append(env_replay())
+        bare_times.append(bare_replay())
+    if backend == "mujoco":
+        every_times = [bare_replay(all_sensors=True) for _ in range(rounds)]
+    env.close()
+    env_time, bare_time = min(env_times), min(bare_times)
+    return {
+        "backend": backend,
+        "agent_type": agent_type,
+        "n_agents": n,
+        "steps": steps,
+        "env_agent_steps_per_s": steps * n / env_time,
+        "bare_agent_steps_per_s": steps * n / bare_time,
+        "bare_all_sensors_agent_steps_per_s": steps * n / min(every_times) if every_times else float("nan"),
+        "shim_overhead": env_time / bare_time,
+    }
+
+
+def measure_render(backend: str, agent_type: str, n: int, seconds: float) -> dict:
+    """Frames per second of ``env.render()`` at RENDER_SIZE."""
+    env = _env(backend, agent_type, n, render=True)
+    env.reset(seed=0)
+    fps = _rate(env.render, seconds)
+    env.close()
+    return {"backend": backend, "agent_type": agent_type, "n_agents": n, "width": RENDER_SIZE[0], "height": RENDER_SIZE[1], "fps": fps}
+
+
+def run(seconds: float, rounds: int) -> dict:
+    """All measurements; backends interleaved per swarm so machine load hits both alike."""
+    throughput = []
+    for agent_type in TYPES:
+        for n in SIZES:
+            for backend in BACKENDS:
+                throughput.append(measure_throughput(backend, agent_type, n, seconds, rounds))
+                print(f"  measured {backend:9s} {agent_type:9s} N={n}", file=sys.stderr)
+    by_key = {(r["backend"], r["agent_type"], r["n_agents"]): r for r in throughput}
+    speedup = []
+    for agent_type in TYPES:
+        for n in SIZES:
+            kin, phy = by_key["kinematic", agent_type, n], by_key["mujoco", agent_type, n]
+            speedup.append(
+                {
+                    "agent_type": agent_type,
+                    "n_agents": n,
+                    "env_ratio": kin["env_agent_steps_per_s"] / phy["env_agent_steps_per_s"],
+                    "bare_ratio": kin["bare_agent_steps_per_s"] / phy["bare_agent_steps_per_s"],
+                }
+            )
+    render = [measure_render(b, t, 10, seconds) for t in TYPES for b in BACKENDS]
+    return {
+        "machine": {
+            "platform": platform.platform(),
+            "processor": platform.processor() or platform.machine(),
+            "cpu_count": os.cpu_count(),
+            "python": platform.python_version(),
+            "mujoco": mujoco.__version__,
+        },
+        "seconds_per_measure": seconds,
+        "rounds": rounds,
+        "throughput": throughput,
+        "kinematic_speedup": speedup,
+        "render_fps": render,
+    }
+
+
+def print_tables(result: dict) -> None:
+    """The three tables, as Markdown (pasteable into BENCHMARKS.md)."""
+    print("| backend | type | N | env agent-steps/s | bare agent-steps/s | bare, all sensors every substep | shim overhead (env/bare time) |")
+    print("|---|---|---:|---:|---:|---:|---:|")
+    for r in result["throughput"]:
+        every = r["bare_all_sensors_agent_steps_per_s"]
+        print(
+            f"| {r['backend']} | {r['agent_type']} | {r['n_agents']} | {r['env_agent_steps_per_s']:,.0f} "
+            f"| {r['bare_agent_steps_per_s']:,.0f} | {'—' if np.isnan(every) else f'{every:,.0f}'} | {r['shim_overhead']:.2f}× |"
+        )
+    print()
+    print("| type | N | kinematic/physics, env | kinematic/physics, bare |")
+    print("|---|---:|---:|---:|")
+    for r in result["kinematic_speedup"]:
+        print(f"| {r['agent_type']} | {r['n_agents']} | {r['env_ratio']:.1f}× | {r['bare_ratio']:.1f}× |")
+    print()
+    print("| backend | type | N | render fps (320×240) |")
+    print("|---|---|---:|---:|")
+    for r in result["render_fps"]:
+        print(f"| {r['backend']} | {r['agent_type']} | {r['n_agents']} | {r['fps']:.1f} |")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", metavar="PATH", help="also write the figures as JSON (keys: see module docstring)")
+    parser.add_argument("--seconds", type=float, default=0.4, help="timing window per measurement (s), default 0.4")
+    parser.add_argument("--rounds", type=int, default=3, help="alternating env/bare repeats, fastest kept; default 3")
+    args = parser.parse_args(argv)
+    if args.seconds <= 0 or args.rounds < 1:
+        parser.error(f"--seconds must be > 0 and --rounds >= 1, got {args.seconds}, {args.rounds}")
+    result = run(args.seconds, args.rounds)
+    print_tables(result)
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as f:
+            json.dump(result, f, indent=2)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
