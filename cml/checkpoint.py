@@ -80,7 +80,9 @@ def save_checkpoint(
     extra = dict(tensors or {})
     reserved = {"W_q", "W_v"} & set(extra)
     if reserved:
-        raise ValueError(f"extra tensor names {sorted(reserved)} are reserved for the model's weights")
+        raise ValueError(
+            f"extra tensor names {sorted(reserved)} are reserved for the model's weights"
+        )
     header = {
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
@@ -91,7 +93,9 @@ def save_checkpoint(
     try:
         header_json = json.dumps(header, allow_nan=False)
     except (TypeError, ValueError) as err:
-        raise ValueError(f"checkpoint metadata must be JSON-serialisable (no NaN/inf): {err}") from err
+        raise ValueError(
+            f"checkpoint metadata must be JSON-serialisable (no NaN/inf): {err}"
+        ) from err
     weights = {name: t.detach().to("cpu").contiguous() for name, t in model.state_dict().items()}
     weights.update({name: t.detach().to("cpu").contiguous() for name, t in extra.items()})
     blob = safetensors.torch.save(weights, metadata={METADATA_KEY: header_json})
@@ -123,10 +127,15 @@ def load_checkpoint(path: str | os.PathLike[str], device: str | torch.device = "
         with safetensors.safe_open(str(path), framework="pt") as f:
             raw_metadata = f.metadata() or {}
     except Exception as err:  # safetensors raises its own error types for every kind of corruption
-        raise CheckpointError(f"{path} is not a readable safetensors file (truncated or corrupt?): {err}") from err
+        raise CheckpointError(
+            f"{path} is not a readable safetensors file (truncated or corrupt?): {err}"
+        ) from err
     header = _header(path, raw_metadata)
     config = header["model"]
-    for name, shape in (("W_q", (config["dim"], config["n_states"])), ("W_v", (config["dim"], config["n_actions"]))):
+    for name, shape in (
+        ("W_q", (config["dim"], config["n_states"])),
+        ("W_v", (config["dim"], config["n_actions"])),
+    ):
         if name not in weights:
             raise CheckpointError(f"{path} lacks the tensor {name!r}; it has {sorted(weights)}")
         if tuple(weights[name].shape) != shape:
@@ -141,19 +150,27 @@ def load_checkpoint(path: str | os.PathLike[str], device: str | torch.device = "
     except (TypeError, ValueError) as err:
         raise CheckpointError(f"{path}: the recorded model settings are invalid: {err}") from err
     model.load_state_dict({"W_q": weights.pop("W_q"), "W_v": weights.pop("W_v")})
-    return Checkpoint(model=model, metadata=header["metadata"], versions=header["versions"], tensors=weights)
+    return Checkpoint(
+        model=model, metadata=header["metadata"], versions=header["versions"], tensors=weights
+    )
 
 
 def _header(path: Path, raw_metadata: dict[str, str]) -> dict:
     """The parsed and checked JSON header of a checkpoint."""
     if METADATA_KEY not in raw_metadata:
-        raise CheckpointError(f"{path} is a safetensors file but not an nlswarm CML checkpoint (no {METADATA_KEY!r} metadata)")
+        raise CheckpointError(
+            f"{path} is a safetensors file but not an nlswarm CML checkpoint (no {METADATA_KEY!r} metadata)"
+        )
     try:
         header = json.loads(raw_metadata[METADATA_KEY])
     except json.JSONDecodeError as err:
-        raise CheckpointError(f"{path}: the {METADATA_KEY!r} metadata is not valid JSON: {err}") from err
+        raise CheckpointError(
+            f"{path}: the {METADATA_KEY!r} metadata is not valid JSON: {err}"
+        ) from err
     if not isinstance(header, dict) or header.get("format") != FORMAT:
-        raise CheckpointError(f"{path}: format is {header.get('format') if isinstance(header, dict) else header!r}, expected {FORMAT!r}")
+        raise CheckpointError(
+            f"{path}: format is {header.get('format') if isinstance(header, dict) else header!r}, expected {FORMAT!r}"
+        )
     if header.get("format_version") != FORMAT_VERSION:
         raise CheckpointError(
             f"{path} has format version {header.get('format_version')!r}; this code reads version {FORMAT_VERSION}"
@@ -171,5 +188,9 @@ def _versions() -> dict[str, str]:
         nlswarm = importlib.metadata.version("nlswarm")
     except importlib.metadata.PackageNotFoundError:
         nlswarm = "unknown"
-    return {"nlswarm": nlswarm, "torch": torch.__version__, "safetensors": safetensors.__version__,
-            "numpy": np.__version__}
+    return {
+        "nlswarm": nlswarm,
+        "torch": torch.__version__,
+        "safetensors": safetensors.__version__,
+        "numpy": np.__version__,
+    }

@@ -32,9 +32,13 @@ class GraphWorld:
     def __init__(self, table: ArrayLike) -> None:
         t = np.asarray(table)
         if t.ndim != 2 or t.size == 0 or not np.issubdtype(t.dtype, np.integer):
-            raise ValueError(f"table must be a non-empty 2-D int array, got shape {t.shape} {t.dtype}")
+            raise ValueError(
+                f"table must be a non-empty 2-D int array, got shape {t.shape} {t.dtype}"
+            )
         if t.min() < -1 or t.max() >= t.shape[0]:
-            raise ValueError(f"table entries must be in [-1, {t.shape[0]}), got [{t.min()}, {t.max()}]")
+            raise ValueError(
+                f"table entries must be in [-1, {t.shape[0]}), got [{t.min()}, {t.max()}]"
+            )
         if not (t >= 0).any(axis=1).all():
             dead = np.flatnonzero(~(t >= 0).any(axis=1))[:5].tolist()
             raise ValueError(f"nodes {dead} have no available action; every node needs one")
@@ -80,7 +84,9 @@ class Rollout:
     """Node where each agent ended."""
 
 
-def rollout(world: GraphWorld, act: ActFn, starts: ArrayLike, goals: ArrayLike, max_steps: int) -> Rollout:
+def rollout(
+    world: GraphWorld, act: ActFn, starts: ArrayLike, goals: ArrayLike, max_steps: int
+) -> Rollout:
     """Run all agents at once towards their goals; an agent stops when it enters its goal set.
 
     Args:
@@ -109,7 +115,9 @@ def _goal_sets(goals: ArrayLike, batch: int) -> NDArray[np.int64]:
     g = np.asarray(goals, dtype=np.int64)
     g = g[:, None] if g.ndim == 1 else g
     if g.ndim != 2 or g.shape[0] != batch:
-        raise ValueError(f"goals must have shape ({batch},) or ({batch}, k), got {np.asarray(goals).shape}")
+        raise ValueError(
+            f"goals must have shape ({batch},) or ({batch}, k), got {np.asarray(goals).shape}"
+        )
     return g
 
 
@@ -150,7 +158,7 @@ def random_graph_world(n_nodes: int = 32, mean_degree: float = 3.0, *, seed: int
     """
     if n_nodes < 2:
         raise ValueError(f"n_nodes must be >= 2, got {n_nodes}")
-    n_edges = int(round(mean_degree * n_nodes / 2))
+    n_edges = round(mean_degree * n_nodes / 2)
     if not n_nodes - 1 <= n_edges <= n_nodes * (n_nodes - 1) // 2:
         raise ValueError(
             f"mean_degree {mean_degree} gives {n_edges} edges; a connected simple graph of "
@@ -187,7 +195,9 @@ class HeadingLattice:
             current heading's four permitted); if False, the plain four codes the paper used.
     """
 
-    def __init__(self, width: int, height: int, n_headings: int = 4, *, heading_conditioned: bool = True) -> None:
+    def __init__(
+        self, width: int, height: int, n_headings: int = 4, *, heading_conditioned: bool = True
+    ) -> None:
         if n_headings not in (4, 8):
             raise ValueError(f"n_headings must be 4 or 8, got {n_headings}")
         if width < 1 or height < 1:
@@ -202,8 +212,12 @@ class HeadingLattice:
                 for h in range(n_headings):
                     angle = 2 * np.pi * h / n_headings
                     dx, dy = int(np.rint(np.cos(angle))), int(np.rint(np.sin(angle)))
-                    targets = ((x + dx, y + dy, h), (x - dx, y - dy, h),
-                               (x, y, (h + 1) % n_headings), (x, y, (h - 1) % n_headings))
+                    targets = (
+                        (x + dx, y + dy, h),
+                        (x - dx, y - dy, h),
+                        (x, y, (h + 1) % n_headings),
+                        (x, y, (h - 1) % n_headings),
+                    )
                     for move, (tx, ty, th) in enumerate(targets):
                         if 0 <= tx < width and 0 <= ty < height:
                             code = h * n_moves + move if heading_conditioned else move

@@ -109,7 +109,9 @@ class CognitiveMapLearner:
         return self.W_q[:, self._nodes(nodes)].T
 
     # ---- eq. 2: ŝ' = s + W_v a -------------------------------------------------------------------
-    def predict(self, nodes: ArrayLike | torch.Tensor, actions: ArrayLike | torch.Tensor) -> torch.Tensor:
+    def predict(
+        self, nodes: ArrayLike | torch.Tensor, actions: ArrayLike | torch.Tensor
+    ) -> torch.Tensor:
         """Predicted next latent states ŝ' = s + W_v a, shape (B, dim)."""
         return self.embed(nodes) + self.W_v[:, self._actions(actions)].T
 
@@ -181,7 +183,9 @@ class CognitiveMapLearner:
         Raises:
             ValueError: the mask has the wrong shape, or some agent has no permitted action.
         """
-        return winner_take_all(self.utilities(nodes, goals), self.gate(mask, len(self._nodes(nodes))))
+        return winner_take_all(
+            self.utilities(nodes, goals), self.gate(mask, len(self._nodes(nodes)))
+        )
 
     # ---- goals -----------------------------------------------------------------------------------
     def goal_embedding(self, node_sets: Sequence[Sequence[int]] | ArrayLike) -> torch.Tensor:
@@ -196,7 +200,11 @@ class CognitiveMapLearner:
         Returns:
             Shape (B, dim).
         """
-        if isinstance(node_sets, (np.ndarray, torch.Tensor)) and node_sets.ndim == 2 and node_sets.shape[1] > 0:
+        if (
+            isinstance(node_sets, (np.ndarray, torch.Tensor))
+            and node_sets.ndim == 2
+            and node_sets.shape[1] > 0
+        ):
             sets = self._nodes(torch.as_tensor(node_sets).reshape(-1)).reshape(node_sets.shape)
             return self.W_q[:, sets].mean(dim=2).T
         rows = []
@@ -213,7 +221,9 @@ class CognitiveMapLearner:
         g = torch.as_tensor(goals, device=self.device)
         if g.ndim == 2:
             if g.shape != (batch, self.dim):
-                raise ValueError(f"goal embeddings must have shape ({batch}, {self.dim}), got {tuple(g.shape)}")
+                raise ValueError(
+                    f"goal embeddings must have shape ({batch}, {self.dim}), got {tuple(g.shape)}"
+                )
             return g.to(self.W_q.dtype)
         goal_nodes = self._nodes(g)
         if len(goal_nodes) != batch:
@@ -224,9 +234,13 @@ class CognitiveMapLearner:
         """The mask as a bool tensor (batch, n_actions), True = permitted; all True for None."""
         if mask is None:
             return torch.ones(batch, self.n_actions, dtype=torch.bool, device=self.device)
-        m = torch.as_tensor(np.asarray(mask) if not isinstance(mask, torch.Tensor) else mask, device=self.device)
+        m = torch.as_tensor(
+            np.asarray(mask) if not isinstance(mask, torch.Tensor) else mask, device=self.device
+        )
         if m.shape != (batch, self.n_actions):
-            raise ValueError(f"mask must have shape ({batch}, {self.n_actions}), got {tuple(m.shape)}")
+            raise ValueError(
+                f"mask must have shape ({batch}, {self.n_actions}), got {tuple(m.shape)}"
+            )
         return m != 0
 
     # ---- weights ---------------------------------------------------------------------------------
@@ -263,9 +277,13 @@ class CognitiveMapLearner:
         if self.normalise_actions:
             self.W_v /= self.W_v.norm(dim=0, keepdim=True).clamp_min(1e-12)
 
-    def _column_mean(self, corrections: torch.Tensor, columns: torch.Tensor, n_columns: int) -> torch.Tensor:
+    def _column_mean(
+        self, corrections: torch.Tensor, columns: torch.Tensor, n_columns: int
+    ) -> torch.Tensor:
         """(dim, n_columns): per column, the mean of the rows of ``corrections`` aimed at it."""
-        total = torch.zeros(n_columns, self.dim, device=self.device).index_add_(0, columns, corrections)
+        total = torch.zeros(n_columns, self.dim, device=self.device).index_add_(
+            0, columns, corrections
+        )
         count = torch.zeros(n_columns, device=self.device).index_add_(
             0, columns, torch.ones(len(columns), device=self.device)
         )
@@ -287,17 +305,23 @@ def winner_take_all(scores: torch.Tensor, permitted: torch.Tensor) -> NDArray[np
     none_permitted = ~permitted.any(dim=1)
     if bool(none_permitted.any()):
         rows = torch.nonzero(none_permitted).flatten().tolist()
-        raise ValueError(f"agents {rows[:10]} have no permitted action in the mask; at least one is needed")
+        raise ValueError(
+            f"agents {rows[:10]} have no permitted action in the mask; at least one is needed"
+        )
     gated = torch.where(permitted, scores, torch.full_like(scores, -torch.inf))
     return gated.argmax(dim=1).cpu().numpy().astype(np.int64)
 
 
-def _indices(values: ArrayLike | torch.Tensor, size: int, what: str, device: torch.device) -> torch.Tensor:
+def _indices(
+    values: ArrayLike | torch.Tensor, size: int, what: str, device: torch.device
+) -> torch.Tensor:
     """Validate integer indices in [0, size) and return them as a 1-D long tensor on ``device``."""
     t = values if isinstance(values, torch.Tensor) else torch.as_tensor(np.asarray(values))
     t = t.reshape(-1) if t.ndim == 0 else t
     if t.ndim != 1 or (t.numel() and (t.dtype.is_floating_point or t.dtype == torch.bool)):
-        raise ValueError(f"{what} indices must be a 1-D array of whole numbers, got shape {tuple(t.shape)} {t.dtype}")
+        raise ValueError(
+            f"{what} indices must be a 1-D array of whole numbers, got shape {tuple(t.shape)} {t.dtype}"
+        )
     if t.numel() and (int(t.min()) < 0 or int(t.max()) >= size):
         bad = t[(t < 0) | (t >= size)][:5].tolist()
         raise ValueError(f"{what} indices must be in [0, {size}), got {bad}")

@@ -136,7 +136,9 @@ class Planner:
         first = seq[:, 0].expand(len(u), -1)
         return best.scatter_reduce(1, first, closeness, reduce="amax")
 
-    def _least_repeated(self, nodes: torch.Tensor, goal_states: torch.Tensor, permitted: torch.Tensor) -> torch.Tensor:
+    def _least_repeated(
+        self, nodes: torch.Tensor, goal_states: torch.Tensor, permitted: torch.Tensor
+    ) -> torch.Tensor:
         """Restrict ``permitted`` to the actions this agent repeated least at its current node."""
         self._start_memory(goal_states)
         here = self._memory_nodes == nodes[:, None]  # (B, M)
@@ -149,7 +151,9 @@ class Planner:
     def _start_memory(self, goal_states: torch.Tensor) -> None:
         batch, device = len(goal_states), self.model.device
         if self._memory_nodes is None or len(self._memory_nodes) != batch:
-            self._memory_nodes = torch.full((batch, self.revisit_memory), -1, dtype=torch.long, device=device)
+            self._memory_nodes = torch.full(
+                (batch, self.revisit_memory), -1, dtype=torch.long, device=device
+            )
             self._memory_actions = torch.zeros_like(self._memory_nodes)
             self._steps = torch.zeros(batch, dtype=torch.long, device=device)
             self._goals = goal_states.clone()

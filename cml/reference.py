@@ -25,8 +25,14 @@ def graph_from_transitions(
     """
     n, a, m = (np.asarray(v, dtype=np.int64).ravel() for v in (nodes, actions, next_nodes))
     if not len(n) == len(a) == len(m):
-        raise ValueError(f"nodes, actions, next_nodes differ in length: {len(n)}, {len(a)}, {len(m)}")
-    for name, v, size in (("nodes", n, n_states), ("actions", a, n_actions), ("next_nodes", m, n_states)):
+        raise ValueError(
+            f"nodes, actions, next_nodes differ in length: {len(n)}, {len(a)}, {len(m)}"
+        )
+    for name, v, size in (
+        ("nodes", n, n_states),
+        ("actions", a, n_actions),
+        ("next_nodes", m, n_states),
+    ):
         if len(v) and (v.min() < 0 or v.max() >= size):
             raise ValueError(f"{name} must be in [0, {size}), got range [{v.min()}, {v.max()}]")
     pair = n * n_actions + a
@@ -39,7 +45,9 @@ def graph_from_transitions(
     return table.reshape(n_states, n_actions)
 
 
-def shortest_path_lengths(table: ArrayLike, sources: ArrayLike | None = None) -> NDArray[np.float64]:
+def shortest_path_lengths(
+    table: ArrayLike, sources: ArrayLike | None = None
+) -> NDArray[np.float64]:
     """BFS hop counts from each source to every node over the table's edges (inf = unreachable).
 
     Args:
@@ -51,7 +59,9 @@ def shortest_path_lengths(table: ArrayLike, sources: ArrayLike | None = None) ->
     """
     adjacency = _adjacency(np.asarray(table))
     idx = None if sources is None else np.asarray(sources, dtype=np.int64)
-    return scipy.sparse.csgraph.shortest_path(adjacency, method="D", directed=True, unweighted=True, indices=idx)
+    return scipy.sparse.csgraph.shortest_path(
+        adjacency, method="D", directed=True, unweighted=True, indices=idx
+    )
 
 
 class ShortestPathPolicy:
@@ -78,13 +88,18 @@ class ShortestPathPolicy:
         columns = np.stack([self._to_goal[int(v)] for v in g.ravel()]).reshape(*g.shape, -1)
         return columns.min(axis=1)[np.arange(len(n)), n]
 
-    def act(self, nodes: ArrayLike, goals: ArrayLike, mask: ArrayLike | None = None) -> NDArray[np.int64]:
+    def act(
+        self, nodes: ArrayLike, goals: ArrayLike, mask: ArrayLike | None = None
+    ) -> NDArray[np.int64]:
         """For each agent, the permitted action whose next node is closest to its goal set."""
         n = np.asarray(nodes, dtype=np.int64)
         nxt = self.table[n]  # (B, n_actions)
         g = np.asarray(goals, dtype=np.int64)
         g = g[:, None] if g.ndim == 1 else g
-        dist = np.stack([self.distances(np.maximum(nxt[:, a], 0), g) for a in range(self.table.shape[1])], axis=1)
+        dist = np.stack(
+            [self.distances(np.maximum(nxt[:, a], 0), g) for a in range(self.table.shape[1])],
+            axis=1,
+        )
         permitted = nxt >= 0 if mask is None else (nxt >= 0) & (np.asarray(mask) != 0)
         dist[~permitted] = np.inf
         return dist.argmin(axis=1).astype(np.int64)
@@ -123,6 +138,8 @@ def _adjacency(table: NDArray[np.int64]) -> scipy.sparse.csr_matrix:
     dst = table[src, act]
     keep = src != dst
     n = table.shape[0]
-    adj = scipy.sparse.coo_matrix((np.ones(keep.sum()), (src[keep], dst[keep])), shape=(n, n)).tocsr()
+    adj = scipy.sparse.coo_matrix(
+        (np.ones(keep.sum()), (src[keep], dst[keep])), shape=(n, n)
+    ).tocsr()
     adj.data[:] = 1.0  # duplicate edges summed by tocsr; BFS only needs existence
     return adj

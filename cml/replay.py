@@ -29,7 +29,11 @@ class ReplayBuffer:
     """
 
     def __init__(self, capacity: int, seed: int) -> None:
-        if not isinstance(capacity, (int, np.integer)) or isinstance(capacity, bool) or capacity < 1:
+        if (
+            not isinstance(capacity, (int, np.integer))
+            or isinstance(capacity, bool)
+            or capacity < 1
+        ):
             raise ValueError(f"capacity must be a whole number >= 1, got {capacity!r}")
         self.capacity = int(capacity)
         self.seed = int(seed)
@@ -45,11 +49,15 @@ class ReplayBuffer:
         """Append a batch of transitions (equal-length int arrays, e.g. one per agent)."""
         rows = [np.asarray(v).ravel() for v in (nodes, actions, next_nodes)]
         if not len(rows[0]) == len(rows[1]) == len(rows[2]):
-            raise ValueError(f"nodes, actions, next_nodes differ in length: {[len(r) for r in rows]}")
+            raise ValueError(
+                f"nodes, actions, next_nodes differ in length: {[len(r) for r in rows]}"
+            )
         for name, r in zip(("nodes", "actions", "next_nodes"), rows):
             if len(r) and (not np.issubdtype(r.dtype, np.integer) or r.min() < 0):
-                raise ValueError(f"{name} must be non-negative whole numbers, got dtype {r.dtype}, min {r.min()}")
-        batch = np.stack(rows).astype(np.int64)[:, -self.capacity:]  # only the newest fit
+                raise ValueError(
+                    f"{name} must be non-negative whole numbers, got dtype {r.dtype}, min {r.min()}"
+                )
+        batch = np.stack(rows).astype(np.int64)[:, -self.capacity :]  # only the newest fit
         where = (self._next + np.arange(batch.shape[1])) % self.capacity
         self._data[:, where] = batch
         self._next = int((self._next + batch.shape[1]) % self.capacity)
@@ -67,7 +75,11 @@ class ReplayBuffer:
 
     def transitions(self) -> Batch:
         """Copies of all stored transitions, oldest first."""
-        order = (self._next + np.arange(self._size)) % self.capacity if self._size == self.capacity else np.arange(self._size)
+        order = (
+            (self._next + np.arange(self._size)) % self.capacity
+            if self._size == self.capacity
+            else np.arange(self._size)
+        )
         nodes, actions, next_nodes = self._data[:, order].copy()
         return nodes, actions, next_nodes
 
@@ -75,8 +87,12 @@ class ReplayBuffer:
         """Write the buffer, with its Generator state, to an .npz file (no pickled objects)."""
         nodes, actions, next_nodes = self.transitions()
         np.savez_compressed(
-            Path(path), nodes=nodes, actions=actions, next_nodes=next_nodes,
-            capacity=np.int64(self.capacity), seed=np.int64(self.seed),
+            Path(path),
+            nodes=nodes,
+            actions=actions,
+            next_nodes=next_nodes,
+            capacity=np.int64(self.capacity),
+            seed=np.int64(self.seed),
             rng_state=np.array(json.dumps(self.rng.bit_generator.state)),
         )
 
@@ -88,7 +104,9 @@ class ReplayBuffer:
             ValueError: the file is not such a buffer (names the missing entry).
         """
         with np.load(Path(path), allow_pickle=False) as f:
-            missing = {"nodes", "actions", "next_nodes", "capacity", "seed", "rng_state"} - set(f.files)
+            missing = {"nodes", "actions", "next_nodes", "capacity", "seed", "rng_state"} - set(
+                f.files
+            )
             if missing:
                 raise ValueError(f"{path} is not a saved ReplayBuffer: missing {sorted(missing)}")
             buffer = cls(int(f["capacity"]), int(f["seed"]))

@@ -66,8 +66,14 @@ class TrainConfig:
     def new_model(self, n_states: int, n_actions: int, device: str = "cpu") -> CognitiveMapLearner:
         """An untrained CML with this config's dim, learning rates and seed."""
         return CognitiveMapLearner(
-            n_states, n_actions, self.dim, self.lr_q, self.lr_v,
-            seed=self.seed, device=device, normalise_actions=self.normalise_actions,
+            n_states,
+            n_actions,
+            self.dim,
+            self.lr_q,
+            self.lr_v,
+            seed=self.seed,
+            device=device,
+            normalise_actions=self.normalise_actions,
         )
 
 
@@ -132,10 +138,15 @@ def train(
         ValueError: the model does not match the config, the buffer is empty, or ``evaluate``
             returns no "mean_final_distance".
     """
-    mismatch = {k: (getattr(model, k), getattr(config, k)) for k in ("dim", "lr_q", "lr_v", "normalise_actions")
-                if getattr(model, k) != getattr(config, k)}
+    mismatch = {
+        k: (getattr(model, k), getattr(config, k))
+        for k in ("dim", "lr_q", "lr_v", "normalise_actions")
+        if getattr(model, k) != getattr(config, k)
+    }
     if mismatch:
-        raise ValueError(f"model and config disagree (model, config): {mismatch}; build it with config.new_model")
+        raise ValueError(
+            f"model and config disagree (model, config): {mismatch}; build it with config.new_model"
+        )
     if len(buffer) == 0:
         raise ValueError("the replay buffer is empty; collect transitions before training")
     log = TrainLog(config=asdict(config))
@@ -149,7 +160,9 @@ def train(
             continue
         metrics = evaluate(model)
         if "mean_final_distance" not in metrics:
-            raise ValueError(f"evaluate must return 'mean_final_distance', got keys {sorted(metrics)}")
+            raise ValueError(
+                f"evaluate must return 'mean_final_distance', got keys {sorted(metrics)}"
+            )
         distance = float(metrics["mean_final_distance"])
         log.eval_minibatch.append(minibatch)
         log.eval_distance.append(distance)
@@ -160,8 +173,11 @@ def train(
             evaluations_since_best = 0
         else:
             evaluations_since_best += 1
-        bar.set_postfix(error=f"{log.prediction_error[-1]:.3f}", distance=f"{distance:.3g}",
-                        best=f"{log.best_distance:.3g}")
+        bar.set_postfix(
+            error=f"{log.prediction_error[-1]:.3f}",
+            distance=f"{distance:.3g}",
+            best=f"{log.best_distance:.3g}",
+        )
         if config.patience and evaluations_since_best >= config.patience:
             log.stopped_early = True
             break
@@ -199,7 +215,10 @@ def graph_evaluator(
     max_steps: int,
     *,
     seed: int,
-    act: Callable[[CognitiveMapLearner, NDArray[np.int64], NDArray[np.int64], NDArray[np.int8]], NDArray[np.int64]]
+    act: Callable[
+        [CognitiveMapLearner, NDArray[np.int64], NDArray[np.int64], NDArray[np.int8]],
+        NDArray[np.int64],
+    ]
     | None = None,
 ) -> Evaluate:
     """An ``evaluate`` for :func:`train` on a graph world: fixed random start/goal pairs, hops to the goal.
@@ -226,13 +245,17 @@ def graph_evaluator(
         return {
             "mean_final_distance": float(final.mean()),
             "success_rate": float(ok.mean()),
-            "path_length_ratio": float(result.steps[ok].sum() / shortest[ok].sum()) if ok.any() else math.inf,
+            "path_length_ratio": float(result.steps[ok].sum() / shortest[ok].sum())
+            if ok.any()
+            else math.inf,
         }
 
     return evaluate
 
 
-def random_pairs(world: GraphWorld, n: int, *, seed: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+def random_pairs(
+    world: GraphWorld, n: int, *, seed: int
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """``n`` (start, goal) node pairs, start ≠ goal and goal reachable from start."""
     rng = np.random.default_rng(seed)
     reference = ShortestPathPolicy(world.table)

@@ -23,7 +23,9 @@ def model():
 def test_round_trip_keeps_weights_settings_metadata_and_decisions(model, tmp_path):
     meta = {"agent_type": "tank", "simulator": "kinematic", "cell_size_m": 0.5, "n_heading_bins": 8}
     successors = torch.ones(5, 5, dtype=torch.bool)
-    path = save_checkpoint(tmp_path / "cml.safetensors", model, meta, tensors={"successors": successors})
+    path = save_checkpoint(
+        tmp_path / "cml.safetensors", model, meta, tensors={"successors": successors}
+    )
     loaded = load_checkpoint(path)
     assert torch.equal(loaded.model.W_q, model.W_q) and torch.equal(loaded.model.W_v, model.W_v)
     assert loaded.model.config() == model.config()

@@ -1,6 +1,5 @@
 """The trained CML reaches its goals on small graphs with paths close to the shortest (BFS)."""
 
-import numpy as np
 import pytest
 import torch
 
@@ -16,7 +15,9 @@ def trained(world, seed: int, batch_size: int = 32, epochs: int = 10):
     buffer = ReplayBuffer(10_000, seed=seed)
     buffer.add(*random_walks(world, 200, 31, seed=seed))
     n = epochs * len(buffer) // batch_size
-    config = TrainConfig(batch_size=batch_size, n_minibatches=n, eval_every=n, patience=0, seed=seed)
+    config = TrainConfig(
+        batch_size=batch_size, n_minibatches=n, eval_every=n, patience=0, seed=seed
+    )
     model = config.new_model(world.n_states, world.n_actions)
     train(model, buffer, lambda m: {"mean_final_distance": 0.0}, config, progress=False)
     return model
@@ -38,7 +39,9 @@ def grid_model():
 
 def test_cml_reaches_every_goal_on_an_8x8_grid_with_near_shortest_paths(grid_model):
     world, model = grid_model
-    success, ratio = measure(world, lambda n, g, m: model.act(n, g[:, 0], m), 500, seed=1, max_steps=40)
+    success, ratio = measure(
+        world, lambda n, g, m: model.act(n, g[:, 0], m), 500, seed=1, max_steps=40
+    )
     assert success == 1.0
     assert ratio <= 1.10
 
@@ -49,6 +52,7 @@ def test_shortest_path_policy_scores_ratio_one_and_random_policy_does_far_worse(
     success, ratio = measure(world, bfs.act, 200, seed=1, max_steps=40)
     assert success == 1.0 and ratio == 1.0
     from cml.reference import RandomPolicy
+
     success, _ = measure(world, RandomPolicy(seed=0).act, 200, seed=1, max_steps=40)
     assert success < 0.8
 
@@ -58,7 +62,9 @@ def test_cml_on_random_32_node_graphs_like_the_paper(graph_seed, revisit_memory)
     world = random_graph_world(32, 3.0, seed=graph_seed)
     model = trained(world, seed=graph_seed)
     planner = Planner(model, revisit_memory=revisit_memory)
-    success, ratio = measure(world, lambda n, g, m: planner.act(n, g[:, 0], m), 500, seed=1, max_steps=60)
+    success, ratio = measure(
+        world, lambda n, g, m: planner.act(n, g[:, 0], m), 500, seed=1, max_steps=60
+    )
     assert success >= 0.98
     assert ratio <= 1.10
 

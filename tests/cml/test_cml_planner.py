@@ -78,7 +78,7 @@ def lattice_run():
 def success_rate(lattice_run, lookahead: int) -> float:
     lattice, model, successors, starts, goals = lattice_run
     planner = Planner(model, lookahead=lookahead, successors=successors)
-    act = lambda n, g, m: planner.act(n, model.goal_embedding(g), m)  # noqa: E731
+    act = lambda n, g, m: planner.act(n, model.goal_embedding(g), m)
     result = rollout(lattice.world, act, starts, goals, max_steps=100)
     shortest = ShortestPathPolicy(lattice.world.table).distances(starts, goals)
     ok = result.reached

@@ -8,14 +8,18 @@ from cml.train import random_walks
 
 
 def test_graph_from_transitions_takes_the_majority_next_node():
-    table = graph_from_transitions([0, 0, 0, 1, 1], [1, 1, 1, 0, 0], [2, 3, 2, 0, 2], n_states=4, n_actions=2)
+    table = graph_from_transitions(
+        [0, 0, 0, 1, 1], [1, 1, 1, 0, 0], [2, 3, 2, 0, 2], n_states=4, n_actions=2
+    )
     assert table.tolist() == [[-1, 2], [0, -1], [-1, -1], [-1, -1]]  # tie 0/2 -> lower index
 
 
 def test_random_walks_reveal_the_grid_and_bfs_equals_manhattan_distance():
     world = grid_world(5, 4)
     data = random_walks(world, 300, 40, seed=0)
-    assert np.array_equal(graph_from_transitions(*data, world.n_states, world.n_actions), world.table)
+    assert np.array_equal(
+        graph_from_transitions(*data, world.n_states, world.n_actions), world.table
+    )
     d = shortest_path_lengths(world.table)
     x, y = np.arange(20) % 5, np.arange(20) // 5
     assert np.array_equal(d, np.abs(x[:, None] - x[None]) + np.abs(y[:, None] - y[None]))

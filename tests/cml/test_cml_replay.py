@@ -12,10 +12,10 @@ def test_add_sample_and_ring_overwrite():
     assert len(buffer) == 3
     buffer.add([3, 4, 5, 6], [1, 1, 0, 0], [4, 5, 6, 7])
     assert len(buffer) == 5
-    nodes, actions, next_nodes = buffer.transitions()
+    nodes, _, next_nodes = buffer.transitions()
     assert nodes.tolist() == [2, 3, 4, 5, 6]  # the two oldest were overwritten, order kept
     assert next_nodes.tolist() == [3, 4, 5, 6, 7]
-    n, a, m = buffer.sample(100)
+    n, _, m = buffer.sample(100)
     assert set(n.tolist()) <= {2, 3, 4, 5, 6} and np.array_equal(m, n + 1)
 
 

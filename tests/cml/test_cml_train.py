@@ -11,17 +11,23 @@ def test_early_stopping_keeps_the_best_weights_and_logs_every_minibatch(tmp_path
     world = grid_world(6, 6)
     buffer = ReplayBuffer(10_000, seed=0)
     buffer.add(*random_walks(world, 200, 31, seed=0))
-    config = TrainConfig(batch_size=32, n_minibatches=4000, eval_every=100, patience=3, dim=128, seed=0)
+    config = TrainConfig(
+        batch_size=32, n_minibatches=4000, eval_every=100, patience=3, dim=128, seed=0
+    )
     model = config.new_model(world.n_states, world.n_actions)
     evaluate = graph_evaluator(world, 200, 30, seed=1)
     log = train(model, buffer, evaluate, config, progress=False)
     assert log.stopped_early
     best = log.eval_distance.index(log.best_distance)
-    assert len(log.eval_distance) == best + 1 + config.patience  # stopped after patience evaluations
+    assert (
+        len(log.eval_distance) == best + 1 + config.patience
+    )  # stopped after patience evaluations
     assert log.eval_minibatch[best] == log.best_minibatch
     assert len(log.prediction_error) == log.eval_minibatch[-1]
     assert log.prediction_error[-1] < 0.5 * log.prediction_error[0]  # the map was learned
-    assert evaluate(model)["mean_final_distance"] == log.best_distance  # the kept weights are the best
+    assert (
+        evaluate(model)["mean_final_distance"] == log.best_distance
+    )  # the kept weights are the best
     assert log.eval_metrics[best]["success_rate"] == 1.0
     log.save(tmp_path / "log.json")
     assert TrainLog.load(tmp_path / "log.json") == log
@@ -33,8 +39,16 @@ def test_model_and_config_must_agree():
     buffer.add(*random_walks(world, 5, 5, seed=0))
     config = TrainConfig(dim=64)
     with pytest.raises(ValueError, match="disagree"):
-        train(TrainConfig(dim=32).new_model(9, 4), buffer, lambda m: {"mean_final_distance": 0}, config, False)
+        train(
+            TrainConfig(dim=32).new_model(9, 4),
+            buffer,
+            lambda m: {"mean_final_distance": 0},
+            config,
+            False,
+        )
     with pytest.raises(ValueError, match="mean_final_distance"):
-        train(config.new_model(9, 4), buffer, lambda m: {}, TrainConfig(dim=64, eval_every=1), False)
+        train(
+            config.new_model(9, 4), buffer, lambda m: {}, TrainConfig(dim=64, eval_every=1), False
+        )
     with pytest.raises(ValueError, match="batch_size"):
         TrainConfig(batch_size=0)
