@@ -3,10 +3,11 @@
 Run:  MUJOCO_GL=egl .venv/bin/python bench/bench_env.py [--json PATH] [--seconds S] [--rounds K]
 
 For N = 3, 10, 30 robots of each type and both backends, it times the parallel env stepping
-random actions (agent-steps/s) and then replays the same episode on the bare simulator:
-``mujoco.mj_step(model, data, nstep=backend.substeps)`` on the env's own compiled model (the
-shim's overhead is env time / bare time), or ``KinematicBackend.step`` for the kinematic
-baseline. It also reports how many times faster the kinematic env is than the physics env per
+random actions (agent-steps/s) and then replays the same episode on ``backend.step`` alone and
+on the bare simulator: ``mujoco.mj_step(model, data, nstep=backend.substeps)`` on the env's own
+compiled model (the shim's overhead is env time / bare time; env / backend.step separates the
+PettingZoo layer from the backend's own bookkeeping), or, for the kinematic baseline,
+``KinematicBackend.step`` plus its ray-cast lidar (MuJoCo's step includes its rangefinders). It also reports how many times faster the kinematic env is than the physics env per
 agent-step, and render fps at 320×240 for both backends. Absolute figures depend on the
 (shared) machine; the ratios are what to compare.
 
@@ -16,7 +17,8 @@ each period only; this is the reference for the shim's overhead) and as plain
 
 JSON keys: ``machine`` (platform, python, mujoco, cpu count), ``seconds_per_measure``, ``rounds``,
 ``throughput`` (list of {backend, agent_type, n_agents, steps, env_agent_steps_per_s,
-bare_agent_steps_per_s, bare_all_sensors_agent_steps_per_s (NaN for kinematic), shim_overhead}), ``kinematic_speedup`` (list of {agent_type, n_agents,
+backend_agent_steps_per_s, bare_agent_steps_per_s, bare_all_sensors_agent_steps_per_s (NaN for
+kinematic), shim_overhead (env time / bare time), env_over_backend (env time / backend.step time)}), ``kinematic_speedup`` (list of {agent_type, n_agents,
 env_ratio, bare_ratio}: kinematic / mujoco agent-steps per second), ``render_fps`` (list of
 {backend, agent_type, n_agents, width, height, fps}).
 """
@@ -110,10 +112,17 @@ def measure_throughput(backend: str, agent_type: str, n: int, seconds: float, ro
         env.reset(seed=0)
         return _timed(lambda i: env.step(plans[i % 64]), steps)
 
+    def backend_step(i: int) -> None:
+        sim.step(actions[i % 64])
+        sim.lidar()  # the kinematic lidar is cast on demand; MuJoCo's rangefinders run inside mj_step
+
+    def backend_replay() -> float:
+        env.reset(seed=0)
+        return _timed(backend_step, steps)
+
     def bare_replay(all_sensors: bool = False) -> float:
         if backend == "kinematic":
-            env.reset(seed=0)
-            return _timed(lambda i: sim.step(actions[i % 64]), steps)
+            return backend_replay()
         data = mujoco.MjData(model)
         mujoco.mj_copyData(data, model, start_state)
 
@@ -129,14 +138,15 @@ def measure_throughput(backend: str, agent_type: str, n: int, seconds: float, ro
 
         return _timed(bare_step, steps)
 
-    bare_times, every_times = [bare_replay()], []
+    bare_times, backend_times, every_times = [bare_replay()], [backend_replay()], []
     for _ in range(rounds - 1):
         env_times.append(env_replay())
         bare_times.append(bare_replay())
+        backend_times.append(backend_replay())
     if backend == "mujoco":
         every_times = [bare_replay(all_sensors=True) for _ in range(rounds)]
     env.close()
-    env_time, bare_time = min(env_times), min(bare_times)
+    env_time, bare_time, backend_time = min(env_times), min(bare_times), min(backend_times)
     return {
         "backend": backend,
         "agent_type": agent_type,
@@ -144,8 +154,10 @@ def measure_throughput(backend: str, agent_type: str, n: int, seconds: float, ro
         "steps": steps,
         "env_agent_steps_per_s": steps * n / env_time,
         "bare_agent_steps_per_s": steps * n / bare_time,
+        "backend_agent_steps_per_s": steps * n / backend_time,
         "bare_all_sensors_agent_steps_per_s": steps * n / min(every_times) if every_times else float("nan"),
         "shim_overhead": env_time / bare_time,
+        "env_over_backend": env_time / backend_time,
     }
 
 
@@ -198,13 +210,17 @@ def run(seconds: float, rounds: int) -> dict:
 
 def print_tables(result: dict) -> None:
     """The three tables, as Markdown (pasteable into BENCHMARKS.md)."""
-    print("| backend | type | N | env agent-steps/s | bare agent-steps/s | bare, all sensors every substep | shim overhead (env/bare time) |")
-    print("|---|---|---:|---:|---:|---:|---:|")
+    print(
+        "| backend | type | N | env agent-steps/s | backend.step agent-steps/s | bare agent-steps/s "
+        "| bare, all sensors every substep | env/bare time | env/backend time |"
+    )
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
     for r in result["throughput"]:
         every = r["bare_all_sensors_agent_steps_per_s"]
         print(
             f"| {r['backend']} | {r['agent_type']} | {r['n_agents']} | {r['env_agent_steps_per_s']:,.0f} "
-            f"| {r['bare_agent_steps_per_s']:,.0f} | {'—' if np.isnan(every) else f'{every:,.0f}'} | {r['shim_overhead']:.2f}× |"
+            f"| {r['backend_agent_steps_per_s']:,.0f} | {r['bare_agent_steps_per_s']:,.0f} "
+            f"| {'—' if np.isnan(every) else f'{every:,.0f}'} | {r['shim_overhead']:.2f}× | {r['env_over_backend']:.2f}× |"
         )
     print()
     print("| type | N | kinematic/physics, env | kinematic/physics, bare |")

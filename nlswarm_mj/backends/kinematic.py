@@ -241,7 +241,8 @@ class KinematicBackend:
     ) -> NDArray[np.uint8]:
         """Top-down picture drawn with ``overlay``: floor, walls, obstacles, trails, targets, robots.
 
-        Robots are discs in their type's colour with a white heading tick and their index K.
+        Robots are discs in their type's colour with a white heading mark at the front and their
+        index K in black on top, as the MuJoCo renderer draws them.
         """
         cfg = self.config
         frame = self._static_background(width, height).copy()
@@ -261,13 +262,14 @@ class KinematicBackend:
                     tx, ty = px(target)
                     overlay.draw_cross(frame, tx, ty, max(2.0, 0.12 * scale), color, 1)
         r_px = max(2.0, cfg.agent_radius * scale)
-        label_scale = max(1, int(r_px // 6))
+        label_scale = max(1, int(round(r_px / 5.0)))  # as the MuJoCo renderer sizes its labels
+        heading = np.column_stack([np.cos(self._theta), np.sin(self._theta)]) * cfg.agent_radius
         centres = px(self._pos)
-        tips = px(self._pos + 0.9 * cfg.agent_radius * np.column_stack([np.cos(self._theta), np.sin(self._theta)]))
-        for i, ((cx, cy), (hx, hy)) in enumerate(zip(centres, tips)):
+        tails, tips = px(self._pos + 0.55 * heading), px(self._pos + 0.95 * heading)
+        for i, (cx, cy) in enumerate(centres):
             overlay.draw_disc(frame, cx, cy, r_px, colors[i])
-            overlay.draw_line(frame, cx, cy, hx, hy, (245, 245, 245), max(1, int(r_px // 4)))
-            overlay.draw_label(frame, cx, cy - r_px - 1 - 3 * label_scale, str(i), (20, 20, 20), label_scale)
+            overlay.draw_line(frame, *tails[i], *tips[i], (242, 242, 242), max(1, int(r_px // 4)))
+            overlay.draw_label(frame, cx, cy, str(i), (0, 0, 0), label_scale)
         return frame
 
     def close(self) -> None:

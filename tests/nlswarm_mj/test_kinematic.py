@@ -127,7 +127,7 @@ def test_render_draws_robots_in_their_type_colour_where_they_are():
     frame = b.render(320, 240, targets=np.array([[0.0, 3.0], [np.nan, np.nan], [np.nan, np.nan]]))
     assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8
     for (x, y), t in zip([(-3, 0), (0, 0), (3, 0)], ["holonomic", "tank", "bicycle"]):
-        col, row = overlay.world_to_pixel([x, y + 0.1], 10.0, 320, 240, overlay.TOP_VIEW_MARGIN)
+        col, row = overlay.world_to_pixel([x - 0.12, y], 10.0, 320, 240, overlay.TOP_VIEW_MARGIN)  # beside label, behind heading mark
         assert tuple(frame[int(row), int(col)]) == overlay.AGENT_COLORS[t]
     col, row = overlay.world_to_pixel([0.0, 3.0], 10.0, 320, 240, overlay.TOP_VIEW_MARGIN)
     assert tuple(frame[int(row), int(col)]) == overlay.AGENT_COLORS["holonomic"]  # target cross
