@@ -119,14 +119,16 @@ def _observation_bounds(agent_type: str, config: WorldConfig) -> tuple[NDArray[n
 
 
 def _obstacles(items: Sequence[Obstacle | Sequence[float]]) -> tuple[Obstacle, ...]:
+    """Obstacles from ``Obstacle`` objects or (x, y[, half_x, half_y]) rows in metres."""
     out = []
     for item in items:
         if isinstance(item, Obstacle):
             out.append(item)
-        elif isinstance(item, Sequence) and len(item) in (2, 4):
-            out.append(Obstacle(*(float(v) for v in item)))
-        else:
+            continue
+        row = np.asarray(item, dtype=np.float64) if not isinstance(item, (str, bytes)) else np.array([])
+        if row.ndim != 1 or len(row) not in (2, 4) or not np.isfinite(row).all():
             raise ValueError(f"an obstacle must be an Obstacle or (x, y[, half_x, half_y]) in metres, got {item!r}")
+        out.append(Obstacle(*row.tolist()))
     return tuple(out)
 
 
@@ -274,19 +276,17 @@ class _Swarm:
         ]
 
 
-class SwarmEnv(AECEnv):
-    """The AEC form of nlswarm_v0 (see the module docstring)."""
+class _SwarmFacade:
+    """Members both PettingZoo forms share; they only forward to the ``_Swarm`` core."""
 
-    metadata = METADATA
+    _swarm: _Swarm
 
-    def __init__(self, **kwargs: Any) -> None:
-        super().__init__()
+    def _build(self, kwargs: dict[str, Any]) -> None:
         self._swarm = _Swarm(kwargs)
         self.render_mode = self._swarm.render_mode
         self.possible_agents = list(self._swarm.agent_names)
         self.agents: list[str] = []
         self._index = {name: i for i, name in enumerate(self.possible_agents)}
-        self._actions = np.zeros(len(self.possible_agents), dtype=np.int64)
         self.num_cycles = 0
 
     @property
@@ -317,6 +317,25 @@ class SwarmEnv(AECEnv):
     def set_targets(self, targets: ArrayLike | None) -> None:
         """Target (x, y) per robot for the rewards, N×2 metres; NaN rows or None = no target."""
         self._swarm.set_targets(targets)
+
+    def render(self) -> NDArray[np.uint8] | None:
+        """The top-down frame (H×W×3 uint8) with targets and, if enabled, trails; None without render_mode."""
+        return self._swarm.render()
+
+    def close(self) -> None:
+        """Free the backend's renderer and simulator."""
+        self._swarm.backend.close()
+
+
+class SwarmEnv(_SwarmFacade, AECEnv):
+    """The AEC form of nlswarm_v0 (see the module docstring)."""
+
+    metadata = METADATA
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__()
+        self._build(kwargs)
+        self._actions = np.zeros(len(self.possible_agents), dtype=np.int64)
 
     def reset(self, seed: int | None = None, options: dict | None = None) -> None:
         self._swarm.reset(seed, options)
@@ -353,54 +372,14 @@ class SwarmEnv(AECEnv):
         self._cumulative_rewards[agent] = 0
         self._accumulate_rewards()
 
-    def render(self) -> NDArray[np.uint8] | None:
-        return self._swarm.render()
 
-    def close(self) -> None:
-        self._swarm.backend.close()
-
-
-class SwarmParallelEnv(ParallelEnv):
+class SwarmParallelEnv(_SwarmFacade, ParallelEnv):
     """The parallel form of nlswarm_v0: all agents act at once (see the module docstring)."""
 
     metadata = METADATA
 
     def __init__(self, **kwargs: Any) -> None:
-        self._swarm = _Swarm(kwargs)
-        self.render_mode = self._swarm.render_mode
-        self.possible_agents = list(self._swarm.agent_names)
-        self.agents: list[str] = []
-        self._index = {name: i for i, name in enumerate(self.possible_agents)}
-        self.num_cycles = 0
-
-    @property
-    def max_cycles(self) -> int:
-        """Cycles after which every agent is truncated."""
-        return self._swarm.max_cycles
-
-    @max_cycles.setter
-    def max_cycles(self, value: int) -> None:
-        self._swarm.max_cycles = value
-
-    @property
-    def backend(self) -> Backend:
-        """The simulator backend (MuJoCo or kinematic)."""
-        return self._swarm.backend
-
-    @property
-    def config(self) -> WorldConfig:
-        """The world the backend simulates."""
-        return self._swarm.config
-
-    def observation_space(self, agent: str) -> Box:
-        return self._swarm.observation_spaces[agent]
-
-    def action_space(self, agent: str) -> Discrete:
-        return self._swarm.action_spaces[agent]
-
-    def set_targets(self, targets: ArrayLike | None) -> None:
-        """Target (x, y) per robot for the rewards, N×2 metres; NaN rows or None = no target."""
-        self._swarm.set_targets(targets)
+        self._build(kwargs)
 
     def reset(self, seed: int | None = None, options: dict | None = None):
         self._swarm.reset(seed, options)
@@ -431,12 +410,6 @@ class SwarmParallelEnv(ParallelEnv):
         if diverged or truncate:
             self.agents = []
         return obs, rewards, terminations, truncations, infos
-
-    def render(self) -> NDArray[np.uint8] | None:
-        return self._swarm.render()
-
-    def close(self) -> None:
-        self._swarm.backend.close()
 
 
 def env(**kwargs: Any) -> AECEnv:
