@@ -35,10 +35,10 @@ from collections.abc import Callable
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
+import mujoco
+import numpy as np
 
-from nlswarm_mj.env import SwarmParallelEnv  # noqa: E402
+from nlswarm_mj.env import SwarmParallelEnv
 
 TYPES = ("holonomic", "tank", "bicycle")
 SIZES = (3, 10, 30)
@@ -78,7 +78,9 @@ def _timed(fn: Callable[[int], None], steps: int) -> float:
     return time.perf_counter() - start
 
 
-def measure_throughput(backend: str, agent_type: str, n: int, seconds: float, rounds: int = 3, min_steps: int = 5) -> dict:
+def measure_throughput(
+    backend: str, agent_type: str, n: int, seconds: float, rounds: int = 3, min_steps: int = 5
+) -> dict:
     """Env and bare-simulator agent-steps/s for one swarm, over the very same trajectory.
 
     The env runs random actions for about ``seconds``; the bare simulator replays that episode
@@ -155,7 +157,9 @@ def measure_throughput(backend: str, agent_type: str, n: int, seconds: float, ro
         "env_agent_steps_per_s": steps * n / env_time,
         "bare_agent_steps_per_s": steps * n / bare_time,
         "backend_agent_steps_per_s": steps * n / backend_time,
-        "bare_all_sensors_agent_steps_per_s": steps * n / min(every_times) if every_times else float("nan"),
+        "bare_all_sensors_agent_steps_per_s": steps * n / min(every_times)
+        if every_times
+        else float("nan"),
         "shim_overhead": env_time / bare_time,
         "env_over_backend": env_time / backend_time,
     }
@@ -167,7 +171,14 @@ def measure_render(backend: str, agent_type: str, n: int, seconds: float) -> dic
     env.reset(seed=0)
     fps = _rate(env.render, seconds)
     env.close()
-    return {"backend": backend, "agent_type": agent_type, "n_agents": n, "width": RENDER_SIZE[0], "height": RENDER_SIZE[1], "fps": fps}
+    return {
+        "backend": backend,
+        "agent_type": agent_type,
+        "n_agents": n,
+        "width": RENDER_SIZE[0],
+        "height": RENDER_SIZE[1],
+        "fps": fps,
+    }
 
 
 def run(seconds: float, rounds: int) -> dict:
@@ -226,7 +237,9 @@ def print_tables(result: dict) -> None:
     print("| type | N | kinematic/physics, env | kinematic/physics, bare |")
     print("|---|---:|---:|---:|")
     for r in result["kinematic_speedup"]:
-        print(f"| {r['agent_type']} | {r['n_agents']} | {r['env_ratio']:.1f}× | {r['bare_ratio']:.1f}× |")
+        print(
+            f"| {r['agent_type']} | {r['n_agents']} | {r['env_ratio']:.1f}× | {r['bare_ratio']:.1f}× |"
+        )
     print()
     print("| backend | type | N | render fps (320×240) |")
     print("|---|---|---:|---:|")
@@ -236,9 +249,18 @@ def print_tables(result: dict) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--json", metavar="PATH", help="also write the figures as JSON (keys: see module docstring)")
-    parser.add_argument("--seconds", type=float, default=0.4, help="timing window per measurement (s), default 0.4")
-    parser.add_argument("--rounds", type=int, default=3, help="alternating env/bare repeats, fastest kept; default 3")
+    parser.add_argument(
+        "--json", metavar="PATH", help="also write the figures as JSON (keys: see module docstring)"
+    )
+    parser.add_argument(
+        "--seconds", type=float, default=0.4, help="timing window per measurement (s), default 0.4"
+    )
+    parser.add_argument(
+        "--rounds",
+        type=int,
+        default=3,
+        help="alternating env/bare repeats, fastest kept; default 3",
+    )
     args = parser.parse_args(argv)
     if args.seconds <= 0 or args.rounds < 1:
         parser.error(f"--seconds must be > 0 and --rounds >= 1, got {args.seconds}, {args.rounds}")

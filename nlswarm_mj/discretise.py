@@ -51,9 +51,13 @@ class Discretiser:
         n_steer: int = 1,
     ) -> None:
         if agent_type not in AGENT_TYPES:
-            raise ValueError(f"unknown agent type {agent_type!r}; allowed: {', '.join(AGENT_TYPES)}")
+            raise ValueError(
+                f"unknown agent type {agent_type!r}; allowed: {', '.join(AGENT_TYPES)}"
+            )
         if not arena_size > 0 or not cell_size > 0:
-            raise ValueError(f"arena_size and cell_size must be > 0 m, got {arena_size}, {cell_size}")
+            raise ValueError(
+                f"arena_size and cell_size must be > 0 m, got {arena_size}, {cell_size}"
+            )
         if cell_size > arena_size:
             raise ValueError(f"cell_size {cell_size} m is larger than the arena ({arena_size} m)")
         ratio = arena_size / cell_size
@@ -68,7 +72,9 @@ class Discretiser:
             if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < 1:
                 raise ValueError(f"{name} must be a whole number >= 1, got {value!r}")
         if n_steer > 1 and agent_type != "bicycle":
-            raise ValueError(f"n_steer={n_steer} needs a steered robot; only 'bicycle' has steering, not {agent_type!r}")
+            raise ValueError(
+                f"n_steer={n_steer} needs a steered robot; only 'bicycle' has steering, not {agent_type!r}"
+            )
         self.agent_type = agent_type
         self.arena_size = float(arena_size)
         self.cell_size = float(cell_size)
@@ -91,13 +97,19 @@ class Discretiser:
         s = np.atleast_2d(np.asarray(states, dtype=np.float64))
         need = 3 if self.agent_type != "holonomic" else 2
         if s.ndim != 2 or s.shape[1] < need:
-            raise ValueError(f"{self.agent_type} states need at least {need} columns (x, y, theta), got shape {s.shape}")
+            raise ValueError(
+                f"{self.agent_type} states need at least {need} columns (x, y, theta), got shape {s.shape}"
+            )
         used = s[:, : need + (self.n_steer > 1 and s.shape[1] > 3)]
         if not np.isfinite(used).all():
             raise ValueError(f"states must be finite, got {used.tolist()}")
         half = self.arena_size / 2.0
-        ix = np.clip(np.floor((s[:, 0] + half) / self.cell_size), 0, self.n_side - 1).astype(np.int64)
-        iy = np.clip(np.floor((s[:, 1] + half) / self.cell_size), 0, self.n_side - 1).astype(np.int64)
+        ix = np.clip(np.floor((s[:, 0] + half) / self.cell_size), 0, self.n_side - 1).astype(
+            np.int64
+        )
+        iy = np.clip(np.floor((s[:, 1] + half) / self.cell_size), 0, self.n_side - 1).astype(
+            np.int64
+        )
         node = iy * self.n_side + ix
         if self.agent_type != "holonomic":
             ih = np.round(s[:, 2] / self._heading_width).astype(np.int64) % self.n_headings

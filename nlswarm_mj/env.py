@@ -95,10 +95,16 @@ ARGUMENTS: dict[str, Any] = {
 DEFAULT_N_AGENTS = 10
 
 
-def _observation_bounds(agent_type: str, config: WorldConfig) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+def _observation_bounds(
+    agent_type: str, config: WorldConfig
+) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
     """Honest float32 bounds of one type's observation, component by component."""
     h = config.arena_size / 2.0
-    speed = {"holonomic": config.holonomic_speed, "tank": config.tank_speed, "bicycle": config.bicycle_speed}[agent_type]
+    speed = {
+        "holonomic": config.holonomic_speed,
+        "tank": config.tank_speed,
+        "bicycle": config.bicycle_speed,
+    }[agent_type]
     turn = {
         "holonomic": config.tank_turn_rate,  # a holonomic robot does not turn; bound its yaw rate anyway
         "tank": config.tank_turn_rate,
@@ -125,9 +131,15 @@ def _obstacles(items: Sequence[Obstacle | Sequence[float]]) -> tuple[Obstacle, .
         if isinstance(item, Obstacle):
             out.append(item)
             continue
-        row = np.asarray(item, dtype=np.float64) if not isinstance(item, (str, bytes)) else np.array([])
+        row = (
+            np.asarray(item, dtype=np.float64)
+            if not isinstance(item, (str, bytes))
+            else np.array([])
+        )
         if row.ndim != 1 or len(row) not in (2, 4) or not np.isfinite(row).all():
-            raise ValueError(f"an obstacle must be an Obstacle or (x, y[, half_x, half_y]) in metres, got {item!r}")
+            raise ValueError(
+                f"an obstacle must be an Obstacle or (x, y[, half_x, half_y]) in metres, got {item!r}"
+            )
         out.append(Obstacle(*row.tolist()))
     return tuple(out)
 
@@ -145,11 +157,19 @@ class _Swarm:
         a = {**ARGUMENTS, **kwargs}
         n = a["n_agents"]
         if n is None:
-            n = len(a["agent_types"]) if isinstance(a["agent_types"], (list, tuple)) else DEFAULT_N_AGENTS
+            n = (
+                len(a["agent_types"])
+                if isinstance(a["agent_types"], (list, tuple))
+                else DEFAULT_N_AGENTS
+            )
         if a["backend"] not in BACKENDS:
-            raise ValueError(f"unknown backend {a['backend']!r}; allowed: {', '.join(repr(b) for b in BACKENDS)}")
+            raise ValueError(
+                f"unknown backend {a['backend']!r}; allowed: {', '.join(repr(b) for b in BACKENDS)}"
+            )
         if a["render_mode"] is not None and a["render_mode"] not in METADATA["render_modes"]:
-            raise ValueError(f"render_mode must be None or one of {METADATA['render_modes']}, got {a['render_mode']!r}")
+            raise ValueError(
+                f"render_mode must be None or one of {METADATA['render_modes']}, got {a['render_mode']!r}"
+            )
         for key in ("max_cycles", "render_width", "render_height"):
             if not isinstance(a[key], int) or isinstance(a[key], bool) or a[key] < 1:
                 raise ValueError(f"{key} must be a whole number >= 1, got {a[key]!r}")
@@ -174,9 +194,12 @@ class _Swarm:
         self.agent_names = [f"agent_{i}" for i in range(n)]
         self.n_actions = np.array([len(SPECS[t].actions) for t in types])
         self.observation_spaces = {
-            name: Box(*_observation_bounds(t, self.config), dtype=np.float32) for name, t in zip(self.agent_names, types)
+            name: Box(*_observation_bounds(t, self.config), dtype=np.float32)
+            for name, t in zip(self.agent_names, types)
         }
-        self.action_spaces = {name: Discrete(len(SPECS[t].actions)) for name, t in zip(self.agent_names, types)}
+        self.action_spaces = {
+            name: Discrete(len(SPECS[t].actions)) for name, t in zip(self.agent_names, types)
+        }
         self._low = [self.observation_spaces[name].low for name in self.agent_names]
         self._high = [self.observation_spaces[name].high for name in self.agent_names]
         self._low_flat, self._high_flat = np.concatenate(self._low), np.concatenate(self._high)
@@ -185,7 +208,13 @@ class _Swarm:
         self._zero_rewards = [0.0] * n
         self._has_targets = False
         self.gate = (
-            LidarGate(types, self.config.lidar_rays, a["clearance"], self.config.agent_radius, self.config.bicycle_wheelbase)
+            LidarGate(
+                types,
+                self.config.lidar_rays,
+                a["clearance"],
+                self.config.agent_radius,
+                self.config.bicycle_wheelbase,
+            )
             if a["gating"]
             else None
         )
@@ -198,7 +227,10 @@ class _Swarm:
 
     def reset(self, seed: int | None, options: dict | None) -> None:
         poses = None if options is None else options.get("poses")
-        self.backend.reset(np.random.default_rng(seed), None if poses is None else np.asarray(poses, dtype=np.float64))
+        self.backend.reset(
+            np.random.default_rng(seed),
+            None if poses is None else np.asarray(poses, dtype=np.float64),
+        )
         self._trail = [self.backend.poses()[:, :2]] if self.args["trails"] else []
         self._collect(np.zeros(self.config.n_agents, dtype=np.int32), [], False)
 
@@ -215,7 +247,9 @@ class _Swarm:
         space = self.action_spaces[agent]
         if not space.contains(action):
             i = self.agent_names.index(agent)
-            raise ValueError(f"action {action!r} is not in {space} for {agent} ({self.config.agent_types[i]})")
+            raise ValueError(
+                f"action {action!r} is not in {space} for {agent} ({self.config.agent_types[i]})"
+            )
         return int(action)
 
     def set_targets(self, targets: ArrayLike | None) -> None:
@@ -228,7 +262,9 @@ class _Swarm:
             return
         t = np.asarray(targets, dtype=np.float64)
         if t.shape != (n, 2):
-            raise ValueError(f"targets must be an {n}×2 array of x, y (NaN rows = no target), got shape {t.shape}")
+            raise ValueError(
+                f"targets must be an {n}×2 array of x, y (NaN rows = no target), got shape {t.shape}"
+            )
         if np.isinf(t).any():
             raise ValueError("targets must be finite or NaN, got infinite values")
         self.targets = t.copy()
@@ -237,14 +273,18 @@ class _Swarm:
 
     def render(self) -> NDArray[np.uint8] | None:
         if self.render_mode is None:
-            gymnasium.logger.warn("render() was called without a render_mode; pass render_mode='rgb_array'.")
+            gymnasium.logger.warn(
+                "render() was called without a render_mode; pass render_mode='rgb_array'."
+            )
             return None
         trails = None
         if self.args["trails"] and self._trail:
             path = np.stack(self._trail, axis=1)  # N × K × 2
             trails = list(path)
         targets = self.targets if np.isfinite(self.targets).any() else None
-        return self.backend.render(self.args["render_width"], self.args["render_height"], targets, trails)
+        return self.backend.render(
+            self.args["render_width"], self.args["render_height"], targets, trails
+        )
 
     def _rewards(self) -> list[float]:
         if not self._has_targets:
@@ -255,12 +295,16 @@ class _Swarm:
     def _collect(self, collisions: NDArray[np.int32], warnings: list[str], diverged: bool) -> None:
         obs = self.backend.observations()
         flat = np.concatenate(obs)
-        if not ((flat >= self._low_flat).all() and (flat <= self._high_flat).all()):  # NaN fails too
+        if not (
+            (flat >= self._low_flat).all() and (flat <= self._high_flat).all()
+        ):  # NaN fails too
             clipped = []
             for i, o in enumerate(obs):
                 if not ((o >= self._low[i]).all() and (o <= self._high[i]).all()):
                     clipped.append(self.agent_names[i])
-                    obs[i] = np.clip(np.nan_to_num(o), self._low[i], self._high[i]).astype(np.float32)
+                    obs[i] = np.clip(np.nan_to_num(o), self._low[i], self._high[i]).astype(
+                        np.float32
+                    )
             warnings = [*warnings, f"observation out of bounds, clipped: {', '.join(clipped)}"]
         self.observations = obs
         self.rewards = self._rewards()
@@ -271,7 +315,12 @@ class _Swarm:
         col = collisions.tolist()
         diverged = bool(diverged)
         self.infos = [
-            {"action_mask": masks[i, :k], "collisions": col[i], "warnings": list(warnings), "diverged": diverged}
+            {
+                "action_mask": masks[i, :k],
+                "collisions": col[i],
+                "warnings": list(warnings),
+                "diverged": diverged,
+            }
             for i, k in enumerate(self._n_actions_list)
         ]
 
@@ -385,7 +434,9 @@ class SwarmParallelEnv(_SwarmFacade, ParallelEnv):
         self._swarm.reset(seed, options)
         self.agents = list(self.possible_agents)
         self.num_cycles = 0
-        return dict(zip(self.agents, self._swarm.observations)), dict(zip(self.agents, self._swarm.infos))
+        return dict(zip(self.agents, self._swarm.observations)), dict(
+            zip(self.agents, self._swarm.infos)
+        )
 
     def step(self, actions: dict[str, Any]):
         """Move every live agent by its action; all agents must be given one."""
@@ -395,7 +446,10 @@ class SwarmParallelEnv(_SwarmFacade, ParallelEnv):
         if missing:
             raise ValueError(f"step() needs an action for every live agent; missing: {missing}")
         arr = np.array([actions[a] for a in self.agents])
-        if not np.issubdtype(arr.dtype, np.integer) or ((arr < 0) | (arr >= self._swarm.n_actions)).any():
+        if (
+            not np.issubdtype(arr.dtype, np.integer)
+            or ((arr < 0) | (arr >= self._swarm.n_actions)).any()
+        ):
             for agent in self.agents:
                 self._swarm.check_action(agent, actions[agent])
         diverged = self._swarm.step(arr.astype(np.int64))

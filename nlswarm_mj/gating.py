@@ -67,7 +67,9 @@ class LidarGate:
         if clearance < 0:
             raise ValueError(f"clearance must be >= 0 m, got {clearance}")
         if agent_radius <= 0 or bicycle_wheelbase <= 0:
-            raise ValueError(f"agent_radius and bicycle_wheelbase must be > 0 m, got {agent_radius}, {bicycle_wheelbase}")
+            raise ValueError(
+                f"agent_radius and bicycle_wheelbase must be > 0 m, got {agent_radius}, {bicycle_wheelbase}"
+            )
         if not isinstance(lidar_rays, int) or lidar_rays < 1:
             raise ValueError(f"lidar_rays must be a whole number >= 1, got {lidar_rays!r}")
         if not 0 < cone <= np.pi:
@@ -118,15 +120,21 @@ class LidarGate:
         headings = np.asarray(headings, dtype=np.float64)
         n, r = len(self.agent_types), len(self._ray_angles)
         if lidar.shape != (n, r) or headings.shape != (n,):
-            raise ValueError(f"need lidar of shape {(n, r)} and headings of shape {(n,)}; got {lidar.shape}, {headings.shape}")
+            raise ValueError(
+                f"need lidar of shape {(n, r)} and headings of shape {(n,)}; got {lidar.shape}, {headings.shape}"
+            )
         if self._static_rows.all():
             covered = self._static_covered
         else:
             covered = self._static_covered.copy()
             h = self._holo_rows
-            body = self._direction[h] - headings[h, None]  # world-frame directions into the body frame
+            body = (
+                self._direction[h] - headings[h, None]
+            )  # world-frame directions into the body frame
             covered[h] = self._covers(body)
-        nearest = np.where(covered, lidar[:, None, :], np.inf).min(axis=2)  # (N, A); inf = nothing to hit
+        nearest = np.where(covered, lidar[:, None, :], np.inf).min(
+            axis=2
+        )  # (N, A); inf = nothing to hit
         permitted = (nearest >= self.threshold) & self._valid
         boxed = ~permitted.any(axis=1)
         if boxed.any():
@@ -169,5 +177,7 @@ def action_mask(
         int8 array with one entry per action of the type, 1 = permitted.
     """
     ranges = np.asarray(lidar_ranges, dtype=np.float64).reshape(1, -1)
-    gate = LidarGate([agent_type], ranges.shape[1], clearance, agent_radius, bicycle_wheelbase, cone)
+    gate = LidarGate(
+        [agent_type], ranges.shape[1], clearance, agent_radius, bicycle_wheelbase, cone
+    )
     return gate.masks(ranges, np.array([heading], dtype=np.float64))[0, : gate.n_actions[0]]

@@ -83,13 +83,16 @@ FONT_CHARACTERS: str = "".join(_GLYPH_ROWS)
 """Characters the bitmap font can draw (lower-case letters are drawn upper-case)."""
 
 _GLYPHS: dict[str, NDArray[np.bool_]] = {
-    ch: np.array([[c == "#" for c in row] for row in rows], dtype=bool) for ch, rows in _GLYPH_ROWS.items()
+    ch: np.array([[c == "#" for c in row] for row in rows], dtype=bool)
+    for ch, rows in _GLYPH_ROWS.items()
 }
 
 
 def _check_frame(frame: NDArray[np.uint8]) -> None:
     if frame.ndim != 3 or frame.shape[2] != 3 or frame.dtype != np.uint8:
-        raise ValueError(f"frame must be a uint8 H×W×3 array, got dtype {frame.dtype} shape {frame.shape}")
+        raise ValueError(
+            f"frame must be a uint8 H×W×3 array, got dtype {frame.dtype} shape {frame.shape}"
+        )
 
 
 def world_to_pixel(
@@ -131,7 +134,9 @@ def pixels_per_metre(arena_size: float, width: int, height: int, margin: float =
     return min(width, height) / (arena_size + 2.0 * margin)
 
 
-def _blend(frame: NDArray[np.uint8], rows: NDArray, cols: NDArray, color: Color, alpha: float) -> None:
+def _blend(
+    frame: NDArray[np.uint8], rows: NDArray, cols: NDArray, color: Color, alpha: float
+) -> None:
     """Paint pixels (rows, cols) with ``color``; alpha < 1 blends over what is there."""
     if rows.size == 0:
         return
@@ -168,7 +173,12 @@ def draw_disc(
 
 
 def draw_ring(
-    frame: NDArray[np.uint8], cx: float, cy: float, radius: float, color: Color, thickness: float = 1.0
+    frame: NDArray[np.uint8],
+    cx: float,
+    cy: float,
+    radius: float,
+    color: Color,
+    thickness: float = 1.0,
 ) -> NDArray[np.uint8]:
     """Draw a circle outline (``thickness`` px wide) of ``radius`` px centred on (cx, cy)."""
     _check_frame(frame)
@@ -184,15 +194,21 @@ def draw_ring(
 
 
 def draw_rect(
-    frame: NDArray[np.uint8], x0: float, y0: float, x1: float, y1: float, color: Color, alpha: float = 1.0
+    frame: NDArray[np.uint8],
+    x0: float,
+    y0: float,
+    x1: float,
+    y1: float,
+    color: Color,
+    alpha: float = 1.0,
 ) -> NDArray[np.uint8]:
     """Fill the axis-aligned pixel box between corners (x0, y0) and (x1, y1)."""
     _check_frame(frame)
     xa, xb = sorted((x0, x1))
     ya, yb = sorted((y0, y1))
     h, w = frame.shape[:2]
-    c0, c1 = max(int(round(xa)), 0), min(max(int(round(xb)), int(round(xa)) + 1), w)
-    r0, r1 = max(int(round(ya)), 0), min(max(int(round(yb)), int(round(ya)) + 1), h)
+    c0, c1 = max(round(xa), 0), min(max(round(xb), round(xa) + 1), w)
+    r0, r1 = max(round(ya), 0), min(max(round(yb), round(ya) + 1), h)
     if r0 >= r1 or c0 >= c1:
         return frame
     rr, cc = np.mgrid[r0:r1, c0:c1]
@@ -201,7 +217,11 @@ def draw_rect(
 
 
 def draw_polyline(
-    frame: NDArray[np.uint8], points_px: ArrayLike, color: Color, thickness: int = 1, alpha: float = 1.0
+    frame: NDArray[np.uint8],
+    points_px: ArrayLike,
+    color: Color,
+    thickness: int = 1,
+    alpha: float = 1.0,
 ) -> NDArray[np.uint8]:
     """Draw connected segments through K pixel points (K×2: x_px, y_px); NaN points break the line.
 
@@ -330,12 +350,14 @@ def draw_label(
     up = text.upper()
     missing = sorted({c for c in up if c not in _GLYPHS})
     if missing:
-        raise ValueError(f"draw_label cannot draw {missing} in {text!r}; the font has {FONT_CHARACTERS!r}")
+        raise ValueError(
+            f"draw_label cannot draw {missing} in {text!r}; the font has {FONT_CHARACTERS!r}"
+        )
     if not up:
         return frame
     tw, th = text_size(up, scale)
-    left = int(round(x_px - tw / 2)) if anchor == "center" else int(round(x_px))
-    top = int(round(y_px - th / 2)) if anchor == "center" else int(round(y_px))
+    left = round(x_px - tw / 2) if anchor == "center" else round(x_px)
+    top = round(y_px - th / 2) if anchor == "center" else round(y_px)
     if background is not None:
         draw_rect(frame, left - scale, top - scale, left + tw + scale, top + th + scale, background)
     ink = np.zeros((th, tw), dtype=bool)

@@ -26,7 +26,9 @@ def make_backend(config: WorldConfig, backend: str) -> Backend:
         from nlswarm_mj.backends.kinematic import KinematicBackend
 
         return KinematicBackend(config)
-    raise ValueError(f"unknown backend {backend!r}; allowed: {', '.join(repr(b) for b in BACKENDS)}")
+    raise ValueError(
+        f"unknown backend {backend!r}; allowed: {', '.join(repr(b) for b in BACKENDS)}"
+    )
 
 
 __all__ = ["BACKENDS", "Backend", "StepReport", "make_backend"]

@@ -60,7 +60,9 @@ def _wrap(angle: NDArray[np.float64]) -> NDArray[np.float64]:
     return (angle + np.pi) % (2.0 * np.pi) - np.pi
 
 
-def _arc(theta: NDArray[np.float64], distance: NDArray[np.float64], turn: NDArray[np.float64]) -> NDArray[np.float64]:
+def _arc(
+    theta: NDArray[np.float64], distance: NDArray[np.float64], turn: NDArray[np.float64]
+) -> NDArray[np.float64]:
     """Displacement (…×2) after driving ``distance`` along a circle while the heading turns by ``turn``.
 
     Exact for a constant curvature: the chord 2R sin(turn/2) = distance * sinc, along the mean heading.
@@ -87,7 +89,9 @@ class KinematicBackend:
         self._tank = types == "tank"
         self._bike = types == "bicycle"
         self._n_actions = np.array([len(SPECS[t].actions) for t in config.agent_types])
-        self._holo_idx, self._tank_idx, self._bike_idx = (np.flatnonzero(m) for m in (self._holo, self._tank, self._bike))
+        self._holo_idx, self._tank_idx, self._bike_idx = (
+            np.flatnonzero(m) for m in (self._holo, self._tank, self._bike)
+        )
         self._rows = np.arange(n)
         self._k = np.arange(1, self.substeps + 1)[None, :]
         self._dt = config.control_dt / self.substeps
@@ -138,7 +142,9 @@ class KinematicBackend:
             poses = self._random_poses(rng)
         poses = np.asarray(poses, dtype=np.float64)
         if poses.shape != (n, 3) or not np.isfinite(poses).all():
-            raise ValueError(f"poses must be a finite {n}×3 array of x, y, theta; got shape {poses.shape}")
+            raise ValueError(
+                f"poses must be a finite {n}×3 array of x, y, theta; got shape {poses.shape}"
+            )
         limit = self._half - self._radius
         if (np.abs(poses[:, :2]) > limit + 1e-9).any():
             raise ValueError(
@@ -187,7 +193,9 @@ class KinematicBackend:
             dt, k = self._dt, self._k
             v0, s0 = self._v[b, None], self._steer[b, None]
             v = v0 + np.clip(cmd[b, :1] - v0, -k * (BICYCLE_ACCEL * dt), k * (BICYCLE_ACCEL * dt))
-            steer = s0 + np.clip(cmd[b, 1:] - s0, -k * (BICYCLE_STEER_RATE * dt), k * (BICYCLE_STEER_RATE * dt))
+            steer = s0 + np.clip(
+                cmd[b, 1:] - s0, -k * (BICYCLE_STEER_RATE * dt), k * (BICYCLE_STEER_RATE * dt)
+            )
             omega = v * np.tan(steer) / self.config.bicycle_wheelbase
             dturn = omega * dt
             start = self._theta[b, None] + np.cumsum(dturn, axis=1) - dturn
@@ -200,13 +208,19 @@ class KinematicBackend:
         self._vel = (new_pos - self._pos) / T
         self._pos = new_pos
         self._theta = _wrap(self._theta + turn)
-        if hit.any():  # blocked robots move (and the bicycle keeps rolling) only as far as they could
+        if (
+            hit.any()
+        ):  # blocked robots move (and the bicycle keeps rolling) only as far as they could
             along = self._vel[:, 0] * np.cos(self._theta) + self._vel[:, 1] * np.sin(self._theta)
             v_end = np.where(hit & ~self._holo, along, v_end)
         self._v, self._omega, self._steer = v_end, omega_end, steer_end
         self._lidar = None
         report = StepReport(collisions=hit.astype(np.int32))
-        if not (np.isfinite(self._pos).all() and np.isfinite(self._theta).all() and np.isfinite(v_end).all()):
+        if not (
+            np.isfinite(self._pos).all()
+            and np.isfinite(self._theta).all()
+            and np.isfinite(v_end).all()
+        ):
             report.diverged = True
             report.warnings.append("kinematic state became non-finite")
         return report
@@ -248,21 +262,25 @@ class KinematicBackend:
         frame = self._static_background(width, height).copy()
 
         def px(xy: NDArray[np.float64]) -> NDArray[np.float64]:
-            return overlay.world_to_pixel(xy, cfg.arena_size, width, height, overlay.TOP_VIEW_MARGIN)
+            return overlay.world_to_pixel(
+                xy, cfg.arena_size, width, height, overlay.TOP_VIEW_MARGIN
+            )
 
         scale = overlay.pixels_per_metre(cfg.arena_size, width, height, overlay.TOP_VIEW_MARGIN)
         colors = [overlay.AGENT_COLORS[t] for t in cfg.agent_types]
         if trails is not None:
             for trail, color in zip(trails, colors):
                 pale = tuple(int(0.55 * c + 0.45 * 255) for c in color)
-                overlay.draw_polyline(frame, px(np.asarray(trail, dtype=np.float64).reshape(-1, 2)), pale, 1)
+                overlay.draw_polyline(
+                    frame, px(np.asarray(trail, dtype=np.float64).reshape(-1, 2)), pale, 1
+                )
         if targets is not None:
             for i, (target, color) in enumerate(zip(np.asarray(targets, dtype=np.float64), colors)):
                 if np.isfinite(target).all():
                     tx, ty = px(target)
                     overlay.draw_cross(frame, tx, ty, max(2.0, 0.12 * scale), color, 1)
         r_px = max(2.0, cfg.agent_radius * scale)
-        label_scale = max(1, int(round(r_px / 5.0)))  # as the MuJoCo renderer sizes its labels
+        label_scale = max(1, round(r_px / 5.0))  # as the MuJoCo renderer sizes its labels
         heading = np.column_stack([np.cos(self._theta), np.sin(self._theta)]) * cfg.agent_radius
         centres = px(self._pos)
         tails, tips = px(self._pos + 0.55 * heading), px(self._pos + 0.95 * heading)
@@ -312,12 +330,16 @@ class KinematicBackend:
         dist = np.sqrt(np.einsum("ijk,ijk->ij", d, d))
         outside = dist > 1e-12
         push = np.where(
-            (outside & (dist < r))[..., None], d / np.where(outside, dist, 1.0)[..., None] * (r - dist)[..., None], 0.0
+            (outside & (dist < r))[..., None],
+            d / np.where(outside, dist, 1.0)[..., None] * (r - dist)[..., None],
+            0.0,
         )
         inside = ~outside
         if inside.any():
             # Centre inside a box: leave through the nearest face.
-            gaps = np.concatenate([p[:, None, :] - lo, hi - p[:, None, :]], axis=2)  # (N, M, 4): -x, -y, +x, +y
+            gaps = np.concatenate(
+                [p[:, None, :] - lo, hi - p[:, None, :]], axis=2
+            )  # (N, M, 4): -x, -y, +x, +y
             face = np.argmin(gaps, axis=2)
             amount = np.take_along_axis(gaps, face[..., None], axis=2)[..., 0] + r
             axis = face % 2
@@ -341,8 +363,14 @@ class KinematicBackend:
         np.minimum(best, cfg.lidar_range, out=best)
         if len(self._box_lo):
             ic, is_ = (1.0 / c)[..., None], (1.0 / s)[..., None]  # (N, R, 1) against M boxes
-            tx1, tx2 = (self._box_lo[:, 0] - x[..., None]) * ic, (self._box_hi[:, 0] - x[..., None]) * ic
-            ty1, ty2 = (self._box_lo[:, 1] - y[..., None]) * is_, (self._box_hi[:, 1] - y[..., None]) * is_
+            tx1, tx2 = (
+                (self._box_lo[:, 0] - x[..., None]) * ic,
+                (self._box_hi[:, 0] - x[..., None]) * ic,
+            )
+            ty1, ty2 = (
+                (self._box_lo[:, 1] - y[..., None]) * is_,
+                (self._box_hi[:, 1] - y[..., None]) * is_,
+            )
             t_near = np.maximum(np.minimum(tx1, tx2), np.minimum(ty1, ty2))
             t_far = np.minimum(np.maximum(tx1, tx2), np.maximum(ty1, ty2))
             hit = t_far >= np.maximum(t_near, 0.0)
@@ -350,8 +378,12 @@ class KinematicBackend:
         if cfg.n_agents > 1:
             rx = (self._pos[:, 0] - x)[:, None, :]  # (N, 1, N): from robot i to robot j
             ry = (self._pos[:, 1] - y)[:, None, :]
-            b = c[..., None] * rx + s[..., None] * ry  # (N, R, N): distance along the ray to the closest approach
-            q = rx * rx + ry * ry - self._radius**2 + self._self_block  # a robot does not see itself
+            b = (
+                c[..., None] * rx + s[..., None] * ry
+            )  # (N, R, N): distance along the ray to the closest approach
+            q = (
+                rx * rx + ry * ry - self._radius**2 + self._self_block
+            )  # a robot does not see itself
             disc = b * b - q
             t = np.where((disc >= 0.0) & (b >= 0.0), b - np.sqrt(np.maximum(disc, 0.0)), np.inf)
             if (q < 0.0).any():  # inside another robot's disc (overlap): contact at range 0
@@ -395,10 +427,20 @@ class KinematicBackend:
             checker = (np.floor(cols)[None, :] + np.floor(rows)[:, None]) % 2 == 1
             frame = np.where(checker[..., None], _FLOOR_ALT, _FLOOR).astype(np.uint8)
             h, t = self._half, 0.1
-            walls = [(-h - t, -h - t, h + t, -h), (-h - t, h, h + t, h + t), (-h - t, -h, -h, h), (h, -h, h + t, h)]
-            boxes = walls + [(o.x - o.half_x, o.y - o.half_y, o.x + o.half_x, o.y + o.half_y) for o in cfg.obstacles]
+            walls = [
+                (-h - t, -h - t, h + t, -h),
+                (-h - t, h, h + t, h + t),
+                (-h - t, -h, -h, h),
+                (h, -h, h + t, h),
+            ]
+            boxes = walls + [
+                (o.x - o.half_x, o.y - o.half_y, o.x + o.half_x, o.y + o.half_y)
+                for o in cfg.obstacles
+            ]
             for x0, y0, x1, y1 in boxes:
-                (a, b), (c, d) = overlay.world_to_pixel([[x0, y0], [x1, y1]], cfg.arena_size, width, height, margin)
+                (a, b), (c, d) = overlay.world_to_pixel(
+                    [[x0, y0], [x1, y1]], cfg.arena_size, width, height, margin
+                )
                 overlay.draw_rect(frame, a, b, c, d, _WALL)
             self._background[key] = frame
         return self._background[key]

@@ -7,12 +7,12 @@ from nlswarm_mj.agents import BICYCLE_MAX_STEER
 from nlswarm_mj.discretise import Discretiser
 
 CASES = [
-    ("holonomic", dict(cell_size=0.5)),
-    ("holonomic", dict(cell_size=2.5)),
-    ("tank", dict(cell_size=1.0, n_headings=8)),
-    ("tank", dict(cell_size=2.0, n_headings=3)),
-    ("bicycle", dict(cell_size=1.0, n_headings=8)),
-    ("bicycle", dict(cell_size=2.0, n_headings=6, n_steer=3)),
+    ("holonomic", {"cell_size": 0.5}),
+    ("holonomic", {"cell_size": 2.5}),
+    ("tank", {"cell_size": 1.0, "n_headings": 8}),
+    ("tank", {"cell_size": 2.0, "n_headings": 3}),
+    ("bicycle", {"cell_size": 1.0, "n_headings": 8}),
+    ("bicycle", {"cell_size": 2.0, "n_headings": 6, "n_steer": 3}),
 ]
 
 
@@ -41,13 +41,23 @@ def test_heading_bins_are_centred_and_wrap():
     d = Discretiser("tank", 10.0, 1.0, n_headings=4)
     base = [0.1, 0.1]
     assert d.node(base + [np.pi]) == d.node(base + [-np.pi])
-    assert d.node(base + [np.pi / 4 - 0.01]) == d.node(base + [0.0]) != d.node(base + [np.pi / 4 + 0.01])
+    assert (
+        d.node(base + [np.pi / 4 - 0.01])
+        == d.node(base + [0.0])
+        != d.node(base + [np.pi / 4 + 0.01])
+    )
     assert d.centre(d.node(base + [np.pi / 2 + 0.3]))[2] == pytest.approx(np.pi / 2)
 
 
 def test_bicycle_observation_steer_column_picks_the_bin():
     d = Discretiser("bicycle", 10.0, 1.0, n_headings=4, n_steer=3)
-    obs = np.array([[0, 0, 0, -BICYCLE_MAX_STEER, 1, 0], [0, 0, 0, 0.0, 1, 0], [0, 0, 0, BICYCLE_MAX_STEER, 1, 0]])
+    obs = np.array(
+        [
+            [0, 0, 0, -BICYCLE_MAX_STEER, 1, 0],
+            [0, 0, 0, 0.0, 1, 0],
+            [0, 0, 0, BICYCLE_MAX_STEER, 1, 0],
+        ]
+    )
     bins = [d.cell(int(n))[3] for n in d.nodes(obs)]
     assert bins == [0, 1, 2]
     assert d.centre(d.nodes(obs)[1])[3] == pytest.approx(0.0)
@@ -57,18 +67,20 @@ def test_outside_points_fall_in_edge_cells_and_one_hot_is_one_hot():
     d = Discretiser("holonomic", 10.0, 1.0)
     assert d.cell(d.node([7.0, -9.0])) == (9, 0)
     hot = d.one_hot(d.nodes([[0.1, 0.1], [-4.9, 4.9]]))
-    assert hot.shape == (2, 100) and hot.dtype == np.float32 and hot.sum(axis=1).tolist() == [1.0, 1.0]
+    assert (
+        hot.shape == (2, 100) and hot.dtype == np.float32 and hot.sum(axis=1).tolist() == [1.0, 1.0]
+    )
 
 
 @pytest.mark.parametrize(
     "args,kw,match",
     [
         (("boat", 10.0), {}, "unknown agent type"),
-        (("tank", 10.0), dict(cell_size=0.0), "must be > 0"),
-        (("tank", 10.0), dict(cell_size=3.0), "not a whole multiple"),
-        (("tank", 10.0), dict(cell_size=20.0), "larger than the arena"),
-        (("tank", 10.0), dict(n_headings=0), "n_headings must be"),
-        (("tank", 10.0), dict(n_steer=3), "only 'bicycle' has steering"),
+        (("tank", 10.0), {"cell_size": 0.0}, "must be > 0"),
+        (("tank", 10.0), {"cell_size": 3.0}, "not a whole multiple"),
+        (("tank", 10.0), {"cell_size": 20.0}, "larger than the arena"),
+        (("tank", 10.0), {"n_headings": 0}, "n_headings must be"),
+        (("tank", 10.0), {"n_steer": 3}, "only 'bicycle' has steering"),
     ],
 )
 def test_bad_resolutions_are_refused(args, kw, match):

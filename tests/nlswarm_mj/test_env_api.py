@@ -21,7 +21,10 @@ pytestmark = [
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("agent_types,n_agents", SWARMS)
 def test_api_and_parallel_api(backend, agent_types, n_agents):
-    api_test(nlswarm_mj.env(agent_types=agent_types, n_agents=n_agents, backend=backend), num_cycles=CYCLES[backend])
+    api_test(
+        nlswarm_mj.env(agent_types=agent_types, n_agents=n_agents, backend=backend),
+        num_cycles=CYCLES[backend],
+    )
     par = nlswarm_mj.parallel_env(agent_types=agent_types, n_agents=n_agents, backend=backend)
     parallel_api_test(par, num_cycles=CYCLES[backend])
 
@@ -33,7 +36,9 @@ def test_seed_and_parallel_seed(backend, agent_types, n_agents):
         return nlswarm_mj.env(agent_types=agent_types, n_agents=n_agents, backend=backend)
 
     def par():
-        return nlswarm_mj.parallel_env(agent_types=agent_types, n_agents=n_agents, backend=backend, max_cycles=10)
+        return nlswarm_mj.parallel_env(
+            agent_types=agent_types, n_agents=n_agents, backend=backend, max_cycles=10
+        )
 
     seed_test(aec, num_cycles=10)
     parallel_seed_test(par)
@@ -46,7 +51,13 @@ def test_render(backend, agent_types, n_agents):
         # render_test first builds the env in "human" mode only to read metadata; this env has
         # no window, so that probe gets a non-rendering env and every listed mode is tested.
         mode = None if render_mode == "human" else render_mode
-        return nlswarm_mj.env(agent_types=agent_types, n_agents=n_agents, backend=backend, render_mode=mode, trails=True)
+        return nlswarm_mj.env(
+            agent_types=agent_types,
+            n_agents=n_agents,
+            backend=backend,
+            render_mode=mode,
+            trails=True,
+        )
 
     def frame_ok(frame):
         return frame.shape == (240, 320, 3) and frame.std() > 5  # a picture, not a blank
@@ -138,11 +149,15 @@ def test_action_outside_the_space_names_agent_and_type():
     env.reset(seed=0)
     env.step(0)
     env.step(1)
-    with pytest.raises(ValueError, match=r"action 7 is not in Discrete\(4\) for agent_2 \(holonomic\)"):
+    with pytest.raises(
+        ValueError, match=r"action 7 is not in Discrete\(4\) for agent_2 \(holonomic\)"
+    ):
         env.step(7)
     par = nlswarm_mj.parallel_env(agent_types="bicycle", n_agents=2, backend="kinematic")
     par.reset(seed=0)
-    with pytest.raises(ValueError, match=r"action 6 is not in Discrete\(6\) for agent_1 \(bicycle\)"):
+    with pytest.raises(
+        ValueError, match=r"action 6 is not in Discrete\(6\) for agent_1 \(bicycle\)"
+    ):
         par.step({"agent_0": 0, "agent_1": 6})
 
 

@@ -10,7 +10,9 @@ BACKENDS = ["kinematic", "mujoco"]
 
 
 def reset_at(backend, agent_type, pose, clearance=0.5):
-    env = nlswarm_mj.parallel_env(agent_types=agent_type, n_agents=1, backend=backend, clearance=clearance)
+    env = nlswarm_mj.parallel_env(
+        agent_types=agent_type, n_agents=1, backend=backend, clearance=clearance
+    )
     _, infos = env.reset(options={"poses": [pose]})
     return env, infos["agent_0"]["action_mask"].tolist()
 
@@ -46,7 +48,9 @@ def test_nothing_is_masked_in_open_space(backend, agent_type):
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_another_robot_ahead_is_gated(backend):
     env = nlswarm_mj.parallel_env(agent_types="tank", n_agents=2, backend=backend)
-    _, infos = env.reset(options={"poses": [[0.0, 0.0, 0.0], [0.6, 0.0, np.pi]]})  # face to face, 0.2 m gap
+    _, infos = env.reset(
+        options={"poses": [[0.0, 0.0, 0.0], [0.6, 0.0, np.pi]]}
+    )  # face to face, 0.2 m gap
     assert infos["agent_0"]["action_mask"].tolist() == [0, 1, 1, 1]
     assert infos["agent_1"]["action_mask"].tolist() == [0, 1, 1, 1]
     env.close()
@@ -83,7 +87,9 @@ def test_vectorised_masks_match_single_robot_masks():
     masks = gate.masks(lidar, headings)
     for i, t in enumerate(types):
         k = gate.n_actions[i]
-        np.testing.assert_array_equal(masks[i, :k], action_mask(t, lidar[i], headings[i], clearance=0.5))
+        np.testing.assert_array_equal(
+            masks[i, :k], action_mask(t, lidar[i], headings[i], clearance=0.5)
+        )
         assert not masks[i, k:].any()
 
 

@@ -25,7 +25,9 @@ def run(b, actions, steps):
 def test_holonomic_translates_without_turning():
     b = backend(["holonomic"] * 4, [[0, 0, 0.3], [2, 0, 0.3], [-2, 0, 0.3], [0, 2, 0.3]])
     run(b, [0, 1, 2, 3], 10)  # up, down, left, right for 1 s at 1 m/s
-    np.testing.assert_allclose(b.poses(), [[0, 1, 0.3], [2, -1, 0.3], [-3, 0, 0.3], [1, 2, 0.3]], atol=1e-9)
+    np.testing.assert_allclose(
+        b.poses(), [[0, 1, 0.3], [2, -1, 0.3], [-3, 0, 0.3], [1, 2, 0.3]], atol=1e-9
+    )
     np.testing.assert_allclose(b.observations()[3], [1, 2, 1, 0], atol=1e-6)  # x, y, vx, vy
 
 
@@ -33,7 +35,9 @@ def test_tank_forward_follows_heading_and_rotate_turns_in_place():
     b = backend(["tank", "tank"], [[0, 0, np.pi / 4], [2, 2, 0.0]])
     run(b, [0, 2], 10)  # forward 1 s; rotate_left 1 s at 2 rad/s
     x, y, theta = b.poses()[0]
-    assert (x, y) == pytest.approx((np.sqrt(0.5), np.sqrt(0.5)), abs=1e-9) and theta == pytest.approx(np.pi / 4)
+    assert (x, y) == pytest.approx(
+        (np.sqrt(0.5), np.sqrt(0.5)), abs=1e-9
+    ) and theta == pytest.approx(np.pi / 4)
     x, y, theta = b.poses()[1]
     assert (x, y) == pytest.approx((2.0, 2.0), abs=1e-12)
     assert theta == pytest.approx(2.0, abs=1e-9)
@@ -65,7 +69,7 @@ def test_bicycle_circles_with_radius_wheelbase_over_tan_steer(action):
 def test_bicycle_speed_and_steering_approach_set_points_at_finite_rate():
     b = backend(["bicycle"], [[0.0, 0.0, 0.0]])
     b.step(np.array([2]))  # hard left: steer to +30°, speed to 1 m/s
-    x, y, theta, steer, v, omega = b.observations()[0]
+    *_, steer, v, _omega = b.observations()[0]
     assert v == pytest.approx(BICYCLE_ACCEL * 0.1) and 0 < steer < BICYCLE_STEER_ANGLES[0]
     run(b, [2], 5)
     _, _, _, steer, v, omega = b.observations()[0]
@@ -79,7 +83,9 @@ def test_lidar_reads_wall_and_robot_at_known_distances():
     assert ranges[0, 0] == pytest.approx(1.5)  # wall at x = 5 ahead
     assert ranges[0, 4] == pytest.approx(3.5 - 1.0 - 0.2)  # the other robot's disc behind
     assert ranges[0, 2] == pytest.approx(3.0)  # nothing within range to the left: the cap
-    assert ranges[1, 6] == pytest.approx(3.5 - 1.0 - 0.2)  # robot 1 faces +y; its ray 6 (-90°) points at +x
+    assert ranges[1, 6] == pytest.approx(
+        3.5 - 1.0 - 0.2
+    )  # robot 1 faces +y; its ray 6 (-90°) points at +x
     assert ranges[1, 2] == pytest.approx(3.0)  # and its ray 2 (+90°) at -x: nothing within range
 
 
@@ -101,7 +107,11 @@ def test_driving_into_a_wall_stops_at_the_wall_and_reports_collisions():
 
 
 def test_robots_do_not_pass_through_each_other_or_obstacles():
-    b = backend(["holonomic", "holonomic"], [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]], obstacles=(Obstacle(0.0, 2.0),))
+    b = backend(
+        ["holonomic", "holonomic"],
+        [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]],
+        obstacles=(Obstacle(0.0, 2.0),),
+    )
     run(b, [3, 2], 30)  # drive at each other for 3 s
     gap = np.linalg.norm(b.poses()[0, :2] - b.poses()[1, :2])
     assert gap >= 2 * 0.2 - 0.11  # at most one period of closing before the push-back
@@ -127,7 +137,9 @@ def test_render_draws_robots_in_their_type_colour_where_they_are():
     frame = b.render(320, 240, targets=np.array([[0.0, 3.0], [np.nan, np.nan], [np.nan, np.nan]]))
     assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8
     for (x, y), t in zip([(-3, 0), (0, 0), (3, 0)], ["holonomic", "tank", "bicycle"]):
-        col, row = overlay.world_to_pixel([x - 0.12, y], 10.0, 320, 240, overlay.TOP_VIEW_MARGIN)  # beside label, behind heading mark
+        col, row = overlay.world_to_pixel(
+            [x - 0.12, y], 10.0, 320, 240, overlay.TOP_VIEW_MARGIN
+        )  # beside label, behind heading mark
         assert tuple(frame[int(row), int(col)]) == overlay.AGENT_COLORS[t]
     col, row = overlay.world_to_pixel([0.0, 3.0], 10.0, 320, 240, overlay.TOP_VIEW_MARGIN)
     assert tuple(frame[int(row), int(col)]) == overlay.AGENT_COLORS["holonomic"]  # target cross
