@@ -86,7 +86,7 @@ class Planner:
         self._sequences = _sequences(follows, self.lookahead).to(model.device)  # (n_seq, k)
         self._memory_nodes: torch.Tensor | None = None  # (B, M), −1 = empty
         self._memory_actions: torch.Tensor | None = None  # (B, M)
-        self._goals: torch.Tensor | None = None  # (B, dim), the goals the memory belongs to
+        self._goals: torch.Tensor | None = None  # the goals (as given) the memory belongs to
         self._steps: torch.Tensor | None = None  # (B,), decisions since the last reset
 
     def reset(self, agents: ArrayLike | None = None) -> None:
@@ -113,7 +113,8 @@ class Planner:
         permitted = model.gate(mask, len(node_t))
         scores = self._scores(node_t, goal_states)
         if self.revisit_memory:
-            permitted = self._least_repeated(node_t, goal_states, permitted)
+            goal_key = torch.as_tensor(goals, device=model.device).reshape(len(node_t), -1).float()
+            permitted = self._least_repeated(node_t, goal_key, permitted)
         actions = winner_take_all(scores, permitted)
         if self.revisit_memory:
             self._remember(node_t, torch.as_tensor(actions, device=model.device))
@@ -137,10 +138,10 @@ class Planner:
         return best.scatter_reduce(1, first, closeness, reduce="amax")
 
     def _least_repeated(
-        self, nodes: torch.Tensor, goal_states: torch.Tensor, permitted: torch.Tensor
+        self, nodes: torch.Tensor, goal_key: torch.Tensor, permitted: torch.Tensor
     ) -> torch.Tensor:
         """Restrict ``permitted`` to the actions this agent repeated least at its current node."""
-        self._start_memory(goal_states)
+        self._start_memory(goal_key)
         here = self._memory_nodes == nodes[:, None]  # (B, M)
         repeats = torch.zeros(permitted.shape, device=permitted.device)
         repeats.scatter_add_(1, self._memory_actions.clamp_min(0), here.float())
@@ -148,20 +149,21 @@ class Planner:
         fewest = repeats.amin(dim=1, keepdim=True)
         return permitted & (repeats == fewest)
 
-    def _start_memory(self, goal_states: torch.Tensor) -> None:
-        batch, device = len(goal_states), self.model.device
-        if self._memory_nodes is None or len(self._memory_nodes) != batch:
+    def _start_memory(self, goal_key: torch.Tensor) -> None:
+        """Create the memory, or clear it for agents whose goal (as given: nodes or s*) changed."""
+        batch, device = len(goal_key), self.model.device
+        fresh = self._memory_nodes is None or len(self._memory_nodes) != batch
+        if fresh or self._goals is None or self._goals.shape != goal_key.shape:
             self._memory_nodes = torch.full(
                 (batch, self.revisit_memory), -1, dtype=torch.long, device=device
             )
             self._memory_actions = torch.zeros_like(self._memory_nodes)
             self._steps = torch.zeros(batch, dtype=torch.long, device=device)
-            self._goals = goal_states.clone()
-            return
-        changed = (self._goals != goal_states).any(dim=1)
-        self._memory_nodes[changed] = -1
-        self._steps[changed] = 0
-        self._goals = goal_states.clone()
+        else:
+            changed = (self._goals != goal_key).any(dim=1)
+            self._memory_nodes[changed] = -1
+            self._steps[changed] = 0
+        self._goals = goal_key.clone()
 
     def _remember(self, nodes: torch.Tensor, actions: torch.Tensor) -> None:
         rows = torch.arange(len(nodes), device=nodes.device)
