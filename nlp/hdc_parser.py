@@ -27,19 +27,33 @@ from nlp.command_vectors import MAX_AGENT_NUMBER, command_space
 from nlp.errors import ParseError
 from nlp.lexicon import CORNER_OF, LEXICON, SIDE_TO_RELATION, SIDED_SHAPES, Kind
 from nlp.tokens import MAX_TEXT_LENGTH, TokenType, tokenize
-from nlp.word_memory import MIN_FUZZY_LENGTH, CONTEXT_THRESHOLD, SUGGEST_THRESHOLD, nearest_of_kinds, read_word
+from nlp.word_memory import (
+    CONTEXT_THRESHOLD,
+    SHAPE_THRESHOLD,
+    SHORT_SHAPE_THRESHOLD,
+    SUGGEST_THRESHOLD,
+    nearest_of_kinds,
+    read_word,
+)
 from tasks.command import SHAPES, Command
 
 EXPLICIT = 2.0
 """Weight of a cue the user said outright ("square", "left of")."""
 
 IMPLIED = 1.0
-"""Weight of a cue only implied ("surround" → circle, an agent alone → around)."""
+"""Weight of a cue a verb implies ("line up" → line)."""
+
+DEFAULT = 0.5
+"""Weight of a default ("around" → circle, an agent alone → around, nothing → center)."""
 
 _DETERMINERS = frozenset({"each", "every", "any", "all", "other", "both", "whole", "entire"})
 """Before a singular agent noun these make it the swarm ("each robot"), not one agent."""
 
-_NOT_RIGHT = frozenset({"now", "away", "here", "there", "then", "immediately"})
+_NOT_RIGHT = frozenset({
+    "now", "away", "here", "there", "then", "immediately", "next", "in", "at", "on", "by",
+    "into", "onto", "beside", "inside", "within", "where",
+})
+"""After "right" these make it an intensifier ("right now", "right above"), not a side."""
 
 
 @dataclass
@@ -49,6 +63,7 @@ class _Item:
     kind: Kind | str
     value: object
     text: str
+    similarity: float = 1.0  # how closely the word matched its lexicon word (1: exactly)
 
 
 @dataclass
@@ -86,65 +101,92 @@ def _concepts(text: str) -> tuple[list[_Item], list[tuple[str, str, float]]]:
                 continue
             kind = reading.entry.kind
             nxt = tokens[i + 1].text if i + 1 < len(tokens) else ""
-            if kind is Kind.SIDE and reading.entry.word == "right" and nxt in _NOT_RIGHT:
-                continue  # "right now", "right away"
+            if kind is Kind.SIDE and reading.entry.word == "right" and (
+                nxt in _NOT_RIGHT or (nxt and _is_relation_word(nxt))
+            ):
+                continue  # "right now", "right above agent 2"
             if kind is Kind.QUESTION and items:
                 continue  # only a sentence-opening wh-word makes a question
-            if kind is not Kind.FILLER:
-                items.append(_Item(kind, reading.entry.value, token.text))
+            if kind not in (Kind.FILLER, Kind.NEAR_MISS):
+                items.append(_Item(kind, reading.entry.value, token.text, reading.similarity))
     return items, unknown
 
 
-_NUMBERISH = ("integer", Kind.ORDINAL, Kind.CARDINAL, Kind.NUMBER_MARK, "malformed")
+def _is_relation_word(word: str) -> bool:
+    entry = read_word(word).entry
+    return entry is not None and entry.kind in (Kind.RELATION, Kind.AROUND)
+
+
+_NUMBERISH = ("integer", Kind.CARDINAL, Kind.NUMBER_MARK, "malformed")
+"""What can follow an agent noun: "agent 3", "robot three", "bot #3", "agent -1"."""
 _SLOT_WORDS = (Kind.SIDE, Kind.CORNER, Kind.CORNER_WORD, Kind.CENTER, Kind.RELATION, Kind.AROUND)
+_PLACE_CONTEXT = (*_SLOT_WORDS, Kind.PLACE_NOUN, Kind.AT)
+_CONTEXT_ONLY = (Kind.PLACE_NOUN, Kind.AT)
+_SHAPE_KINDS = frozenset({Kind.SHAPE, Kind.UNKNOWN_SHAPE})
 
 
-def _read_in_context(items: list[_Item]) -> list[_Item]:
+def _context_kinds(prev: Kind | str | None, nxt: Kind | str | None) -> frozenset:
+    """The kinds a word can be, given the concepts next to it (a slot's own vocabulary)."""
+    if nxt in _NUMBERISH:
+        return frozenset({Kind.AGENT})  # "agnet 3"
+    if prev is Kind.AGENT:
+        return frozenset({Kind.CARDINAL, Kind.ORDINAL})  # "agent sevn"
+    if nxt is Kind.AGENT:
+        return frozenset({Kind.ORDINAL, *_SLOT_WORDS})  # "the thrid robot", "abov agent 2"
+    if nxt is Kind.OF or nxt in _PLACE_CONTEXT or prev in _PLACE_CONTEXT:
+        return frozenset(_SLOT_WORDS)  # "rigth of", "top lfet corner", "on the rigth"
+    if prev is Kind.ORDINAL:
+        return frozenset({Kind.AGENT})  # "the second robto"
+    return frozenset()
+
+
+def _read_in_context(items: list[_Item]) -> tuple[list[_Item], list[str]]:
     """Read unknown words against the small vocabulary their place in the sentence allows.
 
     "agnet 3" → agent (only an agent noun precedes a number), "rigth of" → right, "top lfet
     corner" → left, "agent sevn" → seven, and with no shape word at all the unknown word most
-    like a shape ("form a sircle"). Words that still fit nothing are dropped.
+    like a shape ("form a sircle"). A word read only fuzzily as something that does not fit
+    before a number ("rboot 2" read as "root") is re-read as an agent noun.
+
+    Returns:
+        The items (context-only kinds removed) and the words that stayed unknown.
     """
-    has_shape = any(it.kind in (Kind.SHAPE, Kind.UNKNOWN_SHAPE) for it in items)
+    has_shape = any(it.kind in _SHAPE_KINDS for it in items)
     items = list(items)
     shape_candidate: tuple[float, int, str] | None = None
     # right to left, so that "abov agnet 2" first reads "agnet" (before a number), then "abov"
     for i in range(len(items) - 1, -1, -1):
         item = items[i]
-        if item.kind != "unknown":
-            continue
         prev = items[i - 1].kind if i > 0 else None
         nxt = items[i + 1].kind if i + 1 < len(items) else None
-        if nxt in _NUMBERISH:
-            kinds = frozenset({Kind.AGENT})
-        elif prev is Kind.AGENT:
-            kinds = frozenset({Kind.CARDINAL, Kind.ORDINAL})
-        elif nxt is Kind.AGENT:
-            kinds = frozenset({Kind.ORDINAL, *_SLOT_WORDS})
-        elif nxt is Kind.OF or nxt in _SLOT_WORDS or prev in _SLOT_WORDS:
-            kinds = frozenset(_SLOT_WORDS)
-        elif prev is Kind.ORDINAL:
-            kinds = frozenset({Kind.AGENT})
-        else:
-            kinds = frozenset()
+        misfit = (
+            item.kind != "unknown" and item.similarity < 1.0 and nxt in _NUMBERISH
+            and item.kind not in (Kind.AGENT, Kind.NUMBER_MARK, Kind.CARDINAL, Kind.ORDINAL)
+        )
+        if item.kind != "unknown" and not misfit:
+            continue
+        kinds = _context_kinds(prev, nxt)
         if kinds and len(item.text) >= 3:
             word, sim = nearest_of_kinds(item.text, kinds)
             if word is not None and sim >= CONTEXT_THRESHOLD:
                 entry = LEXICON[word]
-                items[i] = _Item(entry.kind, entry.value, item.text)
+                items[i] = _Item(entry.kind, entry.value, item.text, sim)
                 continue
-        if not has_shape and len(item.text) >= MIN_FUZZY_LENGTH:
-            word, sim = nearest_of_kinds(item.text, frozenset({Kind.SHAPE, Kind.UNKNOWN_SHAPE}))
-            if word is not None and sim >= CONTEXT_THRESHOLD and (
+        if misfit:
+            continue
+        if not has_shape and len(item.text) >= 3:
+            word, sim = nearest_of_kinds(item.text, _SHAPE_KINDS)
+            needed = SHORT_SHAPE_THRESHOLD if len(item.text) == 3 else SHAPE_THRESHOLD
+            if word is not None and sim >= needed and (
                 shape_candidate is None or sim > shape_candidate[0]
             ):
                 shape_candidate = (sim, i, word)
     if shape_candidate is not None:
-        _, index, word = shape_candidate
+        sim, index, word = shape_candidate
         entry = LEXICON[word]
-        items[index] = _Item(entry.kind, entry.value, items[index].text)
-    return [it for it in items if it.kind != "unknown"]
+        items[index] = _Item(entry.kind, entry.value, items[index].text, sim)
+    unknown = [it.text for it in items if it.kind == "unknown"]
+    return [it for it in items if it.kind != "unknown" and it.kind not in _CONTEXT_ONLY], unknown
 
 
 def _merge_numbers(items: list[_Item], text: str) -> list[_Item]:
@@ -331,7 +373,7 @@ def _cues(items: list[_Item], text: str) -> _Cues:
             )
         elif kind is Kind.AROUND:
             cues.relations.append(("around", EXPLICIT, item.text))
-            cues.shapes.append(("circle", IMPLIED, item.text))
+            cues.shapes.append(("circle", DEFAULT, item.text))
         elif kind is Kind.RELATION:
             target = next_object(i + 1)
             if target is None:
@@ -344,6 +386,11 @@ def _cues(items: list[_Item], text: str) -> _Cues:
             place, has_side, _ = item.value
             of_next = i + 1 < len(items) and items[i + 1].kind is Kind.OF
             target = next_object(i + 1)
+            if has_side and of_next and i + 2 >= len(items):
+                raise ParseError(
+                    f"'{item.text} of' what? Name an agent or a place, e.g. "
+                    f"'{item.text} of agent 2' (in {_quote(text)})"
+                )
             if has_side and target is not None and (of_next or items[target].kind == "ref"):
                 if place not in SIDE_TO_RELATION:
                     raise ParseError(
@@ -401,10 +448,10 @@ def _cues(items: list[_Item], text: str) -> _Cues:
     return cues
 
 
-def _suggest_shape(unknown: list[tuple[str, str, float]]) -> str:
+def _suggest_shape(unknown: list[str]) -> str:
     """ "did you mean 'circle'?" for the unknown word most like a shape word, if any is."""
     best_word, best_sim, best_of = None, SUGGEST_THRESHOLD, None
-    for word, _, _ in unknown:
+    for word in unknown:
         candidate, sim = nearest_of_kinds(word, frozenset({Kind.SHAPE}))
         if candidate is not None and sim >= best_sim:
             best_word, best_sim, best_of = candidate, sim, word
@@ -432,39 +479,36 @@ def parse_hdc(text: str) -> Command:
         raise ParseError(f"a command is at most {MAX_TEXT_LENGTH} characters, got {len(text)}")
     if not text.strip():
         raise ParseError("empty command: say e.g. 'form a circle around agent 1'")
-    items, unknown = _concepts(text)
+    items, _ = _concepts(text)
     if items and items[0].kind is Kind.QUESTION:
         raise ParseError(f"this is a question, not a command: {_quote(text)}")
-    items = _read_in_context(items)
+    items, unknown = _read_in_context(items)
     items = _merge_numbers(items, text)
     items = _agent_references(items, text)
     items = _group_places(items, text)
     cues = _cues(items, text)
 
-    if not cues.shapes:
-        raise ParseError(
-            f"no shape in {_quote(text)}; allowed: {', '.join(SHAPES)}{_suggest_shape(unknown)}"
-        )
-    if not cues.objects and any(r[0] != "around" for r in cues.relations):
-        relation = next(r for r in cues.relations if r[0] != "around")
-        raise ParseError(
-            f"{relation[2]!r} what? Name an agent or a place, e.g. '{relation[2]} agent 2' "
-            f"(in {_quote(text)})"
-        )
+    suggestion = _suggest_shape(unknown)
+    if not cues.shapes or (suggestion and max(w for _, w, _ in cues.shapes) < EXPLICIT):
+        # no shape, or only a default one while an unknown word looks like a shape ("satr")
+        raise ParseError(f"no shape in {_quote(text)}; allowed: {', '.join(SHAPES)}{suggestion}")
     if not cues.objects and cues.relations:
+        relation = next((r for r in cues.relations if r[0] != "around"), cues.relations[0])
         raise ParseError(
-            f"{cues.relations[0][2]!r} what? The agent number or place is missing, e.g. "
-            f"'around agent 1' (in {_quote(text)})"
+            f"{relation[2]!r} what? The agent number or place is missing, e.g. "
+            f"'{relation[2]} agent 1' (in {_quote(text)})"
         )
-    evidence: list[tuple[str, str | int, float]] = []
-    evidence += [("shape", s, w) for s, w, _ in cues.shapes]
-    evidence += [("preposition", p, w) for p, w, _ in cues.relations]
-    evidence += [("object", o, w) for o, w, _ in cues.objects]
     if not cues.objects:
-        evidence.append(("object", "center", IMPLIED))
+        cues.objects.append(("center", DEFAULT, "(no place: the center)"))
     if not cues.relations:
         agent_object = any(isinstance(o, int) for o, _, _ in cues.objects)
-        evidence.append(("preposition", "around" if agent_object else "at", IMPLIED))
+        cues.relations.append(("around" if agent_object else "at", DEFAULT, "(default)"))
+    evidence: list[tuple[str, str | int, float]] = []
+    for role, slot_cues in (("shape", cues.shapes), ("preposition", cues.relations),
+                            ("object", cues.objects)):
+        # only the strongest tier of evidence speaks: a default never outvotes a word said
+        top = max(w for _, w, _ in slot_cues)
+        evidence += [(role, value, w) for value, w, _ in slot_cues if w == top]
 
     space = command_space()
     vector = space.encode(evidence)

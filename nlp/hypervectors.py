@@ -133,3 +133,44 @@ class ItemMemory:
         view = self._matrix.view()
         view.flags.writeable = False
         return view
+
+
+class BinaryItemMemory:
+    """An item memory of bipolar vectors stored as packed bits, searched by Hamming distance.
+
+    For bipolar vectors cosine similarity is ``1 - 2 * hamming / d``, so this gives the same
+    answers as :class:`ItemMemory` at 1/32 of the memory, with XOR and popcount instead of a
+    floating-point product (what edge hardware for HDC does; no BLAS threads involved).
+
+    Args:
+        labels: one label per row.
+        vectors: bipolar vectors in {-1, +1}, shape ``(len(labels), d)``, d a multiple of 64.
+    """
+
+    def __init__(self, labels: list, vectors: NDArray[np.int8]) -> None:
+        vectors = np.asarray(vectors)
+        if len(labels) != len(vectors):
+            raise ValueError(f"{len(labels)} labels for {len(vectors)} vectors")
+        if vectors.shape[1] % 64:
+            raise ValueError(f"dimension must be a multiple of 64, got {vectors.shape[1]}")
+        self.labels = list(labels)
+        self.dim = int(vectors.shape[1])
+        self._bits = self.pack(vectors)
+
+    @staticmethod
+    def pack(vectors: NDArray) -> NDArray[np.uint64]:
+        """Bipolar rows → packed bits (+1 → 1), 64 components per word."""
+        rows = np.atleast_2d(vectors) > 0
+        return np.packbits(rows, axis=1).view(np.uint64)
+
+    def similarities(self, query: NDArray[np.int8]) -> NDArray[np.float32]:
+        """Cosine similarity of one bipolar query to every stored item."""
+        bits = self.pack(query)[0]
+        hamming = np.bitwise_count(self._bits ^ bits).sum(axis=1, dtype=np.int32)
+        return (1.0 - 2.0 * hamming / self.dim).astype(np.float32)
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes held by the packed vectors."""
+        return int(self._bits.nbytes)
+

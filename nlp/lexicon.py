@@ -50,6 +50,10 @@ class Kind(Enum):
     NEGATION = "negation"  # "don't", "stop", "cancel": not a command to carry out
     QUESTION = "question"  # wh-words opening a question
     UNSUPPORTED = "unsupported"  # value: why ("between", "behind", "in front of")
+    PLACE_NOUN = "place_noun"  # "side", "edge", "half": part of a place phrase, no value
+    ARENA = "arena"  # the arena itself: "left of the arena" is a place, not a relation
+    AT = "at"  # "at", "on", "in", "to": no slot, but what follows is likely a place
+    NEAR_MISS = "near_miss"  # an English word spelled like a concept word ("squash"): a filler
     FILLER = "filler"  # stop-words and politeness: carry no slot
 
 
@@ -67,7 +71,7 @@ _SHAPE_WORDS: dict[str, tuple[str, ...]] = {
     "square": ("square", "squares", "box", "boxes", "quadrate"),
     "triangle": ("triangle", "triangles", "triangular", "trigon"),
     "line": ("line", "lines", "row", "rows", "column", "columns", "queue", "file", "linear",
-             "lined", "lining"),
+             "lined", "lining", "lineup"),
     "pentagon": ("pentagon", "pentagons", "pentagonal"),
     "hexagon": ("hexagon", "hexagons", "hexagonal", "hex"),
     "diamond": ("diamond", "diamonds", "rhombus", "rhomb", "rhombic", "lozenge"),
@@ -95,7 +99,7 @@ _AROUND_WORDS = (
     "encircles", "encircling", "encircled", "enclose", "encloses", "enclosing", "circling",
     "orbit", "orbits", "orbiting", "flank", "flanks", "flanking", "guard", "guarding",
     "protect", "protecting", "escort", "escorting", "envelop", "enveloping", "encompass",
-    "encompassing", "ringing", "circumscribe",
+    "encompassing", "ringing", "circumscribe", "about",
 )
 
 _RELATION_WORDS: dict[str, str] = {
@@ -159,8 +163,30 @@ _ORDINALS: dict[str, int] = {
 _SCALES: dict[str, int] = {"hundred": 100, "hundredth": 100}
 _TOO_BIG = ("thousand", "thousandth", "million", "millionth", "billion", "trillion",
             "zillion", "gazillion", "bazillion", "googol", "infinity", "infinite", "infinitely")
-_FRACTIONS = ("half", "halves", "quarter", "point", "minus", "negative", "decimal", "fraction",
-              "percent", "plus", "times", "squared", "root", "pi", "nan", "null", "none")
+_FRACTIONS = ("minus", "negative", "decimal", "fraction", "fractional", "percent", "nan")
+_PLACE_NOUNS = (
+    "side", "edge", "edges", "border", "boundary", "wall", "end", "half", "halves", "part",
+    "portion", "region", "zone", "quadrant", "quarter", "section", "sector", "margin", "hand",
+    "spot", "location", "point", "position", "place", "rim", "verge", "perimeter",
+)
+_ARENA_WORDS = (
+    "arena", "field", "map", "world", "board", "grid", "floor", "room", "environment", "space",
+    "stage", "workspace", "screen", "playground", "ground", "terrain", "scene", "pitch",
+    "court", "canvas", "area", "frame", "window", "view", "plane", "table", "simulation",
+)
+_AT_WORDS = ("at", "on", "in", "to", "into", "onto", "toward", "towards", "near", "by", "unto")
+# English words close in spelling to concept words, listed so that they are read as
+# themselves (fillers) and not as the concept ("squash" is not a square). They are matched
+# exactly only, so that they never attract a typo of the concept ("squate" is a square).
+_NEAR_MISSES = (
+    "squash", "squeeze", "squid", "squirrel", "squeak", "circus", "circulate",
+    "circulation", "circuit", "trial", "tribe", "tricky", "starve", "startle", "stare",
+    "stairs", "stark", "liner", "lion", "linen", "agenda", "agency", "robin", "robust",
+    "bottle", "lefty", "rights", "topic", "unite", "united", "unity", "cycle", "recycle",
+    "equilateral", "isosceles", "scalene", "regular", "perfectly", "cornerstone", "forth",
+    "often", "sevens", "roundabout", "surroundings", "abovementioned", "starting", "started",
+    "mother", "brother", "flower", "power", "tower", "forest", "spring", "sound",
+)
 _LAST = ("last", "final", "penultimate", "next", "previous", "nearest", "closest",
          "farthest", "furthest", "random", "some", "another")
 _SIDED = ("sided", "sides", "edged", "edges", "cornered", "corners", "pointed", "points",
@@ -217,12 +243,6 @@ _FILLERS = (
     "straight", "regular", "equal", "equally", "even", "evenly", "spaced", "spacing", "nicely",
     "good", "great", "giant", "huge", "tiny", "compact", "loose", "exact", "exactly",
     "single", "simple", "basic", "new", "same",
-    # places' filler nouns and the arena itself
-    "side", "edge", "border", "boundary", "wall", "end", "half", "part", "portion", "area",
-    "region", "zone", "quadrant", "section", "sector", "margin", "hand", "spot", "location",
-    "point", "position", "arena", "field", "map", "world", "board", "grid", "floor", "room",
-    "environment", "space", "stage", "workspace", "screen", "playground", "ground", "terrain",
-    "scene", "pitch", "court", "canvas", "frame", "window", "view", "plane", "table",
     # misc
     "is", "located", "sits", "sitting", "currently", "standing", "where", "relative",
     "respect", "regards", "regarding", "thing", "stuff", "guy", "one", "ones", "of",
@@ -231,7 +251,9 @@ _FILLERS = (
 
 # Kinds whose words are looked up only exactly, never by similarity: either they are so
 # short that a typo of them is a different word, or they must never be "found" in noise.
-EXACT_ONLY_KINDS: frozenset[Kind] = frozenset({Kind.NUMBER_MARK, Kind.OF, Kind.UP})
+EXACT_ONLY_KINDS: frozenset[Kind] = frozenset(
+    {Kind.NUMBER_MARK, Kind.OF, Kind.UP, Kind.AT, Kind.NEAR_MISS}
+)
 
 
 def _build() -> dict[str, Entry]:
@@ -275,7 +297,11 @@ def _build() -> dict[str, Entry]:
     for word, why in _UNSUPPORTED.items():
         add((word,), Kind.UNSUPPORTED, why)
     add(_COLLECTIVE_WORDS, Kind.COLLECTIVE)
+    add(_PLACE_NOUNS, Kind.PLACE_NOUN)
+    add(_ARENA_WORDS, Kind.ARENA)
+    add(_AT_WORDS, Kind.AT)
     add(_FILLERS, Kind.FILLER)
+    add(_NEAR_MISSES, Kind.NEAR_MISS)
     return table
 
 

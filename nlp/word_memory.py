@@ -18,7 +18,7 @@ from functools import cache, lru_cache
 
 import numpy as np
 
-from nlp.hypervectors import ItemMemory, NgramEncoder
+from nlp.hypervectors import BinaryItemMemory, NgramEncoder
 from nlp.lexicon import EXACT_ONLY_KINDS, LEXICON, Entry
 
 DIM = 4096
@@ -42,6 +42,12 @@ def accept_threshold(length: int) -> float:
 SUGGEST_THRESHOLD = 0.3
 """Similarity above which an unknown word's nearest concept word is offered as "did you mean"."""
 
+SHAPE_THRESHOLD = 0.38
+"""Similarity enough for the one unknown word most like a shape when no shape is named."""
+
+SHORT_SHAPE_THRESHOLD = 0.45
+"""The same for a three-letter word ("lin"), which shares n-grams with more words by chance."""
+
 CONTEXT_THRESHOLD = 0.36
 """Similarity enough for an unknown word when its place in the sentence allows only a few kinds.
 
@@ -62,11 +68,20 @@ class Reading:
 
 
 @cache
-def _memory() -> tuple[NgramEncoder, ItemMemory]:
+def _memory() -> tuple[NgramEncoder, BinaryItemMemory]:
     """The encoder and the item memory over the whole lexicon, built once on first use."""
     encoder = NgramEncoder(DIM, SEED)
     words = [w for w, e in LEXICON.items() if e.kind not in EXACT_ONLY_KINDS]
-    return encoder, ItemMemory(words, encoder.encode_many(words))
+    return encoder, BinaryItemMemory(words, encoder.encode_many(words))
+
+
+@lru_cache(maxsize=4096)
+def _similarities(word: str) -> np.ndarray:
+    """Similarity of ``word``'s hypervector to every stored lexicon word (read-only)."""
+    encoder, memory = _memory()
+    sims = memory.similarities(encoder.encode(word))
+    sims.flags.writeable = False
+    return sims
 
 
 @lru_cache(maxsize=4096)
@@ -79,8 +94,8 @@ def read_word(word: str) -> Reading:
     entry = LEXICON.get(word)
     if entry is not None:
         return Reading(word, entry, 1.0, word)
-    encoder, memory = _memory()
-    sims = memory.similarities(encoder.encode(word))[0]
+    _, memory = _memory()
+    sims = _similarities(word)
     best = int(np.argmax(sims))
     nearest, similarity = memory.labels[best], float(sims[best])
     accepted = len(word) >= MIN_FUZZY_LENGTH and similarity >= accept_threshold(len(word))
@@ -90,11 +105,17 @@ def read_word(word: str) -> Reading:
 @lru_cache(maxsize=4096)
 def nearest_of_kinds(word: str, kinds: frozenset) -> tuple[str | None, float]:
     """The lexicon word of one of ``kinds`` most similar to ``word`` (a slot's own vocabulary)."""
-    encoder, memory = _memory()
-    sims = memory.similarities(encoder.encode(word))[0]
-    order = np.argsort(-sims)
-    for index in order:
-        label = memory.labels[int(index)]
-        if LEXICON[label].kind in kinds:
-            return label, float(sims[int(index)])
-    return None, 0.0
+    _, memory = _memory()
+    sims = _similarities(word)
+    allowed = _kind_mask(kinds)
+    if not allowed.any():
+        return None, 0.0
+    index = int(np.argmax(np.where(allowed, sims, -np.inf)))
+    return memory.labels[index], float(sims[index])
+
+
+@lru_cache(maxsize=64)
+def _kind_mask(kinds: frozenset) -> np.ndarray:
+    """Which stored words are of one of ``kinds``."""
+    _, memory = _memory()
+    return np.array([LEXICON[w].kind in kinds for w in memory.labels])

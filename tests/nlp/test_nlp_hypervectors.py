@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from nlp.command_vectors import MAX_AGENT_NUMBER, CommandSpace
-from nlp.hypervectors import ItemMemory, NgramEncoder, bind, random_bipolar
+from nlp.hypervectors import BinaryItemMemory, ItemMemory, NgramEncoder, bind, random_bipolar
 from nlp.lexicon import EXACT_ONLY_KINDS, LEXICON
 from nlp.word_memory import _memory, read_word
 from tasks.command import PLACES, PREPOSITIONS, SHAPES
@@ -20,6 +20,14 @@ def test_atoms_are_bipolar_nearly_orthogonal_and_seeded() -> None:
     sims = ItemMemory(list(range(50)), a).similarities(a)
     off_diagonal = sims[~np.eye(50, dtype=bool)]
     assert np.abs(off_diagonal).max() < 0.1
+
+
+def test_packed_hamming_memory_equals_cosine_memory() -> None:
+    vectors = random_bipolar(np.random.default_rng(4), 30, 1024)
+    query = random_bipolar(np.random.default_rng(5), 1, 1024)
+    packed = BinaryItemMemory(list(range(30)), vectors).similarities(query)
+    dense = ItemMemory(list(range(30)), vectors).similarities(query)[0]
+    assert np.allclose(packed, dense, atol=1e-6)
 
 
 def test_binding_is_self_inverse() -> None:
@@ -40,8 +48,8 @@ def test_exact_lookup_shortcut_agrees_with_the_item_memory() -> None:
     """The dictionary fast path returns what the similarity search would return."""
     encoder, memory = _memory()
     words = [w for w, e in LEXICON.items() if e.kind not in EXACT_ONLY_KINDS]
-    sims = memory.similarities(encoder.encode_many(words))
-    nearest = [memory.labels[int(i)] for i in np.argmax(sims, axis=1)]
+    nearest = [memory.labels[int(np.argmax(memory.similarities(encoder.encode(w))))]
+               for w in words]
     assert nearest == words
     assert all(read_word(w).entry == LEXICON[w] for w in words)
 
