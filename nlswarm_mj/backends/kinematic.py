@@ -62,14 +62,23 @@ def _wrap(angle: NDArray[np.float64]) -> NDArray[np.float64]:
 
 def _arc(
     theta: NDArray[np.float64], distance: NDArray[np.float64], turn: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    """Displacement (…×2) after driving ``distance`` along a circle while the heading turns by ``turn``.
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Displacement (dx, dy) after driving ``distance`` on a circle while the heading turns by ``turn``.
 
-    Exact for a constant curvature: the chord 2R sin(turn/2) = distance * sinc, along the mean heading.
+    Exact for a constant curvature: the chord 2R sin(turn/2) = distance * sin(h)/h (h = turn/2),
+    along the mean heading; a straight line when turn = 0.
     """
-    chord = distance * np.sinc(turn / (2.0 * np.pi))
-    mid = theta + 0.5 * turn
-    return np.stack([chord * np.cos(mid), chord * np.sin(mid)], axis=-1)
+    half = 0.5 * turn
+    straight = half == 0.0
+    chord = distance * np.where(straight, 1.0, np.sin(half) / np.where(straight, 1.0, half))
+    mid = theta + half
+    return chord * np.cos(mid), chord * np.sin(mid)
+
+
+def _rows_of(mask: NDArray[np.bool_]) -> slice | NDArray[np.intp] | None:
+    if not mask.any():
+        return None
+    return slice(None) if mask.all() else np.flatnonzero(mask)
 
 
 class KinematicBackend:
@@ -89,12 +98,15 @@ class KinematicBackend:
         self._tank = types == "tank"
         self._bike = types == "bicycle"
         self._n_actions = np.array([len(SPECS[t].actions) for t in config.agent_types])
+        # Rows of each type: a slice when one type fills the swarm (views, no gathering), None when absent.
         self._holo_idx, self._tank_idx, self._bike_idx = (
-            np.flatnonzero(m) for m in (self._holo, self._tank, self._bike)
+            _rows_of(m) for m in (self._holo, self._tank, self._bike)
         )
         self._rows = np.arange(n)
-        self._k = np.arange(1, self.substeps + 1)[None, :]
         self._dt = config.control_dt / self.substeps
+        k = np.arange(1, self.substeps + 1)[None, :]
+        self._dv_max = k * (BICYCLE_ACCEL * self._dt)
+        self._ds_max = k * (BICYCLE_STEER_RATE * self._dt)
         self._half = config.arena_size / 2.0
         self._radius = config.agent_radius
 
@@ -116,7 +128,7 @@ class KinematicBackend:
         self._box_lo = np.array([[o.x - o.half_x, o.y - o.half_y] for o in obs]).reshape(-1, 2)
         self._box_hi = np.array([[o.x + o.half_x, o.y + o.half_y] for o in obs]).reshape(-1, 2)
         self._off_diag = ~np.eye(n, dtype=bool)
-        self._self_block = np.where(self._off_diag, 0.0, np.inf)[:, None, :]
+        self._disc_offset = np.where(self._off_diag, -(config.agent_radius**2), np.inf)[:, None, :]
         self._order = np.sign(np.arange(n)[:, None] - np.arange(n)[None, :]).astype(np.float64)
         self._background: dict[tuple[int, int], NDArray[np.uint8]] = {}
 
@@ -179,29 +191,28 @@ class KinematicBackend:
         omega_end = np.zeros(n)
         steer_end = np.zeros(n)
         h, t, b = self._holo_idx, self._tank_idx, self._bike_idx
-        if len(h):
+        if h is not None:
             moved[h] = cmd[h] * T
-        if len(t):
+        if t is not None:
             # Constant v and omega over the period: the arc is exact in one go.
             v, omega = cmd[t, 0], cmd[t, 1]
             turn[t] = omega * T
-            moved[t] = _arc(self._theta[t], v * T, turn[t])
+            moved[t, 0], moved[t, 1] = _arc(self._theta[t], v * T, turn[t])
             v_end[t], omega_end[t] = v, omega
-        if len(b):
+        if b is not None:
             # Speed and steering after each substep (Nb×K): the set-points are constant over the
             # period, so rate-limited approach after k substeps clips the gap at k times the rate.
-            dt, k = self._dt, self._k
             v0, s0 = self._v[b, None], self._steer[b, None]
-            v = v0 + np.clip(cmd[b, :1] - v0, -k * (BICYCLE_ACCEL * dt), k * (BICYCLE_ACCEL * dt))
-            steer = s0 + np.clip(
-                cmd[b, 1:] - s0, -k * (BICYCLE_STEER_RATE * dt), k * (BICYCLE_STEER_RATE * dt)
-            )
-            omega = v * np.tan(steer) / self.config.bicycle_wheelbase
-            dturn = omega * dt
+            dv = np.minimum(np.maximum(cmd[b, :1] - v0, -self._dv_max), self._dv_max)
+            ds = np.minimum(np.maximum(cmd[b, 1:] - s0, -self._ds_max), self._ds_max)
+            v, steer = v0 + dv, s0 + ds
+            dturn = v * np.tan(steer) * (self._dt / self.config.bicycle_wheelbase)
             start = self._theta[b, None] + np.cumsum(dturn, axis=1) - dturn
-            moved[b] = _arc(start, v * dt, dturn).sum(axis=1)
+            dx, dy = _arc(start, v * self._dt, dturn)
+            moved[b, 0], moved[b, 1] = dx.sum(axis=1), dy.sum(axis=1)
             turn[b] = dturn.sum(axis=1)
-            v_end[b], omega_end[b], steer_end[b] = v[:, -1], omega[:, -1], steer[:, -1]
+            v_end[b], steer_end[b] = v[:, -1], steer[:, -1]
+            omega_end[b] = dturn[:, -1] / self._dt
         # One control period moves a robot at most ~0.1 m, under its radius, so resolving contacts
         # once at the end of the period cannot tunnel through a wall or another robot.
         new_pos, hit = self._resolve(self._pos + moved)
@@ -317,7 +328,7 @@ class KinematicBackend:
                 nx = np.where(apart, dx / safe, self._order)
                 ny = np.where(apart, dy / safe, 0.0)
                 p = p + np.stack([(depth * nx).sum(axis=1), (depth * ny).sum(axis=1)], axis=1)
-        p = np.clip(p, -limit, limit)
+        p = np.minimum(np.maximum(p, -limit), limit)
         pushed = (p != p0).any(axis=1)
         return p, pushed
 
@@ -355,8 +366,9 @@ class KinematicBackend:
         x, y = self._pos[:, 0:1], self._pos[:, 1:2]
         ang = self._theta[:, None] + self._ray_angles  # (N, R)
         c, s = np.cos(ang), np.sin(ang)
-        c = np.where(np.abs(c) < 1e-12, 1e-12, c)  # no exact zeros: slabs stay finite, never 0*inf
-        s = np.where(np.abs(s) < 1e-12, 1e-12, s)
+        # No exact zeros (sin 0 is 0.0): a ray parallel to a slab then reaches it at ~1e300 m, finite.
+        c += 1e-300
+        s += 1e-300
         h = self._half
         # Walls: exit distance through the slabs |x| <= h and |y| <= h (inner faces of the walls).
         best = np.minimum((np.copysign(h, c) - x) / c, (np.copysign(h, s) - y) / s)
@@ -378,12 +390,11 @@ class KinematicBackend:
         if cfg.n_agents > 1:
             rx = (self._pos[:, 0] - x)[:, None, :]  # (N, 1, N): from robot i to robot j
             ry = (self._pos[:, 1] - y)[:, None, :]
-            b = (
-                c[..., None] * rx + s[..., None] * ry
-            )  # (N, R, N): distance along the ray to the closest approach
+            # b (N, R, N): distance along ray r of robot i to its closest approach to robot j's centre
+            b = c[..., None] * rx + s[..., None] * ry
             q = (
-                rx * rx + ry * ry - self._radius**2 + self._self_block
-            )  # a robot does not see itself
+                rx * rx + ry * ry + self._disc_offset
+            )  # |rel|^2 - r^2; +inf on the diagonal: no self-hits
             disc = b * b - q
             t = np.where((disc >= 0.0) & (b >= 0.0), b - np.sqrt(np.maximum(disc, 0.0)), np.inf)
             if (q < 0.0).any():  # inside another robot's disc (overlap): contact at range 0
