@@ -460,6 +460,14 @@ def _suggest_shape(unknown: list[str]) -> str:
     return f"; did you mean {LEXICON[best_word].value!r} for {best_of!r}?"
 
 
+def load() -> None:
+    """Build the item memories now rather than on the first typo (both are cached)."""
+    from nlp.word_memory import _memory
+
+    _memory()
+    command_space()
+
+
 def parse_hdc(text: str) -> Command:
     """Parse one formation command with the embedded hyperdimensional parser.
 
