@@ -106,14 +106,14 @@ class CognitiveMapLearner:
     # ---- eq. 1: s = W_q o ------------------------------------------------------------------------
     def embed(self, nodes: ArrayLike | torch.Tensor) -> torch.Tensor:
         """Latent states s = W_q o of one-hot observations, shape (B, dim) for B nodes."""
-        return self.W_q[:, self._nodes(nodes)].T
+        return self.W_q[:, self.node_indices(nodes)].T
 
     # ---- eq. 2: ŝ' = s + W_v a -------------------------------------------------------------------
     def predict(
         self, nodes: ArrayLike | torch.Tensor, actions: ArrayLike | torch.Tensor
     ) -> torch.Tensor:
         """Predicted next latent states ŝ' = s + W_v a, shape (B, dim)."""
-        return self.embed(nodes) + self.W_v[:, self._actions(actions)].T
+        return self.embed(nodes) + self.W_v[:, self.action_indices(actions)].T
 
     # ---- eqs. 3 and 4: the two local delta rules -------------------------------------------------
     def update(
@@ -133,7 +133,11 @@ class CognitiveMapLearner:
         Returns:
             The mean prediction error ‖s' − ŝ'‖ over the batch, before the update.
         """
-        o, a, o_next = self._nodes(nodes), self._actions(actions), self._nodes(next_nodes)
+        o, a, o_next = (
+            self.node_indices(nodes),
+            self.action_indices(actions),
+            self.node_indices(next_nodes),
+        )
         if not (len(o) == len(a) == len(o_next)) or len(o) == 0:
             raise ValueError(
                 f"nodes, actions and next_nodes must have the same length >= 1, "
@@ -184,7 +188,7 @@ class CognitiveMapLearner:
             ValueError: the mask has the wrong shape, or some agent has no permitted action.
         """
         return winner_take_all(
-            self.utilities(nodes, goals), self.gate(mask, len(self._nodes(nodes)))
+            self.utilities(nodes, goals), self.gate(mask, len(self.node_indices(nodes)))
         )
 
     # ---- goals -----------------------------------------------------------------------------------
@@ -205,7 +209,9 @@ class CognitiveMapLearner:
             and node_sets.ndim == 2
             and node_sets.shape[1] > 0
         ):
-            sets = self._nodes(torch.as_tensor(node_sets).reshape(-1)).reshape(node_sets.shape)
+            sets = self.node_indices(torch.as_tensor(node_sets).reshape(-1)).reshape(
+                node_sets.shape
+            )
             return self.W_q[:, sets].mean(dim=2).T
         rows = []
         for i, node_set in enumerate(node_sets):
@@ -225,7 +231,7 @@ class CognitiveMapLearner:
                     f"goal embeddings must have shape ({batch}, {self.dim}), got {tuple(g.shape)}"
                 )
             return g.to(self.W_q.dtype)
-        goal_nodes = self._nodes(g)
+        goal_nodes = self.node_indices(g)
         if len(goal_nodes) != batch:
             raise ValueError(f"got {len(goal_nodes)} goal nodes for {batch} agents")
         return self.embed(goal_nodes)
@@ -289,10 +295,12 @@ class CognitiveMapLearner:
         )
         return (total / count.clamp_min(1.0)[:, None]).T
 
-    def _nodes(self, nodes: ArrayLike | torch.Tensor) -> torch.Tensor:
+    def node_indices(self, nodes: ArrayLike | torch.Tensor) -> torch.Tensor:
+        """Checked node indices as a long tensor on the model's device (ValueError if out of range)."""
         return _indices(nodes, self.n_states, "node", self.device)
 
-    def _actions(self, actions: ArrayLike | torch.Tensor) -> torch.Tensor:
+    def action_indices(self, actions: ArrayLike | torch.Tensor) -> torch.Tensor:
+        """Checked action codes as a long tensor on the model's device (ValueError if out of range)."""
         return _indices(actions, self.n_actions, "action", self.device)
 
 

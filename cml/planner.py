@@ -108,7 +108,7 @@ class Planner:
     ) -> NDArray[np.int64]:
         """One action per agent, like :meth:`CognitiveMapLearner.act`, with this planner's options."""
         model = self.model
-        node_t = model._nodes(nodes)
+        node_t = model.node_indices(nodes)
         goal_states = model.goal_states(goals, len(node_t))
         permitted = model.gate(mask, len(node_t))
         scores = self._scores(node_t, goal_states)

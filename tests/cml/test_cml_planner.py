@@ -91,3 +91,24 @@ def test_two_step_lookahead_beats_greedy_on_a_heading_lattice(lattice_run):
     greedy, lookahead = success_rate(lattice_run, 1), success_rate(lattice_run, 2)
     assert lookahead >= greedy
     assert lookahead >= 0.98
+
+
+def test_lookahead_scores_equal_brute_force_latent_rollouts():
+    model = CognitiveMapLearner(30, 5, dim=24, seed=5, normalise_actions=False)
+    rng = np.random.default_rng(4)
+    nodes, goals = rng.integers(30, size=(2, 50))
+    chosen = Planner(model, lookahead=2).act(nodes, goals)
+    s, goal = model.embed(nodes).numpy(), model.embed(goals).numpy()
+    v = model.W_v.numpy().T  # (n_actions, dim)
+    for b in range(50):
+        best = [
+            max(
+                max(
+                    -np.sum((goal[b] - s[b] - v[a1]) ** 2),
+                    -np.sum((goal[b] - s[b] - v[a1] - v[a2]) ** 2),
+                )
+                for a2 in range(5)
+            )
+            for a1 in range(5)
+        ]
+        assert chosen[b] == int(np.argmax(best))
