@@ -103,6 +103,11 @@ class KinematicBackend:
             _rows_of(m) for m in (self._holo, self._tank, self._bike)
         )
         self._rows = np.arange(n)
+        self._obs_groups = [
+            (np.flatnonzero(types == name), cols)
+            for name, cols in _OBS_COLUMNS.items()
+            if (types == name).any()
+        ]
         self._dt = config.control_dt / self.substeps
         k = np.arange(1, self.substeps + 1)[None, :]
         self._dv_max = k * (BICYCLE_ACCEL * self._dt)
@@ -245,7 +250,12 @@ class KinematicBackend:
         state[:, 4] = self._v
         state[:, 5] = self._omega
         state[:, 6:8] = self._vel
-        return [state[i, _OBS_COLUMNS[t]] for i, t in enumerate(self.config.agent_types)]
+        out: list[NDArray[np.float32]] = [None] * self.config.n_agents  # type: ignore[list-item]
+        for rows, cols in self._obs_groups:  # one gather per agent type, then row views
+            block = state[rows][:, cols]
+            for i, row in zip(rows.tolist(), block):
+                out[i] = row
+        return out
 
     def poses(self) -> NDArray[np.float64]:
         """N×3 array of x, y (m) and heading theta (rad, in [-pi, pi))."""
