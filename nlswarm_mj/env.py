@@ -12,9 +12,9 @@ Agents:
 Observation space (float32 ``Box``, per agent type; the source paper's Table I):
     holonomic ``(x, y, vx, vy)``; tank ``(x, y, theta, v, omega)``; bicycle
     ``(x, y, theta, steer, v, omega)``. Metres, radians, m/s, rad/s. Bounds: x, y within the walls
-    (±arena_size/2); theta ±pi; steer ±``agents.BICYCLE_MAX_STEER``; speeds and yaw rates within
-    ``VELOCITY_HEADROOM`` times the commanded maximum (contacts can push a robot faster than it
-    drives). A backend value outside the bounds is clipped and reported in ``infos[agent]["warnings"]``.
+    (±arena_size/2); theta ±pi; steer ±``STEER_HEADROOM`` × ``agents.BICYCLE_MAX_STEER``;
+    speeds and yaw rates within ``VELOCITY_HEADROOM`` times the commanded maximum (contacts can
+    push a robot faster than it drives). A backend value outside the bounds is clipped and reported in ``infos[agent]["warnings"]``.
 
 Action space (``Discrete``):
     holonomic 4: up, down, left, right (world +y, -y, -x, +x); tank 4: forward, backward,
@@ -72,6 +72,9 @@ METADATA: dict[str, Any] = {
 
 VELOCITY_HEADROOM = 3.0
 """Observation bounds on speeds and yaw rates, as a multiple of the largest commanded value."""
+STEER_HEADROOM = 1.05
+"""Bound on the steering angle as a multiple of its limit: MuJoCo's soft joint limit lets the
+physical hinge pass ±30° by about 1 % when it is driven hard against it."""
 
 ARGUMENTS: dict[str, Any] = {
     "agent_types": "holonomic",
@@ -114,7 +117,7 @@ def _observation_bounds(
         "x": h,
         "y": h,
         "theta": np.pi,
-        "steer": BICYCLE_MAX_STEER,
+        "steer": STEER_HEADROOM * BICYCLE_MAX_STEER,
         "v": VELOCITY_HEADROOM * speed,
         "vx": VELOCITY_HEADROOM * speed,
         "vy": VELOCITY_HEADROOM * speed,

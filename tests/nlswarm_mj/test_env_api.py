@@ -87,6 +87,21 @@ def test_reward_is_minus_distance_to_target(backend):
     env.close()
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_random_episode_stays_within_honest_bounds_without_clipping(backend):
+    env = nlswarm_mj.parallel_env(agent_types="mixed", n_agents=9, backend=backend, max_cycles=150)
+    obs, _ = env.reset(seed=1)
+    rng = np.random.default_rng(1)
+    warnings = []
+    while env.agents:
+        acts = {a: int(rng.integers(env.action_space(a).n)) for a in env.agents}
+        obs, _, _, _, infos = env.step(acts)
+        warnings += infos["agent_0"]["warnings"]
+        assert all(env.observation_space(a).contains(o) for a, o in obs.items())
+    assert warnings == []
+    env.close()
+
+
 def test_truncation_at_max_cycles_ends_the_episode():
     env = nlswarm_mj.parallel_env(agent_types="tank", n_agents=2, backend="kinematic", max_cycles=3)
     env.reset(seed=0)
