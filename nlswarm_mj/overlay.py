@@ -156,15 +156,25 @@ def _box_window(frame: NDArray[np.uint8], x0: float, y0: float, x1: float, y1: f
     return r0, r1, c0, c1
 
 
+def _grid_around(
+    frame: NDArray[np.uint8], cx: float, cy: float, reach: float
+) -> tuple[NDArray[np.intp], NDArray[np.intp]] | None:
+    """Row and column indices of the frame's pixels within ``reach`` px (a square) of (cx, cy)."""
+    _check_frame(frame)
+    r0, r1, c0, c1 = _box_window(frame, cx - reach, cy - reach, cx + reach, cy + reach)
+    if r0 >= r1 or c0 >= c1:
+        return None
+    return tuple(np.mgrid[r0:r1, c0:c1])
+
+
 def draw_disc(
     frame: NDArray[np.uint8], cx: float, cy: float, radius: float, color: Color, alpha: float = 1.0
 ) -> NDArray[np.uint8]:
     """Fill a disc of ``radius`` px centred on pixel (cx, cy)."""
-    _check_frame(frame)
-    r0, r1, c0, c1 = _box_window(frame, cx - radius, cy - radius, cx + radius, cy + radius)
-    if r0 >= r1 or c0 >= c1:
+    grid = _grid_around(frame, cx, cy, radius)
+    if grid is None:
         return frame
-    rr, cc = np.mgrid[r0:r1, c0:c1]
+    rr, cc = grid
     inside = (cc + 0.5 - cx) ** 2 + (rr + 0.5 - cy) ** 2 <= radius**2
     if not inside.any():  # a sub-pixel disc still shows as its centre pixel
         inside = (np.floor(cx) == cc) & (np.floor(cy) == rr)
@@ -181,12 +191,10 @@ def draw_ring(
     thickness: float = 1.0,
 ) -> NDArray[np.uint8]:
     """Draw a circle outline (``thickness`` px wide) of ``radius`` px centred on (cx, cy)."""
-    _check_frame(frame)
-    outer = radius + thickness / 2.0
-    r0, r1, c0, c1 = _box_window(frame, cx - outer, cy - outer, cx + outer, cy + outer)
-    if r0 >= r1 or c0 >= c1:
+    grid = _grid_around(frame, cx, cy, radius + thickness / 2.0)
+    if grid is None:
         return frame
-    rr, cc = np.mgrid[r0:r1, c0:c1]
+    rr, cc = grid
     d = np.hypot(cc + 0.5 - cx, rr + 0.5 - cy)
     on = np.abs(d - radius) <= thickness / 2.0
     _blend(frame, rr[on], cc[on], color, 1.0)
