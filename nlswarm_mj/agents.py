@@ -26,12 +26,12 @@ SPECS: dict[str, AgentSpec] = {
     "holonomic": AgentSpec(
         "holonomic",
         observation=("x", "y", "vx", "vy"),
-        actions=("up", "down", "left", "right"),
+        actions=("up", "down", "left", "right", "stop"),
     ),
     "tank": AgentSpec(
         "tank",
         observation=("x", "y", "theta", "v", "omega"),
-        actions=("forward", "backward", "rotate_left", "rotate_right"),
+        actions=("forward", "backward", "rotate_left", "rotate_right", "stop"),
     ),
     "bicycle": AgentSpec(
         "bicycle",
@@ -39,7 +39,11 @@ SPECS: dict[str, AgentSpec] = {
         # forward/backward drive straight (steering 0); the four steering actions set the
         # steering angle to one of BICYCLE_STEER_ANGLES and drive forward at the same time,
         # so every action is a motion primitive that moves the robot.
-        actions=("forward", "backward", "steer_hard_left", "steer_left", "steer_right", "steer_hard_right"),
+        # Every type ends with ``stop`` (zero set-points; the bicycle also centres its steering):
+        # Table I has no way to stay put, but a robot that reached its target must hold it.
+        actions=(
+            "forward", "backward", "steer_hard_left", "steer_left", "steer_right", "steer_hard_right", "stop",
+        ),
     ),
 }
 

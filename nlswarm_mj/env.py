@@ -17,9 +17,11 @@ Observation space (float32 ``Box``, per agent type; the source paper's Table I):
     push a robot faster than it drives). A backend value outside the bounds is clipped and reported in ``infos[agent]["warnings"]``.
 
 Action space (``Discrete``):
-    holonomic 4: up, down, left, right (world +y, -y, -x, +x); tank 4: forward, backward,
-    rotate_left, rotate_right; bicycle 6: forward, backward, steer_hard_left, steer_left,
-    steer_right, steer_hard_right (±30°, ±15°, each driving forward). See ``agents.SPECS``.
+    holonomic 5: up, down, left, right (world +y, -y, -x, +x); tank 5: forward, backward,
+    rotate_left, rotate_right; bicycle 7: forward, backward, steer_hard_left, steer_left,
+    steer_right, steer_hard_right (±30°, ±15°, each driving forward). The Table I actions of the
+    source paper, plus a trailing ``stop`` (zero set-points) for every type, so that a robot that
+    has reached its target can hold it. See ``agents.SPECS``.
 
 Infos (per agent, after every full cycle):
     ``action_mask`` int8, 1 = permitted (lidar gating, ``gating.LidarGate``; all ones when

@@ -9,8 +9,8 @@ An action moves the robot in a direction in its body frame (ray r points at body
 2*pi*r/R, ray 0 along the heading):
 
 - holonomic up/down/left/right move along world +y/-y/-x/+x: body angle = world angle - heading;
-- tank/bicycle forward is body angle 0, backward pi; tank rotations move nothing and are always
-  permitted;
+- tank/bicycle forward is body angle 0, backward pi; tank rotations and every type's ``stop``
+  move nothing and are always permitted;
 - a bicycle steering primitive drives an arc of radius L / tan(steer); its direction is the chord
   to the point reached after the look-ahead distance (the threshold below): body angle
   threshold * tan(steer) / (2 L).
@@ -19,9 +19,9 @@ The rays within ``cone`` of that direction "cover" it, and the action is forbidd
 them reads less than ``agent_radius + clearance`` (ranges are measured from the robot's centre,
 so the radius is added to the free gap that ``clearance`` asks for).
 
-If every action of a robot would be forbidden (boxed in), the actions whose covering rays read
-farthest stay permitted instead, so a robot always has a least-bad way out and the mask never
-is all zeros (PettingZoo's samplers would otherwise pick action 0 regardless).
+``stop`` is always permitted. If every other action of a robot would be forbidden (boxed in), the
+actions whose covering rays read farthest stay permitted as well, so a robot always has a
+least-bad way out rather than being frozen in place by its own sensors.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ from nlswarm_mj.agents import BICYCLE_STEER_ANGLES, SPECS
 DEFAULT_CONE = np.pi / 4
 """Half-angle (rad) of the sector of rays that cover a direction of motion: ±45°."""
 
-_HOLONOMIC_WORLD = {"up": np.pi / 2, "down": -np.pi / 2, "left": np.pi, "right": 0.0}
+_HOLONOMIC_WORLD = {"up": np.pi / 2, "down": -np.pi / 2, "left": np.pi, "right": 0.0, "stop": np.nan}
 
 
 class LidarGate:
@@ -90,6 +90,7 @@ class LidarGate:
             world[i] = t == "holonomic"
         self._direction = body
         self._valid = np.arange(width)[None, :] < self.n_actions[:, None]
+        self._moves = np.arange(width)[None, :] < self.n_actions[:, None] - 1  # every action but the trailing stop
         self._ray_angles = 2.0 * np.pi * np.arange(lidar_rays) / lidar_rays
         self._cone = cone + 1e-9  # rays exactly at the cone's edge count
         # Body-frame directions do not change: their covering rays are found once.
@@ -136,10 +137,10 @@ class LidarGate:
             axis=2
         )  # (N, A); inf = nothing to hit
         permitted = (nearest >= self.threshold) & self._valid
-        boxed = ~permitted.any(axis=1)
+        boxed = ~(permitted & self._moves).any(axis=1)
         if boxed.any():
-            best = np.where(self._valid, nearest, -np.inf).max(axis=1, keepdims=True)
-            permitted = np.where(boxed[:, None], (nearest >= best) & self._valid, permitted)
+            best = np.where(self._moves, nearest, -np.inf).max(axis=1, keepdims=True)
+            permitted = np.where(boxed[:, None], permitted | ((nearest >= best) & self._moves), permitted)
         return permitted.astype(np.int8)
 
 
@@ -148,9 +149,9 @@ def _action_directions(agent_type: str, lookahead: float, wheelbase: float) -> N
     if agent_type == "holonomic":
         return np.array([_HOLONOMIC_WORLD[a] for a in SPECS["holonomic"].actions])
     if agent_type == "tank":
-        return np.array([0.0, np.pi, np.nan, np.nan])  # rotations in place move nothing
+        return np.array([0.0, np.pi, np.nan, np.nan, np.nan])  # rotations in place and stop move nothing
     arcs = [lookahead * np.tan(s) / (2.0 * wheelbase) for s in BICYCLE_STEER_ANGLES]
-    return np.array([0.0, np.pi, *arcs])
+    return np.array([0.0, np.pi, *arcs, np.nan])
 
 
 def action_mask(

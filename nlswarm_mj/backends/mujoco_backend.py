@@ -166,12 +166,12 @@ class MujocoBackend:
         wheel_w = cfg.tank_turn_rate * mp.TANK_TRACK / (2.0 * mp.TANK_WHEEL_RADIUS)
         bike_v = cfg.bicycle_speed / mp.BICYCLE_WHEEL_RADIUS
         tables = {
-            "holonomic": np.array([[0.0, s], [0.0, -s], [-s, 0.0], [s, 0.0]]),
+            "holonomic": np.array([[0.0, s], [0.0, -s], [-s, 0.0], [s, 0.0], [0.0, 0.0]]),
             "tank": np.array(
-                [[wheel_v, wheel_v], [-wheel_v, -wheel_v], [-wheel_w, wheel_w], [wheel_w, -wheel_w]]
+                [[wheel_v, wheel_v], [-wheel_v, -wheel_v], [-wheel_w, wheel_w], [wheel_w, -wheel_w], [0.0, 0.0]]
             ),
             "bicycle": np.array(
-                [[0.0, bike_v], [0.0, -bike_v]] + [[a, bike_v] for a in BICYCLE_STEER_ANGLES]
+                [[0.0, bike_v], [0.0, -bike_v]] + [[a, bike_v] for a in BICYCLE_STEER_ANGLES] + [[0.0, 0.0]]
             ),
         }
         names = {

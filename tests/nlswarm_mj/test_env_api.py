@@ -5,6 +5,7 @@ import pytest
 from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test, render_test, seed_test
 
 import nlswarm_mj
+from nlswarm_mj.agents import SPECS
 from nlswarm_mj.env import SwarmEnv
 
 BACKENDS = ["kinematic", "mujoco"]
@@ -115,7 +116,8 @@ def test_infos_have_the_documented_keys_and_mask_off_is_all_ones():
     _, infos = env.reset(options={"poses": [[4.75, 0.0, 0.0]]})  # 0.05 m gap to the wall, facing it
     info = infos["agent_0"]
     assert set(info) == {"action_mask", "collisions", "warnings", "diverged"}
-    assert info["action_mask"].dtype == np.int8 and info["action_mask"].tolist() == [1, 1, 1, 1]
+    assert info["action_mask"].dtype == np.int8 and info["action_mask"].all()
+    assert len(info["action_mask"]) == env.action_space("agent_0").n
     _, _, _, _, infos = env.step({"agent_0": 0})
     assert infos["agent_0"]["collisions"] == 1 and infos["agent_0"]["diverged"] is False
 
@@ -164,16 +166,18 @@ def test_action_outside_the_space_names_agent_and_type():
     env.reset(seed=0)
     env.step(0)
     env.step(1)
+    n = len(SPECS["holonomic"].actions)
     with pytest.raises(
-        ValueError, match=r"action 7 is not in Discrete\(4\) for agent_2 \(holonomic\)"
+        ValueError, match=rf"action 7 is not in Discrete\({n}\) for agent_2 \(holonomic\)"
     ):
         env.step(7)
     par = nlswarm_mj.parallel_env(agent_types="bicycle", n_agents=2, backend="kinematic")
     par.reset(seed=0)
+    n = len(SPECS["bicycle"].actions)
     with pytest.raises(
-        ValueError, match=r"action 6 is not in Discrete\(6\) for agent_1 \(bicycle\)"
+        ValueError, match=rf"action {n} is not in Discrete\({n}\) for agent_1 \(bicycle\)"
     ):
-        par.step({"agent_0": 0, "agent_1": 6})
+        par.step({"agent_0": 0, "agent_1": n})
 
 
 def test_bad_targets_and_poses_are_refused():

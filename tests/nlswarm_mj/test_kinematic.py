@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from nlswarm_mj import overlay
-from nlswarm_mj.agents import BICYCLE_STEER_ANGLES
+from nlswarm_mj.agents import BICYCLE_STEER_ANGLES, SPECS
 from nlswarm_mj.backends import make_backend
 from nlswarm_mj.backends.kinematic import BICYCLE_ACCEL, KinematicBackend
 from nlswarm_mj.config import Obstacle, WorldConfig
@@ -154,5 +154,6 @@ def test_make_backend_builds_kinematic_and_refuses_unknown():
 
 def test_step_refuses_out_of_range_actions():
     b = backend(["tank", "bicycle"], [[0, 0, 0], [1, 1, 0]])
-    with pytest.raises(ValueError, match="action 5 is not in 0..3 for agent 0"):
-        b.step(np.array([5, 0]))
+    n = len(SPECS["tank"].actions)
+    with pytest.raises(ValueError, match=rf"action {n} is not in 0..{n - 1} for agent 0"):
+        b.step(np.array([n, 0]))

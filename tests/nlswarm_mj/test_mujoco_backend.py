@@ -195,8 +195,8 @@ def test_observations_follow_table_one() -> None:
 
 def test_bad_input_is_refused_clearly() -> None:
     backend = _backend("tank", "bicycle")
-    with pytest.raises(ValueError, match="outside 0..3"):
-        backend.step(np.array([4, 0]))
+    with pytest.raises(ValueError, match="outside 0..4"):
+        backend.step(np.array([5, 0]))
     with pytest.raises(ValueError, match="one per agent"):
         backend.step(np.array([0]))
     with pytest.raises(ValueError, match="2×3"):
