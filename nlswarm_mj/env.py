@@ -14,12 +14,13 @@ Observation space (float32 ``Box``, per agent type; the source paper's Table I):
     ``(x, y, theta, steer, v, omega)``. Metres, radians, m/s, rad/s. Bounds: x, y within the walls
     (±arena_size/2); theta ±pi; steer ±``STEER_HEADROOM`` × ``agents.BICYCLE_MAX_STEER``;
     speeds and yaw rates within ``VELOCITY_HEADROOM`` times the commanded maximum (contacts can
-    push a robot faster than it drives). A backend value outside the bounds is clipped and reported in ``infos[agent]["warnings"]``.
+    push a robot faster than it drives). A backend value outside the bounds is clipped and
+    reported in ``infos[agent]["warnings"]``.
 
 Action space (``Discrete``):
-    holonomic 5: up, down, left, right (world +y, -y, -x, +x); tank 5: forward, backward,
-    rotate_left, rotate_right; bicycle 7: forward, backward, steer_hard_left, steer_left,
-    steer_right, steer_hard_right (±30°, ±15°, each driving forward). The Table I actions of the
+    holonomic 5: up, down, left, right (world +y, -y, -x, +x), stop; tank 5: forward, backward,
+    rotate_left, rotate_right, stop; bicycle 7: forward, backward, steer_hard_left, steer_left,
+    steer_right, steer_hard_right (±30°, ±15°, each driving forward), stop. The Table I actions of the
     source paper, plus a trailing ``stop`` (zero set-points) for every type, so that a robot that
     has reached its target can hold it. See ``agents.SPECS``.
 

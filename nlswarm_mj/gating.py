@@ -36,7 +36,13 @@ from nlswarm_mj.agents import BICYCLE_STEER_ANGLES, SPECS
 DEFAULT_CONE = np.pi / 4
 """Half-angle (rad) of the sector of rays that cover a direction of motion: ±45°."""
 
-_HOLONOMIC_WORLD = {"up": np.pi / 2, "down": -np.pi / 2, "left": np.pi, "right": 0.0, "stop": np.nan}
+_HOLONOMIC_WORLD = {
+    "up": np.pi / 2,
+    "down": -np.pi / 2,
+    "left": np.pi,
+    "right": 0.0,
+    "stop": np.nan,
+}
 
 
 class LidarGate:
@@ -90,7 +96,9 @@ class LidarGate:
             world[i] = t == "holonomic"
         self._direction = body
         self._valid = np.arange(width)[None, :] < self.n_actions[:, None]
-        self._moves = np.arange(width)[None, :] < self.n_actions[:, None] - 1  # every action but the trailing stop
+        self._moves = (
+            np.arange(width)[None, :] < self.n_actions[:, None] - 1
+        )  # every action but the trailing stop
         self._ray_angles = 2.0 * np.pi * np.arange(lidar_rays) / lidar_rays
         self._cone = cone + 1e-9  # rays exactly at the cone's edge count
         # Body-frame directions do not change: their covering rays are found once.
@@ -140,7 +148,9 @@ class LidarGate:
         boxed = ~(permitted & self._moves).any(axis=1)
         if boxed.any():
             best = np.where(self._moves, nearest, -np.inf).max(axis=1, keepdims=True)
-            permitted = np.where(boxed[:, None], permitted | ((nearest >= best) & self._moves), permitted)
+            permitted = np.where(
+                boxed[:, None], permitted | ((nearest >= best) & self._moves), permitted
+            )
         return permitted.astype(np.int8)
 
 
@@ -149,7 +159,9 @@ def _action_directions(agent_type: str, lookahead: float, wheelbase: float) -> N
     if agent_type == "holonomic":
         return np.array([_HOLONOMIC_WORLD[a] for a in SPECS["holonomic"].actions])
     if agent_type == "tank":
-        return np.array([0.0, np.pi, np.nan, np.nan, np.nan])  # rotations in place and stop move nothing
+        return np.array(
+            [0.0, np.pi, np.nan, np.nan, np.nan]
+        )  # rotations in place and stop move nothing
     arcs = [lookahead * np.tan(s) / (2.0 * wheelbase) for s in BICYCLE_STEER_ANGLES]
     return np.array([0.0, np.pi, *arcs, np.nan])
 

@@ -119,8 +119,16 @@ class KinematicBackend:
         s, w, b = config.holonomic_speed, config.tank_turn_rate, config.bicycle_speed
         tables = {
             "holonomic": [[0.0, s], [0.0, -s], [-s, 0.0], [s, 0.0], [0.0, 0.0]],
-            "tank": [[config.tank_speed, 0.0], [-config.tank_speed, 0.0], [0.0, w], [0.0, -w], [0.0, 0.0]],
-            "bicycle": [[b, 0.0], [-b, 0.0]] + [[b, a] for a in BICYCLE_STEER_ANGLES] + [[0.0, 0.0]],
+            "tank": [
+                [config.tank_speed, 0.0],
+                [-config.tank_speed, 0.0],
+                [0.0, w],
+                [0.0, -w],
+                [0.0, 0.0],
+            ],
+            "bicycle": [[b, 0.0], [-b, 0.0]]
+            + [[b, a] for a in BICYCLE_STEER_ANGLES]
+            + [[0.0, 0.0]],
         }
         cmd = np.zeros((n, int(self._n_actions.max()), 2))
         for i, t in enumerate(config.agent_types):
