@@ -10,19 +10,19 @@ Motion models (one control period = ``config.control_dt``, integrated in ``SUBST
 all substeps of all agents at once):
 
 - holonomic: a point whose world-frame velocity is set by the action (up +y, down -y,
-  left -x, right +x at ``holonomic_speed``); it never turns.
+  left -x, right +x at ``holonomic_speed``, stop 0); it never turns.
 - tank: a unicycle; forward/backward set v = ±tank_speed with omega = 0, rotate_left/right set
-  omega = ±tank_turn_rate with v = 0 (turning in place). Arcs are integrated exactly.
+  omega = ±tank_turn_rate with v = 0 (turning in place), stop v = omega = 0. Arcs are exact.
 - bicycle: a kinematic bicycle with acceleration dynamics, referenced at the disc centre.
   Actions set a speed set-point (forward +bicycle_speed, backward -bicycle_speed, the steering
-  primitives +bicycle_speed) and a steering set-point (0 for forward/backward, else
-  ``BICYCLE_STEER_ANGLES``); speed and steering approach them at ``BICYCLE_ACCEL`` and
+  primitives +bicycle_speed, stop 0) and a steering set-point (0 for forward, backward and stop,
+  else ``BICYCLE_STEER_ANGLES``); speed and steering approach them at ``BICYCLE_ACCEL`` and
   ``BICYCLE_STEER_RATE``; heading rate = v / L * tan(steer), so a held steer drives a circle of
   radius L / tan(steer).
 
-Robots are discs of ``agent_radius``. At the end of each period, overlaps with the walls (inner faces at
-±arena_size/2), box obstacles and other robots are pushed back out; a robot that was pushed
-reports a collision for the period, and its measured velocity is what it really moved.
+Robots are discs of ``agent_radius``. At the end of each period, overlaps with the walls (inner
+faces at ±arena_size/2), box obstacles and other robots are pushed back out; a robot that was
+pushed reports a collision for the period, and its measured velocity is what it really moved.
 """
 
 from __future__ import annotations
