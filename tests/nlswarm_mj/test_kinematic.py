@@ -157,3 +157,18 @@ def test_step_refuses_out_of_range_actions():
     n = len(SPECS["tank"].actions)
     with pytest.raises(ValueError, match=rf"action {n} is not in 0..{n - 1} for agent 0"):
         b.step(np.array([n, 0]))
+
+
+def test_stop_holds_position_and_the_bicycle_brakes_at_its_finite_rate():
+    types = ["holonomic", "tank", "bicycle"]
+    stop = [SPECS[t].actions.index("stop") for t in types]
+    b = backend(types, [[-3, 0, 0], [0, 0, 0], [3, 0, 0]])
+    run(b, [3, 0, 0], 10)  # all drive right / forward at 1 m/s
+    before = b.poses()
+    b.step(np.array(stop))
+    assert b.observations()[2][4] == pytest.approx(1.0 - BICYCLE_ACCEL * 0.1)  # still rolling
+    run(b, stop, 5)
+    after = b.poses()
+    np.testing.assert_allclose(after[:2], before[:2], atol=1e-12)  # holonomic and tank stop dead
+    assert 0.0 < after[2, 0] - before[2, 0] < 0.2  # the bicycle coasts to a halt
+    assert b.observations()[2][4] == 0.0
