@@ -15,8 +15,6 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cml.action_codes import encode
-
 ActFn = Callable[[NDArray[np.int64], NDArray[np.int64], NDArray[np.int8]], NDArray[np.int64]]
 """A policy for many agents: (nodes (B,), goal node sets (B, k), mask (B, n_actions)) -> actions (B,)."""
 
@@ -222,7 +220,7 @@ class HeadingLattice:
                     )
                     for move, (tx, ty, th) in enumerate(targets):
                         if 0 <= tx < width and 0 <= ty < height:
-                            code = int(encode(h, move, n_moves)) if heading_conditioned else move
+                            code = h * n_moves + move if heading_conditioned else move
                             table[self.node(x, y, h), code] = self.node(tx, ty, th)
         self.world = GraphWorld(table)
 

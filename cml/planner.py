@@ -84,19 +84,21 @@ class Planner:
         if follows.shape != (n_a, n_a):
             raise ValueError(f"successors must have shape ({n_a}, {n_a}), got {follows.shape}")
         self._sequences = _sequences(follows, self.lookahead).to(model.device)  # (n_seq, k)
-        self._memory_nodes: torch.Tensor | None = None  # (B, M), −1 = empty
-        self._memory_actions: torch.Tensor | None = None  # (B, M)
-        self._goals: torch.Tensor | None = None  # the goals (as given) the memory belongs to
-        self._steps: torch.Tensor | None = None  # (B,), decisions since the last reset
+        # per-agent memory, rows indexed by agent id; grown on demand
+        self._memory_nodes = torch.empty(0, self.revisit_memory, dtype=torch.long)  # −1 = empty
+        self._memory_actions = torch.empty(0, self.revisit_memory, dtype=torch.long)
+        self._steps = torch.empty(0, dtype=torch.long)  # decisions since the agent's last reset
+        self._goals: torch.Tensor | None = None  # (agents, key) the goals, as given, of the memory
 
     def reset(self, agents: ArrayLike | None = None) -> None:
-        """Forget the visit memory of the given agents (all when None), e.g. at a new episode."""
-        if self._memory_nodes is None:
-            return
+        """Forget the visit memory of the given agent ids (all when None), e.g. at a new episode."""
         if agents is None:
-            self._memory_nodes = None
+            self._memory_nodes = self._memory_nodes[:0]
+            self._memory_actions = self._memory_actions[:0]
+            self._steps, self._goals = self._steps[:0], None
             return
-        idx = torch.as_tensor(np.asarray(agents, dtype=np.int64), device=self.model.device)
+        idx = torch.as_tensor(np.asarray(agents, dtype=np.int64)).to(self._steps.device)
+        idx = idx[idx < len(self._steps)]
         self._memory_nodes[idx] = -1
         self._steps[idx] = 0
 
@@ -105,19 +107,31 @@ class Planner:
         nodes: ArrayLike | torch.Tensor,
         goals: GoalLike,
         mask: ArrayLike | torch.Tensor | None = None,
+        agents: ArrayLike | None = None,
     ) -> NDArray[np.int64]:
-        """One action per agent, like :meth:`CognitiveMapLearner.act`, with this planner's options."""
+        """One action per agent, like :meth:`CognitiveMapLearner.act`, with this planner's options.
+
+        Args:
+            nodes, goals, mask: as for :meth:`CognitiveMapLearner.act`.
+            agents: distinct agent ids of the rows (B,), so the revisit memory follows each agent
+                when only some agents are asked (e.g. those not yet arrived); None = 0 … B − 1.
+
+        Raises:
+            ValueError: as for :meth:`CognitiveMapLearner.act`, or repeated/negative agent ids.
+        """
         model = self.model
         node_t = model.node_indices(nodes)
         goal_states = model.goal_states(goals, len(node_t))
         permitted = model.gate(mask, len(node_t))
         scores = self._scores(node_t, goal_states)
         if self.revisit_memory:
+            ids = self._agent_ids(agents, len(node_t))
             goal_key = torch.as_tensor(goals, device=model.device).reshape(len(node_t), -1).float()
-            permitted = self._least_repeated(node_t, goal_key, permitted)
+            self._start_memory(ids, goal_key)
+            permitted = self._least_repeated(ids, node_t, permitted)
         actions = winner_take_all(scores, permitted)
         if self.revisit_memory:
-            self._remember(node_t, torch.as_tensor(actions, device=model.device))
+            self._remember(ids, node_t, torch.as_tensor(actions, device=model.device))
         return actions
 
     def _scores(self, nodes: torch.Tensor, goal_states: torch.Tensor) -> torch.Tensor:
@@ -137,40 +151,62 @@ class Planner:
         first = seq[:, 0].expand(len(u), -1)
         return best.scatter_reduce(1, first, closeness, reduce="amax")
 
+    def _agent_ids(self, agents: ArrayLike | None, batch: int) -> torch.Tensor:
+        device = self.model.device
+        if agents is None:
+            return torch.arange(batch, device=device)
+        ids = torch.as_tensor(np.asarray(agents, dtype=np.int64), device=device).reshape(-1)
+        if len(ids) != batch or (ids < 0).any() or len(torch.unique(ids)) != batch:
+            raise ValueError(
+                f"agents must be {batch} distinct ids >= 0, got {np.asarray(agents).tolist()}"
+            )
+        return ids
+
+    def _start_memory(self, ids: torch.Tensor, goal_key: torch.Tensor) -> None:
+        """Grow the memory to hold ``ids``; clear agents whose goal (as given: nodes or s*) changed."""
+        device = self.model.device
+        if self._goals is not None and self._goals.shape[1] != goal_key.shape[1]:
+            self.reset()  # goals switched between nodes and embeddings: a new task for everyone
+        known = len(self._steps)
+        grow = max(int(ids.max()) + 1 - known, 0)
+        if grow or self._goals is None:
+            fill = torch.full((grow, self.revisit_memory), -1, dtype=torch.long, device=device)
+            self._memory_nodes = torch.cat([self._memory_nodes.to(device), fill])
+            self._memory_actions = torch.cat(
+                [self._memory_actions.to(device), torch.zeros_like(fill)]
+            )
+            self._steps = torch.cat(
+                [self._steps.to(device), torch.zeros(grow, dtype=torch.long, device=device)]
+            )
+            old = torch.full((known, goal_key.shape[1]), torch.nan, device=device)
+            if self._goals is not None:
+                old = self._goals
+            self._goals = torch.cat(
+                [old, torch.full((grow, goal_key.shape[1]), torch.nan, device=device)]
+            )
+        changed = ids[
+            (self._goals[ids] != goal_key).any(dim=1)
+        ]  # NaN: never seen, counts as changed
+        self._memory_nodes[changed] = -1
+        self._steps[changed] = 0
+        self._goals[ids] = goal_key
+
     def _least_repeated(
-        self, nodes: torch.Tensor, goal_key: torch.Tensor, permitted: torch.Tensor
+        self, ids: torch.Tensor, nodes: torch.Tensor, permitted: torch.Tensor
     ) -> torch.Tensor:
-        """Restrict ``permitted`` to the actions this agent repeated least at its current node."""
-        self._start_memory(goal_key)
-        here = self._memory_nodes == nodes[:, None]  # (B, M)
+        """Restrict ``permitted`` to the actions each agent repeated least at its current node."""
+        here = self._memory_nodes[ids] == nodes[:, None]  # (B, M)
         repeats = torch.zeros(permitted.shape, device=permitted.device)
-        repeats.scatter_add_(1, self._memory_actions.clamp_min(0), here.float())
+        repeats.scatter_add_(1, self._memory_actions[ids], here.float())
         repeats = torch.where(permitted, repeats, torch.full_like(repeats, torch.inf))
         fewest = repeats.amin(dim=1, keepdim=True)
         return permitted & (repeats == fewest)
 
-    def _start_memory(self, goal_key: torch.Tensor) -> None:
-        """Create the memory, or clear it for agents whose goal (as given: nodes or s*) changed."""
-        batch, device = len(goal_key), self.model.device
-        fresh = self._memory_nodes is None or len(self._memory_nodes) != batch
-        if fresh or self._goals is None or self._goals.shape != goal_key.shape:
-            self._memory_nodes = torch.full(
-                (batch, self.revisit_memory), -1, dtype=torch.long, device=device
-            )
-            self._memory_actions = torch.zeros_like(self._memory_nodes)
-            self._steps = torch.zeros(batch, dtype=torch.long, device=device)
-        else:
-            changed = (self._goals != goal_key).any(dim=1)
-            self._memory_nodes[changed] = -1
-            self._steps[changed] = 0
-        self._goals = goal_key.clone()
-
-    def _remember(self, nodes: torch.Tensor, actions: torch.Tensor) -> None:
-        rows = torch.arange(len(nodes), device=nodes.device)
-        slot = self._steps % self.revisit_memory
-        self._memory_nodes[rows, slot] = nodes
-        self._memory_actions[rows, slot] = actions
-        self._steps += 1
+    def _remember(self, ids: torch.Tensor, nodes: torch.Tensor, actions: torch.Tensor) -> None:
+        slot = self._steps[ids] % self.revisit_memory
+        self._memory_nodes[ids, slot] = nodes
+        self._memory_actions[ids, slot] = actions
+        self._steps[ids] += 1
 
 
 def _sequences(follows: NDArray[np.bool_], length: int) -> torch.Tensor:

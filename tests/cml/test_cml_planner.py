@@ -45,6 +45,20 @@ def test_revisit_memory_rules_out_the_action_already_taken_at_a_node_until_the_g
         Planner(model, lookahead=0)
 
 
+def test_revisit_memory_follows_agent_ids_when_only_some_agents_are_asked():
+    model = CognitiveMapLearner(10, 4, dim=16, seed=0)
+    planner = Planner(model, revisit_memory=4)
+    first = planner.act([3, 5], [7, 1], agents=[0, 1])
+    again = planner.act([3], [7], agents=[0])  # agent 0 alone: its own memory, a new action
+    assert again[0] != first[0]
+    fresh = planner.act([3], [7], agents=[2])  # agent 2 never was at node 3
+    assert fresh[0] == first[0]
+    planner.reset([0])
+    assert planner.act([3], [7], agents=[0])[0] == first[0]
+    with pytest.raises(ValueError, match="distinct ids"):
+        planner.act([3, 4], [7, 7], agents=[1, 1])
+
+
 def test_action_successors_recovers_the_heading_structure_of_the_codes():
     lattice = HeadingLattice(4, 4, 4)
     data = random_walks(lattice.world, 100, 30, seed=0)
