@@ -225,6 +225,8 @@ class CognitiveMapLearner:
     def goal_states(self, goals: GoalLike, batch: int) -> torch.Tensor:
         """s* for each of ``batch`` agents: embeds node goals, passes embeddings through."""
         g = torch.as_tensor(goals, device=self.device)
+        if g.ndim == 2 and not g.dtype.is_floating_point:
+            raise ValueError("2-D integer goals look like node sets; embed them with goal_embedding first")
         if g.ndim == 2:
             if g.shape != (batch, self.dim):
                 raise ValueError(

@@ -91,6 +91,8 @@ def test_no_permitted_action_and_bad_input_give_clear_errors():
         CognitiveMapLearner(3, 2, lr_q=0.0, seed=0)
     with pytest.raises(ValueError, match="goal node set 0 is empty"):
         m.goal_embedding([[]])
+    with pytest.raises(ValueError, match="node sets"):
+        m.utilities([0], np.array([[1, 2]]))
 
 
 def test_same_seed_same_weights_different_seed_different():
