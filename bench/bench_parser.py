@@ -69,10 +69,9 @@ def worker(backend: str, set_name: str, limit: int | None, llm_model: str | None
     rss_import = _rss_mb()
     start = time.perf_counter()
     if backend == "llm":
-        from nlp.llm_parser import LLMParser
+        from nlp.llm_parser import get_parser
 
-        parser = LLMParser(llm_model)
-        parse = parser.parse
+        parse = get_parser(llm_model).parse
     else:
         from nlp.hdc_parser import load
 
