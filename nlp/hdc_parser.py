@@ -186,7 +186,18 @@ def _read_in_context(items: list[_Item]) -> tuple[list[_Item], list[str]]:
         entry = LEXICON[word]
         items[index] = _Item(entry.kind, entry.value, items[index].text, sim)
     unknown = [it.text for it in items if it.kind == "unknown"]
-    return [it for it in items if it.kind != "unknown" and it.kind not in _CONTEXT_ONLY], unknown
+    kept = [
+        it for i, it in enumerate(items)
+        # an unknown word before a number stays, so the number is not read as the object of
+        # the word before it ("a circle of radius 3" is not "of 3")
+        if it.kind not in _CONTEXT_ONLY and (
+            it.kind != "unknown" or (
+                i + 1 < len(items) and items[i + 1].kind == "integer"
+                and not (i > 0 and items[i - 1].kind in (Kind.AGENT, Kind.NUMBER_MARK))
+            )
+        )
+    ]
+    return kept, unknown
 
 
 def _merge_numbers(items: list[_Item], text: str) -> list[_Item]:
@@ -434,6 +445,13 @@ def _cues(items: list[_Item], text: str) -> _Cues:
             raise ParseError(f"{item.value} (in {_quote(text)})")
         elif kind == "integer" and not has_agent:
             before = items[i - 1] if i > 0 else None
+            if before is not None and before.kind == "unknown":
+                noun, sim = nearest_of_kinds(before.text, frozenset({Kind.AGENT}), any_length=True)
+                if noun is not None and sim >= SUGGEST_THRESHOLD:
+                    raise ParseError(
+                        f"{before.text} {item.text!r}: did you mean 'agent {item.value}'? "
+                        f"(in {_quote(text)})"
+                    )
             if before is not None and (
                 before.kind in (Kind.AROUND, Kind.RELATION, Kind.OF)
             ):
@@ -452,7 +470,7 @@ def _suggest_shape(unknown: list[str]) -> str:
     """ "did you mean 'circle'?" for the unknown word most like a shape word, if any is."""
     best_word, best_sim, best_of = None, SUGGEST_THRESHOLD, None
     for word in unknown:
-        candidate, sim = nearest_of_kinds(word, frozenset({Kind.SHAPE}))
+        candidate, sim = nearest_of_kinds(word, frozenset({Kind.SHAPE}), any_length=True)
         if candidate is not None and sim >= best_sim:
             best_word, best_sim, best_of = candidate, sim, word
     if best_word is None:

@@ -71,7 +71,7 @@ _SHAPE_WORDS: dict[str, tuple[str, ...]] = {
     "square": ("square", "squares", "box", "boxes", "quadrate"),
     "triangle": ("triangle", "triangles", "triangular", "trigon"),
     "line": ("line", "lines", "row", "rows", "column", "columns", "queue", "file", "linear",
-             "lined", "lining", "lineup"),
+             "lineup"),
     "pentagon": ("pentagon", "pentagons", "pentagonal"),
     "hexagon": ("hexagon", "hexagons", "hexagonal", "hex"),
     "diamond": ("diamond", "diamonds", "rhombus", "rhomb", "rhombic", "lozenge"),
@@ -115,8 +115,8 @@ _SIDE_WORDS: dict[str, tuple[str, ...]] = {
               "easterly"),
     "top": ("top", "topmost", "upper", "uppermost", "north", "northern", "northward",
             "northwards", "northerly"),
-    "bottom": ("bottom", "bottommost", "lower", "lowermost", "south", "southern", "southward",
-               "southwards", "southerly"),
+    "bottom": ("bottom", "bottommost", "lower", "lowermost", "down", "south", "southern",
+               "southward", "southwards", "southerly"),
 }
 
 _CORNER_WORDS: dict[str, tuple[str, ...]] = {
@@ -159,6 +159,7 @@ _ORDINALS: dict[str, int] = {
     "thirteenth": 13, "fourteenth": 14, "fifteenth": 15, "sixteenth": 16, "seventeenth": 17,
     "eighteenth": 18, "nineteenth": 19, "twentieth": 20, "thirtieth": 30, "fortieth": 40,
     "fiftieth": 50, "sixtieth": 60, "seventieth": 70, "eightieth": 80, "ninetieth": 90,
+    "forth": 4,  # the common misspelling of "fourth"
 }
 _SCALES: dict[str, int] = {"hundred": 100, "hundredth": 100}
 _TOO_BIG = ("thousand", "thousandth", "million", "millionth", "billion", "trillion",
@@ -183,8 +184,8 @@ _NEAR_MISSES = (
     "circulation", "circuit", "trial", "tribe", "tricky", "starve", "startle", "stare",
     "stairs", "stark", "liner", "lion", "linen", "agenda", "agency", "robin", "robust",
     "bottle", "lefty", "rights", "topic", "unite", "united", "unity", "cycle", "recycle",
-    "equilateral", "isosceles", "scalene", "regular", "perfectly", "cornerstone", "forth",
-    "often", "sevens", "roundabout", "surroundings", "abovementioned", "starting", "started",
+    "equilateral", "isosceles", "scalene", "regular", "perfectly", "cornerstone", "often",
+    "sevens", "roundabout", "surroundings", "abovementioned", "starting", "started",
     "mother", "brother", "flower", "power", "tower", "forest", "spring", "sound",
 )
 _LAST = ("last", "final", "penultimate", "next", "previous", "nearest", "closest",
@@ -216,7 +217,7 @@ _FILLERS = (
     # prepositions and conjunctions that carry no slot
     "to", "for", "with", "by", "on", "in", "at", "into", "onto", "as", "and", "or", "but",
     "then", "also", "so", "now", "just", "too", "than", "via", "toward", "towards", "upon",
-    "out", "off", "away", "down", "near", "nearby", "next", "beside", "besides", "alongside",
+    "out", "off", "away", "near", "nearby", "next", "beside", "besides", "alongside",
     "along", "close", "closely", "across", "against", "along", "throughout", "per", "if",
     "while", "after", "before", "once", "again", "there", "where", "whereever", "wherever",
     "like", "such", "some", "kind", "sort", "type", "style", "way", "manner", "fashion",
@@ -242,7 +243,7 @@ _FILLERS = (
     "nice", "big", "small", "large", "little", "tight", "wide", "perfect", "neat", "proper",
     "straight", "regular", "equal", "equally", "even", "evenly", "spaced", "spacing", "nicely",
     "good", "great", "giant", "huge", "tiny", "compact", "loose", "exact", "exactly",
-    "single", "simple", "basic", "new", "same",
+    "single", "simple", "basic", "new", "same", "most", "very", "far", "really", "slightly",
     # misc
     "is", "located", "sits", "sitting", "currently", "standing", "where", "relative",
     "respect", "regards", "regarding", "thing", "stuff", "guy", "one", "ones", "of",

@@ -31,6 +31,11 @@ MIN_FUZZY_LENGTH = 4
 """Words shorter than this are looked up exactly only: a typo of "two" is another word."""
 
 
+def lengths_compatible(word: str, known: str) -> bool:
+    """A typo changes a word's length by a letter or two, not by half ("morning" is no "ring")."""
+    return abs(len(word) - len(known)) <= max(2, len(known) // 4)
+
+
 def accept_threshold(length: int) -> float:
     """Similarity a word of ``length`` letters needs to its nearest lexicon word to be read as it.
 
@@ -98,20 +103,37 @@ def read_word(word: str) -> Reading:
     sims = _similarities(word)
     best = int(np.argmax(sims))
     nearest, similarity = memory.labels[best], float(sims[best])
-    accepted = len(word) >= MIN_FUZZY_LENGTH and similarity >= accept_threshold(len(word))
+    accepted = (
+        len(word) >= MIN_FUZZY_LENGTH and similarity >= accept_threshold(len(word))
+        and lengths_compatible(word, nearest)
+    )
     return Reading(word, LEXICON[nearest] if accepted else None, similarity, nearest)
 
 
 @lru_cache(maxsize=4096)
-def nearest_of_kinds(word: str, kinds: frozenset) -> tuple[str | None, float]:
-    """The lexicon word of one of ``kinds`` most similar to ``word`` (a slot's own vocabulary)."""
+def nearest_of_kinds(
+    word: str, kinds: frozenset, any_length: bool = False
+) -> tuple[str | None, float]:
+    """The lexicon word of one of ``kinds`` most similar to ``word`` (a slot's own vocabulary).
+
+    Only words of a compatible length compete (see :func:`lengths_compatible`), unless
+    ``any_length`` (for a "did you mean" suggestion, where "sqr" may still mean "square").
+    """
     _, memory = _memory()
     sims = _similarities(word)
-    allowed = _kind_mask(kinds)
+    allowed = _kind_mask(kinds) if any_length else _kind_mask(kinds) & _length_mask(len(word))
     if not allowed.any():
         return None, 0.0
     index = int(np.argmax(np.where(allowed, sims, -np.inf)))
     return memory.labels[index], float(sims[index])
+
+
+@lru_cache(maxsize=64)
+def _length_mask(length: int) -> np.ndarray:
+    """Which stored words a word of ``length`` letters may be a typo of."""
+    _, memory = _memory()
+    probe = "x" * length
+    return np.array([lengths_compatible(probe, w) for w in memory.labels])
 
 
 @lru_cache(maxsize=64)
