@@ -64,6 +64,7 @@ class _Item:
     value: object
     text: str
     similarity: float = 1.0  # how closely the word matched its lexicon word (1: exactly)
+    position: int = -1  # index of the (last) token it came from
 
 
 @dataclass
@@ -86,18 +87,18 @@ def _concepts(text: str) -> tuple[list[_Item], list[tuple[str, str, float]]]:
     unknown: list[tuple[str, str, float]] = []
     for i, token in enumerate(tokens):
         if token.type is TokenType.INTEGER:
-            items.append(_Item("integer", token.value, token.text))
+            items.append(_Item("integer", token.value, token.text, position=i))
         elif token.type is TokenType.ORDINAL:
-            items.append(_Item(Kind.ORDINAL, token.value, token.text))
+            items.append(_Item(Kind.ORDINAL, token.value, token.text, position=i))
         elif token.type is TokenType.MALFORMED_NUMBER:
-            items.append(_Item("malformed", None, token.text))
+            items.append(_Item("malformed", None, token.text, position=i))
         elif token.type is TokenType.HASH:
-            items.append(_Item(Kind.NUMBER_MARK, None, token.text))
+            items.append(_Item(Kind.NUMBER_MARK, None, token.text, position=i))
         else:
             reading = read_word(token.text)
             if reading.entry is None:
                 unknown.append((token.text, reading.nearest, reading.similarity))
-                items.append(_Item("unknown", None, token.text))
+                items.append(_Item("unknown", None, token.text, position=i))
                 continue
             kind = reading.entry.kind
             nxt = tokens[i + 1].text if i + 1 < len(tokens) else ""
@@ -108,7 +109,9 @@ def _concepts(text: str) -> tuple[list[_Item], list[tuple[str, str, float]]]:
             if kind is Kind.QUESTION and items:
                 continue  # only a sentence-opening wh-word makes a question
             if kind not in (Kind.FILLER, Kind.NEAR_MISS):
-                items.append(_Item(kind, reading.entry.value, token.text, reading.similarity))
+                items.append(
+                    _Item(kind, reading.entry.value, token.text, reading.similarity, i)
+                )
     return items, unknown
 
 
@@ -170,7 +173,7 @@ def _read_in_context(items: list[_Item]) -> tuple[list[_Item], list[str]]:
             word, sim = nearest_of_kinds(item.text, kinds)
             if word is not None and sim >= CONTEXT_THRESHOLD:
                 entry = LEXICON[word]
-                items[i] = _Item(entry.kind, entry.value, item.text, sim)
+                items[i] = _Item(entry.kind, entry.value, item.text, sim, item.position)
                 continue
         if misfit:
             continue
@@ -184,7 +187,7 @@ def _read_in_context(items: list[_Item]) -> tuple[list[_Item], list[str]]:
     if shape_candidate is not None:
         sim, index, word = shape_candidate
         entry = LEXICON[word]
-        items[index] = _Item(entry.kind, entry.value, items[index].text, sim)
+        items[index] = _Item(entry.kind, entry.value, items[index].text, sim, items[index].position)
     unknown = [it.text for it in items if it.kind == "unknown"]
     kept = [
         it for i, it in enumerate(items)
@@ -230,7 +233,8 @@ def _merge_numbers(items: list[_Item], text: str) -> list[_Item]:
             words.append(part.text)
             i += 1
         value += current
-        out.append(_Item(Kind.ORDINAL if ordinal else "integer", value, " ".join(words)))
+        out.append(_Item(Kind.ORDINAL if ordinal else "integer", value, " ".join(words),
+                         position=items[i - 1].position))
     return out
 
 
@@ -266,7 +270,8 @@ def _agent_references(items: list[_Item], text: str) -> list[_Item]:
                 problem = _number_problem(prev)
                 if problem:
                     raise ParseError(f"{problem} (in {_quote(text)})")
-                out.append(_Item("ref", prev.value, f"{prev.text} {item.text}"))
+                out.append(_Item("ref", prev.value, f"{prev.text} {item.text}",
+                                 position=item.position))
                 i += 1
                 continue
             if prev is not None and prev.kind is Kind.LAST:
@@ -282,7 +287,8 @@ def _agent_references(items: list[_Item], text: str) -> list[_Item]:
                 raise ParseError(f"{problem} (in {_quote(text)})")
             if j < len(items) and _is_number(items[j]):
                 number = items[j]
-                if j + 1 < len(items) and items[j + 1].kind in weird + ("integer",):
+                follows = j + 1 < len(items) and items[j + 1].position == number.position + 1
+                if follows and items[j + 1].kind in weird + ("integer",):
                     raise ParseError(
                         f"the agent number after {item.text!r} is unclear: "
                         f"{number.text!r} then {items[j + 1].text!r} (in {_quote(text)})"
@@ -290,7 +296,8 @@ def _agent_references(items: list[_Item], text: str) -> list[_Item]:
                 problem = _number_problem(number)
                 if problem:
                     raise ParseError(f"{problem} (in {_quote(text)})")
-                out.append(_Item("ref", number.value, f"{item.text} {number.text}"))
+                out.append(_Item("ref", number.value, f"{item.text} {number.text}",
+                                 position=number.position))
                 i = j + 1
                 continue
             raise ParseError(
@@ -302,7 +309,8 @@ def _agent_references(items: list[_Item], text: str) -> list[_Item]:
             problem = _number_problem(number)
             if problem:
                 raise ParseError(f"{problem} (in {_quote(text)})")
-            out.append(_Item("ref", number.value, f"{item.text} {number.text}"))
+            out.append(_Item("ref", number.value, f"{item.text} {number.text}",
+                             position=number.position))
             i += 2
             continue
         out.append(item)
@@ -350,7 +358,7 @@ def _group_places(items: list[_Item], text: str) -> list[_Item]:
             run = items[i:j]
             has_side = any(it.kind in (Kind.SIDE, Kind.CORNER) for it in run)
             out.append(_Item("place", (_place_of_run(run, text), has_side, len(run)),
-                             " ".join(it.text for it in run)))
+                             " ".join(it.text for it in run), position=run[-1].position))
             i = j
         else:
             out.append(items[i])
@@ -374,8 +382,11 @@ def _cues(items: list[_Item], text: str) -> _Cues:
     for i, item in enumerate(items):
         kind = item.kind
         if kind is Kind.SHAPE:
-            verb = i + 1 < len(items) and items[i + 1].kind is Kind.UP
-            weight = IMPLIED if verb or item.text in ("lined", "lining") else EXPLICIT
+            verb = (
+                item.value == "line" and i + 1 < len(items) and items[i + 1].kind is Kind.UP
+                and items[i + 1].position == item.position + 1
+            )
+            weight = IMPLIED if verb else EXPLICIT
             cues.shapes.append((str(item.value), weight, item.text))
         elif kind is Kind.UNKNOWN_SHAPE:
             raise ParseError(
@@ -515,7 +526,7 @@ def parse_hdc(text: str) -> Command:
     cues = _cues(items, text)
 
     suggestion = _suggest_shape(unknown)
-    if not cues.shapes or (suggestion and max(w for _, w, _ in cues.shapes) < EXPLICIT):
+    if not cues.shapes or (suggestion and max(w for _, w, _ in cues.shapes) <= DEFAULT):
         # no shape, or only a default one while an unknown word looks like a shape ("satr")
         raise ParseError(f"no shape in {_quote(text)}; allowed: {', '.join(SHAPES)}{suggestion}")
     if not cues.objects and cues.relations:
