@@ -296,6 +296,13 @@ def _agent_references(items: list[_Item], text: str) -> list[_Item]:
                 problem = _number_problem(number)
                 if problem:
                     raise ParseError(f"{problem} (in {_quote(text)})")
+                fraction = next((it for it in items[j + 1:j + 3] if it.kind is Kind.FRACTION
+                                 and it.position <= number.position + 3), None)
+                if fraction is not None:  # "agent three and a half", "agent 3 point 5"
+                    raise ParseError(
+                        f"'{number.text} ... {fraction.text}' is not a whole agent number "
+                        f"(in {_quote(text)})"
+                    )
                 out.append(_Item("ref", number.value, f"{item.text} {number.text}",
                                  position=number.position))
                 i = j + 1

@@ -164,11 +164,12 @@ _ORDINALS: dict[str, int] = {
 _SCALES: dict[str, int] = {"hundred": 100, "hundredth": 100}
 _TOO_BIG = ("thousand", "thousandth", "million", "millionth", "billion", "trillion",
             "zillion", "gazillion", "bazillion", "googol", "infinity", "infinite", "infinitely")
-_FRACTIONS = ("minus", "negative", "decimal", "fraction", "fractional", "percent", "nan")
+_FRACTIONS = ("minus", "negative", "decimal", "fraction", "fractional", "percent", "nan", "half",
+              "halves", "quarter", "quarters", "point")
 _PLACE_NOUNS = (
-    "side", "edge", "edges", "border", "boundary", "wall", "end", "half", "halves", "part",
-    "portion", "region", "zone", "quadrant", "quarter", "section", "sector", "margin", "hand",
-    "spot", "location", "point", "position", "place", "rim", "verge", "perimeter",
+    "side", "edge", "edges", "border", "boundary", "wall", "end", "part", "portion", "region",
+    "zone", "quadrant", "section", "sector", "margin", "hand", "spot", "location", "position",
+    "place", "rim", "verge", "perimeter",
 )
 _ARENA_WORDS = (
     "arena", "field", "map", "world", "board", "grid", "floor", "room", "environment", "space",

@@ -60,6 +60,17 @@ GOLDEN: list[tuple[str, tuple[str, str, str]]] = [
     ("hexagon around robot one hundred and five", ("hexagon", "around", "agent 105")),
     ("form a circle around agent3", ("circle", "around", "agent 3")),
     ("surround the tenth bot with a pentagon", ("pentagon", "around", "agent 10")),
+    ("form a sqaure around the forth agent", ("square", "around", "agent 4")),
+    # sizes, spacings and decorations are not slots: they must not disturb the slots
+    ("form a circle of radius 3", ("circle", "at", "center")),
+    ("create a pentagon around agent 5 with 2 m spacing", ("pentagon", "around", "agent 5")),
+    ("make a triangle pointing up at the center", ("triangle", "at", "center")),
+    ("square in the bottom-most left corner", ("square", "at", "bottom_left")),
+    ("form a line in the left half of the arena", ("line", "at", "left")),
+    # defaults: "line up" names a line unless another shape is named; "around" alone a circle
+    ("line up around agent 6", ("line", "around", "agent 6")),
+    ("orbit agent 3", ("circle", "around", "agent 3")),
+    ("make a circle about agent 2", ("circle", "around", "agent 2")),
 ]
 
 REFUSALS: list[tuple[str, str]] = [
@@ -88,6 +99,14 @@ REFUSALS: list[tuple[str, str]] = [
     ("form a star behind agent 3", "behind"),
     ("form a line between agent 1 and agent 2", "between"),
     ("form a square northwest of agent 2", "diagonal"),
+    ("form a circle around agent three and a half", "not a whole agent number"),
+    ("form a circle around agent 3/4", "unclear"),
+    ("circle around agent minus 2", "'minus'"),
+    ("good morning", "no shape"),
+    ("form a satr around agent 8", "did you mean 'star'"),
+    ("circle around bto 7", "did you mean 'agent 7'"),
+    ("form a line to the left of", "of' what"),
+    ("form a circle around me", "around' what"),
 ]
 
 
