@@ -43,6 +43,91 @@ def _cmd_parse(args: argparse.Namespace) -> int:
     return 0
 
 
+def _planner_options(args: argparse.Namespace, base):
+    """Planner options from the command line, on top of a checkpoint's own."""
+    from dataclasses import replace
+
+    changes = {k: getattr(args, k) for k in ("lookahead", "revisit_memory", "goal") if getattr(args, k, None) is not None}
+    return replace(base, **changes)
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
+    from nlswarm_mj import training
+    from nlswarm_mj.controller import PlannerOptions
+
+    planner = _planner_options(args, PlannerOptions())
+    config = training.LearnConfig(agent_type=args.agent_type, sim=args.sim, seed=args.seed, coding=args.coding,
+                                  n_transitions=args.transitions, n_minibatches=args.minibatches,
+                                  n_headings=args.headings, planner=planner)
+    out = Path(args.out) if args.out else training.default_checkpoint(args.agent_type, args.sim)
+    if not out.parent.is_dir():
+        raise UserError(f"--out {str(out)!r}: folder {str(out.parent)!r} does not exist")
+    trained = training.learn(config, progress=not args.quiet)
+    training.save(trained, out)
+    log = trained.log
+    print(f"saved {out}  (best mean final distance {log.best_distance:.3f} m at minibatch {log.best_minibatch}, "
+          f"{trained.transitions} transitions, {log.wall_time_s:.1f} s)")
+    if args.log:
+        log.save(args.log)
+    if args.plot:
+        from nlswarm_mj.figures import training_figure
+
+        training_figure(log, args.plot, title=f"CML training: {args.agent_type} on {args.sim}")
+    if args.json:
+        write_json(args.json, {"checkpoint": str(out), "config": config.to_dict(), "log": log.to_dict()})
+    return 0
+
+
+def _load_trained(args: argparse.Namespace):
+    from nlswarm_mj import training
+
+    if args.checkpoint:
+        trained = training.load(args.checkpoint)
+    else:
+        trained = training.load_default(args.agent_type, args.sim)
+    options = _planner_options(args, trained.controller.options)
+    if options != trained.controller.options:
+        trained = training.load(args.checkpoint or training.default_checkpoint(args.agent_type, args.sim), options)
+    return trained
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from nlswarm_mj.config import Obstacle
+
+    trained = _load_trained(args)
+    obstacles = tuple(Obstacle(x, y) for x, y in OBSTACLE_LAYOUT) if args.obstacles else ()
+    result = trained.evaluate(episodes=args.episodes, seed=args.seed, n_agents=args.agents,
+                              max_steps=args.steps, gating=args.gating, obstacles=obstacles)
+    payload = {
+        "agent_type": trained.config.agent_type, "sim": trained.config.sim, "gating": args.gating,
+        "obstacles": bool(args.obstacles), "coding": trained.config.coding,
+        "planner": vars(trained.controller.options), "seed": args.seed, **result.as_dict(),
+    }
+    ratio = "n/a" if result.path_length_ratio is None else f"{result.path_length_ratio:.3f}"
+    print(f"{payload['agent_type']} on {payload['sim']} ({result.robots} robots, gating {'on' if args.gating else 'off'}): "
+          f"success {100 * result.success_rate:.1f} %, mean final distance {result.mean_final_distance:.3f} m, "
+          f"path-length ratio {ratio}, stuck {100 * result.stuck_rate:.1f} %, collisions {result.collisions}")
+    if args.json:
+        write_json(args.json, payload)
+    return 0
+
+
+OBSTACLE_LAYOUT: tuple[tuple[float, float], ...] = ((-2.0, 1.5), (2.0, -1.5), (0.0, 3.0), (1.5, 2.0))
+"""Box obstacles (centres, m) of the ``--obstacles`` evaluation world."""
+
+
+def _add_planner_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--lookahead", type=int, help="action sequences imagined in latent space (1 = the paper)")
+    p.add_argument("--revisit-memory", dest="revisit_memory", type=int, help="decisions remembered to break loops")
+    p.add_argument("--goal", choices=("cell", "paper"), help="goal: any heading at the target cell, or the paper's masked observation")
+
+
+def _add_world_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--agent-type", default="holonomic", choices=("holonomic", "tank", "bicycle"))
+    p.add_argument("--sim", default="mujoco", choices=("mujoco", "kinematic"))
+    p.add_argument("--seed", type=int, default=0)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with all subcommands (exposed for the docs and tests)."""
     parser = argparse.ArgumentParser(prog="nlswarm", description=__doc__.splitlines()[0])
@@ -54,12 +139,33 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", metavar="PATH", help="also write the result as JSON")
     p.set_defaults(func=_cmd_parse)
 
-    for register in _REGISTRARS:
-        register(sub)
+    p = sub.add_parser("train", help="train a CML controller on a simulator")
+    _add_world_flags(p)
+    p.add_argument("--out", metavar="PATH", help="checkpoint to write (default: the shipped one for this type/sim)")
+    p.add_argument("--coding", default="plain", choices=("plain", "heading"), help="CML action coding")
+    p.add_argument("--headings", type=int, default=8, help="heading bins of the graph (tank, bicycle)")
+    p.add_argument("--transitions", type=int, default=30000, help="graph edges to explore")
+    p.add_argument("--minibatches", type=int, default=6000, help="most minibatches")
+    _add_planner_flags(p)
+    p.add_argument("--log", metavar="PATH", help="write the training log (JSON)")
+    p.add_argument("--plot", metavar="PATH", help="write the training curves (PNG)")
+    p.add_argument("--json", metavar="PATH", help="write the run's settings and log as JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=_cmd_train)
+
+    p = sub.add_parser("evaluate", help="measure a controller toward random targets")
+    p.add_argument("--checkpoint", metavar="PATH", help="checkpoint (default: the shipped one for --agent-type/--sim)")
+    _add_world_flags(p)
+    p.add_argument("--episodes", type=int, default=10, help="episodes (each with --agents robots)")
+    p.add_argument("--agents", type=int, default=10, help="robots per episode")
+    p.add_argument("--steps", type=int, default=400, help="control periods per episode (0.1 s each)")
+    p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=False, help="lidar gating")
+    p.add_argument("--obstacles", action="store_true", help="add the box obstacles of OBSTACLE_LAYOUT")
+    _add_planner_flags(p)
+    p.add_argument("--json", metavar="PATH", help="write the figures as JSON")
+    p.set_defaults(func=_cmd_evaluate)
+
     return parser
-
-
-_REGISTRARS: list = []
 
 
 def main(argv: Sequence[str] | None = None) -> int:

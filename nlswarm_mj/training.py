@@ -1,0 +1,246 @@
+"""Train a CML for one agent type on one simulator, save it, load it back as a controller.
+
+The source paper's recipe: many robots explore at once with random actions (gating off), every
+transition goes to one shared replay buffer, minibatches update the CML, and every
+``eval_every`` minibatches a short evaluation episode toward random targets measures the mean
+final distance; early stopping keeps the best weights by that measure (``cml.train``).
+
+A checkpoint holds the CML's weights, the graph the exploration revealed (for the shortest-path
+reference), the code-successor table (for lookahead) and, as metadata, everything needed to
+rebuild the same world, discretiser, coding and planner.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from cml import ReplayBuffer, action_successors
+from cml.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
+from cml.reference import graph_from_transitions
+from cml.train import TrainConfig, TrainLog, train
+from nlswarm_mj.action_coding import ActionCoding
+from nlswarm_mj.agents import AGENT_TYPES
+from nlswarm_mj.backends import BACKENDS
+from nlswarm_mj.controller import CMLController, PlannerOptions
+from nlswarm_mj.discretise import Discretiser
+from nlswarm_mj.env import parallel_env
+from nlswarm_mj.evaluation import evaluate
+from nlswarm_mj.exploration import explore
+
+CHECKPOINT_DIR = Path(__file__).resolve().parent / "checkpoints"
+"""Where the shipped default checkpoints live (package data)."""
+
+
+@dataclass(frozen=True)
+class LearnConfig:
+    """One training run of a CML controller on a simulator."""
+
+    agent_type: str = "holonomic"
+    """Robot type to learn: holonomic, tank or bicycle."""
+    sim: str = "kinematic"
+    """Simulator to learn on: mujoco or kinematic."""
+    seed: int = 0
+    """Seeds exploration, minibatch sampling, the CML's initial weights and the evaluations."""
+    arena_size: float = 10.0
+    """Arena side (m)."""
+    cell_size: float = 0.5
+    """Side of a position cell of the graph (m)."""
+    n_headings: int = 8
+    """Heading bins of the graph (tank, bicycle)."""
+    n_steer: int = 1
+    """Steering bins of the graph (bicycle)."""
+    coding: str = "plain"
+    """Action coding: plain (the paper) or heading (heading-conditioned codes)."""
+    explore_agents: int = 20
+    """Robots exploring at once."""
+    n_transitions: int = 30000
+    """Graph edges to collect before training."""
+    batch_size: int = 64
+    """Transitions per minibatch."""
+    n_minibatches: int = 6000
+    """Most minibatches."""
+    eval_every: int = 500
+    """Minibatches between evaluations."""
+    patience: int = 4
+    """Evaluations without improvement before stopping early."""
+    dim: int = 512
+    """Latent dimension of the CML."""
+    lr: float = 0.1
+    """λ_q = λ_v of the delta rules."""
+    eval_agents: int = 10
+    """Robots in each training-time evaluation episode."""
+    eval_steps: int = 300
+    """Control periods of a training-time evaluation episode."""
+    eval_episodes: int = 1
+    """Evaluation episodes each time."""
+    planner: PlannerOptions = field(default_factory=PlannerOptions)
+    """How the controller plans (used for the evaluations and saved as its default)."""
+
+    def __post_init__(self) -> None:
+        if self.agent_type not in AGENT_TYPES:
+            raise ValueError(f"unknown agent type {self.agent_type!r}; allowed: {', '.join(AGENT_TYPES)}")
+        if self.sim not in BACKENDS:
+            raise ValueError(f"unknown simulator {self.sim!r}; allowed: {', '.join(BACKENDS)}")
+
+    def discretiser(self) -> Discretiser:
+        """The graph's node layout."""
+        return Discretiser(self.agent_type, self.arena_size, self.cell_size, self.n_headings, self.n_steer)
+
+    def env_kwargs(self) -> dict[str, Any]:
+        """The world shared by exploration, evaluation and later use of the checkpoint."""
+        return {"agent_types": self.agent_type, "backend": self.sim, "arena_size": self.arena_size}
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form (stored in the checkpoint)."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> LearnConfig:
+        """Inverse of :meth:`to_dict`; unknown keys are refused."""
+        known = {f.name for f in fields(cls)}
+        unknown = set(data) - known
+        if unknown:
+            raise ValueError(f"unknown training settings {sorted(unknown)}; allowed: {sorted(known)}")
+        data = dict(data)
+        if isinstance(data.get("planner"), dict):
+            data["planner"] = PlannerOptions(**data["planner"])
+        return cls(**data)
+
+
+@dataclass
+class Trained:
+    """A trained controller and what it was trained from."""
+
+    controller: CMLController
+    config: LearnConfig
+    graph: np.ndarray
+    """(n_nodes, n_motion) next node per env motion action, −1 = never seen."""
+    log: TrainLog | None = None
+    transitions: int = 0
+    explore_steps: int = 0
+
+    def evaluate(self, *, episodes: int, seed: int, n_agents: int = 10, max_steps: int = 400,
+                 gating: bool = False, obstacles: tuple = (), options: PlannerOptions | None = None):
+        """Run ``nlswarm_mj.evaluation.evaluate`` for this controller in its own world."""
+        controller = self.controller
+        if options is not None and options != controller.options:
+            controller = CMLController(controller.model, controller.coding, options, controller.planner_successors)
+        cfg = self.config
+        env = parallel_env(**cfg.env_kwargs(), n_agents=n_agents, gating=gating, obstacles=obstacles,
+                           max_cycles=max_steps)
+        try:
+            return evaluate(env, controller.act, episodes=episodes, seed=seed, max_steps=max_steps,
+                            cell_size=cfg.cell_size, node_of=controller.discretiser.nodes,
+                            goal_nodes_of=controller.goal_nodes, graph=self.graph, reset=controller.reset)
+        finally:
+            env.close()
+
+
+def learn(config: LearnConfig, progress: bool = True) -> Trained:
+    """Explore, train and early-stop a CML controller as the source paper does."""
+    disc = config.discretiser()
+    coding = ActionCoding(config.coding, disc)
+    env = parallel_env(**config.env_kwargs(), n_agents=config.explore_agents, gating=False, max_cycles=300)
+    try:
+        data = explore(env, coding, config.n_transitions, seed=config.seed, progress=progress)
+    finally:
+        env.close()
+    codes = coding.codes(data.nodes, data.actions)
+    buffer = ReplayBuffer(len(data), seed=config.seed)
+    buffer.add(data.nodes, codes, data.next_nodes)
+    successors = action_successors(data.nodes, codes, data.next_nodes, coding.n_codes)
+    train_cfg = TrainConfig(batch_size=config.batch_size, n_minibatches=config.n_minibatches,
+                            eval_every=config.eval_every, patience=config.patience, dim=config.dim,
+                            lr_q=config.lr, lr_v=config.lr, seed=config.seed)
+    model = train_cfg.new_model(disc.n_nodes, coding.n_codes)
+    controller = CMLController(model, coding, config.planner, successors)
+    eval_env = parallel_env(**config.env_kwargs(), n_agents=config.eval_agents, gating=False,
+                            max_cycles=config.eval_steps)
+
+    def evaluate_now(_model) -> dict:
+        result = evaluate(eval_env, controller.act, episodes=config.eval_episodes, seed=config.seed + 1,
+                          max_steps=config.eval_steps, cell_size=config.cell_size, reset=controller.reset)
+        return result.as_dict()
+
+    try:
+        log = train(model, buffer, evaluate_now, train_cfg, progress=progress)
+    finally:
+        eval_env.close()
+    graph = graph_from_transitions(data.nodes, data.actions, data.next_nodes, disc.n_nodes, coding.n_motion)
+    return Trained(controller, config, graph, log, len(data), data.control_steps)
+
+
+def save(trained: Trained, path: str | Path) -> Path:
+    """Write a checkpoint atomically (see ``cml.checkpoint``)."""
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise ValueError(f"cannot write checkpoint {str(path)!r}: folder {str(path.parent)!r} does not exist")
+    log = trained.log
+    metadata = {
+        "kind": "nlswarm-controller",
+        "learn": trained.config.to_dict(),
+        "coding": trained.controller.coding.kind,
+        "transitions": trained.transitions,
+        "explore_steps": trained.explore_steps,
+        "train": None if log is None else {
+            "best_minibatch": log.best_minibatch, "best_distance": log.best_distance,
+            "stopped_early": log.stopped_early, "wall_time_s": log.wall_time_s,
+            "minibatches": len(log.prediction_error),
+        },
+    }
+    tensors = {
+        "graph": torch.as_tensor(trained.graph, dtype=torch.int32),
+        "successors": torch.as_tensor(trained.controller.planner_successors, dtype=torch.uint8),
+    }
+    return save_checkpoint(path, trained.controller.model, metadata, tensors)
+
+
+def load(path: str | Path, options: PlannerOptions | None = None) -> Trained:
+    """Read a checkpoint back into a controller (no code in the file is executed).
+
+    Args:
+        path: the checkpoint file.
+        options: planner options to use instead of the ones it was trained with.
+
+    Raises:
+        FileNotFoundError: no such file.
+        CheckpointError: not a usable nlswarm controller checkpoint.
+    """
+    ckpt = load_checkpoint(path)
+    meta = ckpt.metadata
+    if meta.get("kind") != "nlswarm-controller" or "learn" not in meta:
+        raise CheckpointError(f"{path} is a CML checkpoint but not an nlswarm controller (no training settings)")
+    try:
+        config = LearnConfig.from_dict(meta["learn"])
+        coding = ActionCoding(config.coding, config.discretiser())
+        graph = ckpt.tensors["graph"].numpy().astype(np.int64)
+        successors = ckpt.tensors["successors"].numpy().astype(bool)
+        controller = CMLController(ckpt.model, coding, options or config.planner, successors)
+    except (KeyError, ValueError, TypeError) as err:
+        raise CheckpointError(f"{path}: inconsistent controller checkpoint: {err}") from err
+    return Trained(controller, config, graph, None, int(meta.get("transitions", 0)), int(meta.get("explore_steps", 0)))
+
+
+def default_checkpoint(agent_type: str, sim: str) -> Path:
+    """Path of the shipped checkpoint for this robot type and simulator (it may not exist)."""
+    return CHECKPOINT_DIR / f"{agent_type}-{sim}.safetensors"
+
+
+def load_default(agent_type: str, sim: str, options: PlannerOptions | None = None) -> Trained:
+    """The shipped controller for this type and simulator.
+
+    Raises:
+        FileNotFoundError: none is shipped; the message says how to train one.
+    """
+    path = default_checkpoint(agent_type, sim)
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"no trained controller for {agent_type} robots on the {sim} simulator ({path} is missing); "
+            f"train one with: nlswarm train --agent-type {agent_type} --sim {sim} --out {path}"
+        )
+    return load(path, options)
