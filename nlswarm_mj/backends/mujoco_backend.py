@@ -23,9 +23,21 @@ step, so a reading is one substep, ~5 ms, old); the other substeps skip them, wh
 the cost of a step with many rays.
 
 A collision is a contact between one of an agent's geoms and a wall, an obstacle or another
-agent in any substep of the period (wheel/caster-floor contact does not count). MuJoCo warnings
-that fired during the period are reported; a non-finite state or MuJoCo's bad-acceleration
+agent in any substep of the period (wheel/caster-floor contact does not count). Every substep is
+checked, so a graze that starts and ends inside the period is still reported: after each
+``mj_step`` the shim reads ``data.ncon`` and the contacts' first geoms (one C-speed comparison:
+floor contacts, the only kind wheeled robots have while driving freely, never count), and only
+when some contact does not touch the floor it looks the geom pairs up in a table built once.
+The price is one Python-level ``mj_step`` call per substep instead of one ``nstep`` call per
+period (about 1 µs each); checking only at the end of the period would be cheaper but would miss
+contacts that are over by then. MuJoCo warnings that fired during the period are reported
+(``data.warning.number`` compared as an array); a non-finite state or MuJoCo's bad-acceleration
 reset marks the run diverged, and later steps refuse to run until ``reset``.
+
+The physics state is turned into features (x, y, theta, ...) once per state and cached, so that
+observations, poses and the gating's headings share one computation: ``observations`` and
+``poses`` describe the state after the last ``step`` or ``reset`` (or whenever ``data.time``
+changed since), not a hand edit of ``data.qpos`` made in between.
 """
 
 from __future__ import annotations
@@ -63,6 +75,13 @@ _SPAWN_TRIES = 2000
 
 def _wrap(angle: NDArray[np.float64]) -> NDArray[np.float64]:
     return (angle + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def _rows_of(mask: NDArray[np.bool_]) -> slice | NDArray[np.int64] | None:
+    """Rows where ``mask`` holds: a slice when it holds everywhere (views, no gathering), None if nowhere."""
+    if not mask.any():
+        return None
+    return slice(None) if mask.all() else np.flatnonzero(mask)
 
 
 def _use_egl_if_asked() -> None:
@@ -103,6 +122,9 @@ class MujocoBackend:
         self._scene_option.flags[mujoco.mjtVisFlag.mjVIS_RANGEFINDER] = False
         self._gl_logged = False
         self._diverged = False
+        self._sensor_bit = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+        self._feat: NDArray[np.float64] | None = None
+        self._feat_time = 0.0
         self._lookup_ids()
         self._build_action_tables()
         self._warn_counts = self._warning_counts()
@@ -145,7 +167,15 @@ class MujocoBackend:
         body_agent[root_body] = np.arange(n)
         self._geom_agent = body_agent[m.body_rootid[m.geom_bodyid]]
         floor = m.geom(mp.FLOOR_GEOM).id
+        self._floor = floor
         self._geom_static = (self._geom_agent < 0) & (np.arange(m.ngeom) != floor)
+        # pair_hit[g1, g2]: a contact between these geoms is a collision (of an agent with a wall,
+        # an obstacle or another agent); looked up per substep, so built once as a table
+        owner, static = self._geom_agent, self._geom_static
+        hit = (owner[:, None] >= 0) & (
+            static[None, :] | ((owner[None, :] >= 0) & (owner[None, :] != owner[:, None]))
+        )
+        self._pair_hit = hit | hit.T
         self._camera = m.camera(mp.TOP_CAMERA).id
         self._free_idx = np.flatnonzero(~self._is_holo)
         self._holo_idx = np.flatnonzero(self._is_holo)
@@ -154,9 +184,19 @@ class MujocoBackend:
             [m.actuator(mp.agent_prefix(i) + mp.HOLONOMIC_ACTUATORS[2]).id for i in self._holo_idx],
             dtype=np.int64,
         )
-        self._obs_cols = [
-            np.array([_FEATURES.index(c) for c in SPECS[t].observation]) for t in cfg.agent_types
-        ]
+        # rows of each group as a slice when the group is the whole swarm (a view, no gather)
+        self._holo_rows = _rows_of(self._is_holo)
+        self._free_rows = _rows_of(~self._is_holo)
+        qh, vh = self._qpos_adr[self._holo_idx], self._qvel_adr[self._holo_idx]
+        self._holo_q, self._holo_v = qh[:, None] + np.arange(3), vh[:, None] + np.arange(3)
+        qf, vf = self._qpos_adr[self._free_idx], self._qvel_adr[self._free_idx]
+        self._free_q, self._free_v = qf[:, None] + np.arange(7), vf[:, None] + np.arange(6)
+        self._obs_groups = []
+        for t in ("holonomic", "tank", "bicycle"):
+            rows = np.flatnonzero(self._types == t)
+            if len(rows):
+                cols = np.array([_FEATURES.index(c) for c in SPECS[t].observation])
+                self._obs_groups.append((rows, rows.tolist(), cols))
 
     def _build_action_tables(self) -> None:
         """Per type: actuator ids (n_t × 2) and a table action -> the two set-points."""
@@ -179,16 +219,17 @@ class MujocoBackend:
             "tank": mp.TANK_ACTUATORS,
             "bicycle": mp.BICYCLE_ACTUATORS,
         }
-        self._groups: list[tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]] = []
-        for t in ("holonomic", "tank", "bicycle"):
-            idx = np.flatnonzero(self._types == t)
-            if len(idx):
-                ids = np.array(
-                    [[m.actuator(mp.agent_prefix(i) + a).id for a in names[t]] for i in idx],
-                    dtype=np.int64,
-                )
-                self._groups.append((idx, ids, tables[t]))
         self._n_actions = np.array([len(SPECS[t].actions) for t in cfg.agent_types])
+        # one table for the whole swarm: _ctrl_table[i, a] are agent i's two set-points for action a
+        n = cfg.n_agents
+        self._agent_rows = np.arange(n)
+        self._ctrl_ids = np.array(
+            [[m.actuator(mp.agent_prefix(i) + a).id for a in names[t]] for i, t in enumerate(cfg.agent_types)],
+            dtype=np.int64,
+        )
+        self._ctrl_table = np.zeros((n, int(self._n_actions.max()), 2))
+        for i, t in enumerate(cfg.agent_types):
+            self._ctrl_table[i, : len(tables[t])] = tables[t]
 
     # --- reset ---------------------------------------------------------------------------------
     def _footprint(self) -> float:
@@ -269,16 +310,17 @@ class MujocoBackend:
                 np.sin(half),
             )
         mujoco.mj_forward(m, d)
+        self._feat = None
         self._diverged = False
         self._warn_counts = self._warning_counts()
 
     # --- step ----------------------------------------------------------------------------------
-    def _warning_counts(self) -> NDArray[np.int64]:
-        return np.array([w.number for w in self.data.warning], dtype=np.int64)
+    def _warning_counts(self) -> NDArray[np.int32]:
+        return self.data.warning.number.copy()
 
     def _check_actions(self, actions: NDArray[np.int64]) -> NDArray[np.int64]:
         a = np.asarray(actions)
-        if a.shape != (self.config.n_agents,) or not np.issubdtype(a.dtype, np.integer):
+        if a.shape != (self.config.n_agents,) or a.dtype.kind not in "iu":
             raise ValueError(
                 f"actions must be {self.config.n_agents} integers, one per agent; got {actions!r}"
             )
@@ -299,28 +341,39 @@ class MujocoBackend:
         if self._diverged:
             return StepReport(collisions, ["physics diverged earlier; call reset()"], diverged=True)
         m, d = self.model, self.data
-        for idx, ids, table in self._groups:
-            d.ctrl[ids] = table[a[idx]]
-        geom_agent, geom_static = self._geom_agent, self._geom_static
-        sensors_on = int(m.opt.disableflags) & ~int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
-        m.opt.disableflags = sensors_on | int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+        d.ctrl[self._ctrl_ids] = self._ctrl_table[self._agent_rows, a]
+        self._feat = None
+        floor, pair_hit = self._floor, self._pair_hit
+        hits: list[NDArray[np.int32]] = []
+        step = mujoco.mj_step
+        sensors_on = int(m.opt.disableflags) & ~self._sensor_bit
+        m.opt.disableflags = sensors_on | self._sensor_bit
+        last = self.substeps - 1
         for k in range(self.substeps):
-            if k == self.substeps - 1:
+            if k == last:
                 # the rangefinders (the costliest part of a step) are read once per period
                 m.opt.disableflags = sensors_on
-            mujoco.mj_step(m, d)
+            step(m, d)
             if d.ncon:
-                g = d.contact.geom
-                a1, a2 = geom_agent[g[:, 0]], geom_agent[g[:, 1]]
-                hit1 = (a1 >= 0) & (geom_static[g[:, 1]] | ((a2 >= 0) & (a2 != a1)))
-                hit2 = (a2 >= 0) & (geom_static[g[:, 0]] | ((a1 >= 0) & (a1 != a2)))
-                collisions[a1[hit1]] = 1
-                collisions[a2[hit2]] = 1
-        counts = self._warning_counts()
+                contact = d.contact
+                g1 = contact.geom1
+                if (g1 != floor).any():  # only a contact off the floor can be a collision
+                    g2 = contact.geom2
+                    hit = pair_hit[g1, g2]
+                    if hit.any():
+                        hits.append(g1[hit])
+                        hits.append(g2[hit])
+        if hits:
+            agents = self._geom_agent[np.concatenate(hits)]
+            collisions[agents[agents >= 0]] = 1
+        counts = d.warning.number
         fired = np.flatnonzero(counts > self._warn_counts)
-        self._warn_counts = counts
-        warnings = [mujoco.mjtWarning(int(k)).name for k in fired]
-        finite = np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()
+        warnings: list[str] = []
+        if len(fired):
+            self._warn_counts = counts.copy()
+            warnings = [mujoco.mjtWarning(int(k)).name for k in fired]
+        # MuJoCo itself resets a state past mjMAXVAL (and warns); the sum is a cheap NaN/inf probe
+        finite = math.isfinite(float(d.qpos.sum()) + float(d.qvel.sum()))
         if not finite:
             warnings.append("non-finite qpos/qvel")
         self._diverged = (not finite) or any(int(k) in _DIVERGENCE_WARNINGS for k in fired)
@@ -328,26 +381,26 @@ class MujocoBackend:
 
     # --- state ---------------------------------------------------------------------------------
     def _features(self) -> NDArray[np.float64]:
-        """N × len(_FEATURES) physics state: x, y, theta, v, omega, steer, vx, vy."""
+        """N × len(_FEATURES) physics state: x, y, theta, v, omega, steer, vx, vy (cached per state)."""
         d = self.data
+        if self._feat is not None and self._feat_time == d.time:
+            return self._feat
         out = np.zeros((self.config.n_agents, len(_FEATURES)))
-        h = self._holo_idx
-        if len(h):
-            qa, va = self._qpos_adr[h], self._qvel_adr[h]
-            out[h, 0], out[h, 1], out[h, 2] = d.qpos[qa], d.qpos[qa + 1], _wrap(d.qpos[qa + 2])
-            out[h, 6], out[h, 7], out[h, 4] = d.qvel[va], d.qvel[va + 1], d.qvel[va + 2]
-        f = self._free_idx
-        if len(f):
-            qa, va = self._qpos_adr[f], self._qvel_adr[f]
-            qw, qx, qy, qz = d.qpos[qa + 3], d.qpos[qa + 4], d.qpos[qa + 5], d.qpos[qa + 6]
-            out[f, 0], out[f, 1] = d.qpos[qa], d.qpos[qa + 1]
+        h = self._holo_rows
+        if h is not None:
+            q, v = d.qpos[self._holo_q], d.qvel[self._holo_v]  # (nh, 3): x, y, yaw and rates
+            out[h, 0:2] = q[:, 0:2]
+            out[h, 2] = _wrap(q[:, 2])
+            out[h, 6:8] = v[:, 0:2]
+            out[h, 4] = v[:, 2]
+        f = self._free_rows
+        if f is not None:
+            q, v = d.qpos[self._free_q], d.qvel[self._free_v]  # (nf, 7) and (nf, 6) free joints
+            qw, qx, qy, qz = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
+            out[f, 0:2] = q[:, 0:2]
             out[f, 2] = np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-            out[f, 6], out[f, 7] = d.qvel[va], d.qvel[va + 1]
-            wx, wy, wz = (
-                d.qvel[va + 3],
-                d.qvel[va + 4],
-                d.qvel[va + 5],
-            )  # body-frame angular velocity
+            out[f, 6:8] = v[:, 0:2]
+            wx, wy, wz = v[:, 3], v[:, 4], v[:, 5]  # body-frame angular velocity
             out[f, 4] = (
                 2.0 * (qx * qz - qw * qy) * wx
                 + 2.0 * (qy * qz + qw * qx) * wy
@@ -357,16 +410,22 @@ class MujocoBackend:
         if len(b):
             out[b, 5] = d.qpos[self._steer_qpos[b]]
         out[:, 3] = out[:, 6] * np.cos(out[:, 2]) + out[:, 7] * np.sin(out[:, 2])
+        self._feat, self._feat_time = out, d.time
         return out
 
     def observations(self) -> list[NDArray[np.float32]]:
         """One float32 observation per agent, components as ``agents.SPECS[type].observation``."""
         feats = self._features()
-        return [feats[i, cols].astype(np.float32) for i, cols in enumerate(self._obs_cols)]
+        out: list[NDArray[np.float32]] = [None] * self.config.n_agents  # type: ignore[list-item]
+        for rows, row_list, cols in self._obs_groups:  # one gather per agent type, then row views
+            block = feats[rows][:, cols].astype(np.float32)
+            for i, row in zip(row_list, block):
+                out[i] = row
+        return out
 
     def poses(self) -> NDArray[np.float64]:
         """N×3: x, y (m) and heading theta in [-pi, pi) of each chassis."""
-        return self._features()[:, :3]
+        return self._features()[:, :3].copy()
 
     def lidar(self) -> NDArray[np.float64]:
         """N×R rangefinder readings (m) from each robot's centre; no hit reads lidar_range."""
