@@ -105,11 +105,39 @@ class LidarGate:
         self._static_rows = ~world.any(axis=1)
         self._holo_rows = np.flatnonzero(~self._static_rows)
         self._static_covered = self._covers(np.where(world, np.nan, body))
+        # Holonomic rows: their covering rays are kept while each heading stays within the slack
+        # (rad) that leaves every ray-to-direction gap on the same side of the cone (see masks).
+        self._cached_headings = np.full(len(self._holo_rows), np.nan)
+        self._slack = np.zeros(len(self._holo_rows))
+        self._covered = self._static_covered.copy()
+
+    def _gaps(self, direction: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Angle (…×R, rad) from each body-frame direction to each ray (NaN for no direction)."""
+        return np.abs((direction[..., None] - self._ray_angles + np.pi) % (2.0 * np.pi) - np.pi)
 
     def _covers(self, direction: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Which rays (…×R) lie within the cone of each body-frame direction (NaN: none)."""
-        gap = np.abs((direction[..., None] - self._ray_angles + np.pi) % (2.0 * np.pi) - np.pi)
-        return gap <= self._cone  # NaN compares False: actions that move nothing are never gated
+        return self._gaps(direction) <= self._cone  # NaN compares False: no motion, never gated
+
+    def _holonomic_covered(self, headings: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """Covering rays of every row, the holonomic rows' turned into their body frame.
+
+        A gap |wrap(direction - heading - ray)| moves by at most |dh| when the heading moves by
+        dh, so while every heading stays closer to the one the rays were found for than the
+        smallest |gap - cone| of its row, the same rays cover each direction. Held headings (the
+        holonomic robots' yaw is servoed) then cost one comparison instead of the angle algebra.
+        """
+        h = self._holo_rows
+        moved = ~(np.abs(headings[h] - self._cached_headings) < self._slack)  # NaN: not cached
+        if moved.any():
+            rows = h[moved]
+            gaps = self._gaps(self._direction[rows] - headings[rows, None])
+            self._covered[rows] = gaps <= self._cone
+            slack = np.abs(gaps - self._cone)
+            # less a margin far above the rounding of the angle algebra (~1e-15 rad)
+            self._slack[moved] = np.where(np.isnan(slack), np.inf, slack).min(axis=(1, 2)) - 1e-12
+            self._cached_headings[moved] = headings[rows]
+        return self._covered
 
     def masks(self, lidar: NDArray[np.float64], headings: NDArray[np.float64]) -> NDArray[np.int8]:
         """Action masks of all robots.
@@ -134,19 +162,14 @@ class LidarGate:
             )
         if self._static_rows.all():
             covered = self._static_covered
-        else:
-            covered = self._static_covered.copy()
-            h = self._holo_rows
-            body = (
-                self._direction[h] - headings[h, None]
-            )  # world-frame directions into the body frame
-            covered[h] = self._covers(body)
-        nearest = np.where(covered, lidar[:, None, :], np.inf).min(
-            axis=2
-        )  # (N, A); inf = nothing to hit
-        permitted = (nearest >= self.threshold) & self._valid
+        else:  # world-frame directions into the body frame
+            covered = self._holonomic_covered(headings)
+        close = ~(lidar >= self.threshold)  # N×R; a NaN reading counts as close
+        permitted = ~(covered & close[:, None, :]).any(axis=2) & self._valid  # (N, A)
         boxed = ~(permitted & self._moves).any(axis=1)
         if boxed.any():
+            # the covering rays' nearest reading per action (inf = nothing to hit)
+            nearest = np.where(covered, lidar[:, None, :], np.inf).min(axis=2)
             best = np.where(self._moves, nearest, -np.inf).max(axis=1, keepdims=True)
             permitted = np.where(
                 boxed[:, None], permitted | ((nearest >= best) & self._moves), permitted
