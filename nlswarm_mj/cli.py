@@ -112,6 +112,44 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_config(args: argparse.Namespace, render: bool):
+    """The pipeline's RunConfig from the world flags of run/play."""
+    from nlswarm_mj.pipeline import RunConfig
+
+    return RunConfig(n_agents=args.agents, agent_type=args.agent_type, sim=args.sim,
+                     parser=args.backend, gating=args.gating, steps=args.steps, seed=args.seed,
+                     render=render)
+
+
+def _episode_files(args: argparse.Namespace):
+    """Output files of run/play: the named ones, else all three in the default run folder."""
+    from nlswarm_mj.episode_files import EpisodeFiles
+    from nlswarm_mj.pipeline import default_output_dir
+
+    folder = args.out or default_output_dir(args.text)
+    return EpisodeFiles.resolve(args.video, args.plot, args.json, folder, want_video=not args.no_video)
+
+
+def _finish_episode(result, files) -> int:
+    """Print the parsed commands and the result table, write the files."""
+    from nlswarm_mj.episode_files import summary_lines, write_episode
+
+    for line in summary_lines(result):
+        print(line)
+    written = write_episode(result, files)
+    if written:
+        print("wrote " + ", ".join(written.values()))
+    return 0
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from nlswarm_mj.sequence import run_sequence
+
+    files = _episode_files(args)
+    result = run_sequence(args.text, _run_config(args, render=files.video is not None), args.checkpoint)
+    return _finish_episode(result, files)
+
+
 OBSTACLE_LAYOUT: tuple[tuple[float, float], ...] = ((-2.0, 1.5), (2.0, -1.5), (0.0, 3.0), (1.5, 2.0))
 """Box obstacles (centres, m) of the ``--obstacles`` evaluation world."""
 
@@ -165,7 +203,32 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", metavar="PATH", help="write the figures as JSON")
     p.set_defaults(func=_cmd_evaluate)
 
+    p = sub.add_parser("run", help="text -> formation: one episode, with video, paths plot and JSON")
+    p.add_argument("text", help='e.g. "form a circle around agent 1"; several: "..., then ..."')
+    _add_episode_flags(p)
+    p.set_defaults(func=_cmd_run)
+
     return parser
+
+
+def _add_episode_flags(p: argparse.ArgumentParser) -> None:
+    """World, controller and output flags of run and play."""
+    from nlswarm_mj.pipeline import AGENT_TYPE_CHOICES
+
+    p.add_argument("--agents", type=int, default=10, help="robots in the swarm (default 10)")
+    p.add_argument("--agent-type", default="holonomic", choices=AGENT_TYPE_CHOICES)
+    p.add_argument("--sim", default="mujoco", choices=("mujoco", "kinematic"))
+    p.add_argument("--backend", default="hdc", help="parser backend: hdc (default, embedded) or llm")
+    p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=True, help="lidar gating")
+    p.add_argument("--steps", type=int, default=600, help="most control periods per command (0.1 s each)")
+    p.add_argument("--seed", type=int, default=0, help="seeds the start poses")
+    p.add_argument("--checkpoint", action="append", default=[], metavar="PATH",
+                   help="controller checkpoint (repeat for several agent types; default: the shipped ones)")
+    p.add_argument("--out", metavar="DIR", help="folder for the default outputs (default runs/<time>-<text>/)")
+    p.add_argument("--video", metavar="PATH", help="episode video (.mp4 or .gif)")
+    p.add_argument("--no-video", dest="no_video", action="store_true", help="do not render a video")
+    p.add_argument("--plot", metavar="PATH", help="paths plot (.png, .pdf, .svg)")
+    p.add_argument("--json", metavar="PATH", help="figures as JSON")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
