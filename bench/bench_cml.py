@@ -1,6 +1,6 @@
 """CML quality against BFS (with the paper notebook's figures side by side), training and planning speed.
 
-Run:  .venv/bin/python bench/bench_cml.py [--json PATH] [--graphs N] [--seconds S]
+Run:  .venv/bin/python bench/bench_cml.py [--json PATH] [--graphs N] [--seconds S] [--threads T]
 
 Quality (same start/goal pairs for every planner, shortest path by BFS on the same graph):
 
@@ -14,7 +14,8 @@ Quality (same start/goal pairs for every planner, shortest path by BFS on the sa
   heading: plain 4 action codes (the paper's setup, expected to fail), heading-conditioned codes
   greedy, with 2-step latent lookahead, and with lookahead plus revisit suppression.
 
-Speed (CPU, this process's torch threads): training transitions/s (sample from the replay
+Speed (CPU, ``--threads`` torch threads, default 1: these ops are small, and on a shared 2-core
+machine a second intra-op thread mostly adds spin-waits): training transitions/s (sample from the replay
 buffer + one update) for two batch sizes on a 32×32 grid at d 512; planning decisions/s for
 10 and 1000 agents (greedy on the grid, 2-step lookahead on the lattice), with the BFS
 policy's decisions/s beside them; wall time to the early-stopped model on the 8×8 grid.
@@ -248,6 +249,7 @@ def main(argv: list[str] | None = None) -> dict:
         "--seconds", type=float, default=1.0, help="timing per speed measurement (s)"
     )
     args = parser.parse_args(argv)
+    torch.set_num_threads(args.threads)
     machine = {
         "platform": platform.platform(),
         "python": platform.python_version(),

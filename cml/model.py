@@ -22,11 +22,12 @@ encode a heading-dependent forward or a turn).
 Choices the paper leaves open, made here:
 
 * **Aggregation per minibatch.** All triples of a minibatch use the weights from before the update.
-  Their corrections to a column are *summed* (``index_add_``, never ``x[idx] += v``, which keeps
-  only one of the repeated indices and depends on their order) and then divided by the number of
-  times that column occurs in the batch. So a column seen k times moves by λ times the mean of its
-  k corrections: the step size of one sequential update, whatever the batch size. Plain sums would
-  take k·λ steps and overshoot (diverge) once k·λ > 2; overwriting would drop k − 1 samples.
+  Their corrections to a column are *summed* (as ``index_add_`` does; never ``x[idx] += v``, which
+  keeps only one of the repeated indices) and then divided by the number of times that column
+  occurs in the batch. So a column seen k times moves by λ times the mean of its k corrections:
+  the step size of one sequential update, whatever the batch size. Plain sums would take k·λ steps
+  and overshoot (diverge) once k·λ > 2; overwriting would drop k − 1 samples. Only the columns a
+  batch hits are touched (and re-normalised), so an update costs O(batch × dim).
 * **Normalisation of W_v.** With ``normalise_actions=True`` every action column of W_v is scaled to
   unit Euclidean norm at initialisation and after every update (the notebook's option). Utilities
   (eq. 5) then compare actions by direction only, so frequent actions cannot win by length. Columns
@@ -148,10 +149,12 @@ class CognitiveMapLearner:
         error = s_next - s_next_predicted  # (B, dim)
 
         # eq. 3: ΔW_v = λ_v (s' − ŝ') aᵀ, averaged per action column
-        self.W_v += self.lr_v * self._column_mean(error, a, self.n_actions)
+        columns, mean = _column_means(error, a)
+        self.W_v[:, columns] += self.lr_v * mean
         # eq. 4: ΔW_q = λ_q (ŝ' − s') o'ᵀ, averaged per next-node column
-        self.W_q += self.lr_q * self._column_mean(-error, o_next, self.n_states)
-        self._normalise()
+        columns_q, mean_q = _column_means(-error, o_next)
+        self.W_q[:, columns_q] += self.lr_q * mean_q
+        self._normalise(columns)
         return float(error.norm(dim=1).mean())
 
     # ---- eq. 5: u = W_vᵀ (s* − s) ----------------------------------------------------------------
@@ -226,7 +229,9 @@ class CognitiveMapLearner:
         """s* for each of ``batch`` agents: embeds node goals, passes embeddings through."""
         g = torch.as_tensor(goals, device=self.device)
         if g.ndim == 2 and not g.dtype.is_floating_point:
-            raise ValueError("2-D integer goals look like node sets; embed them with goal_embedding first")
+            raise ValueError(
+                "2-D integer goals look like node sets; embed them with goal_embedding first"
+            )
         if g.ndim == 2:
             if g.shape != (batch, self.dim):
                 raise ValueError(
@@ -281,21 +286,15 @@ class CognitiveMapLearner:
         }
 
     # ---- internals -------------------------------------------------------------------------------
-    def _normalise(self) -> None:
-        if self.normalise_actions:
+    def _normalise(self, columns: torch.Tensor | None = None) -> None:
+        """Scale the given action columns (all when None) of W_v to unit norm, if enabled."""
+        if not self.normalise_actions:
+            return
+        if columns is None:
             self.W_v /= self.W_v.norm(dim=0, keepdim=True).clamp_min(1e-12)
-
-    def _column_mean(
-        self, corrections: torch.Tensor, columns: torch.Tensor, n_columns: int
-    ) -> torch.Tensor:
-        """(dim, n_columns): per column, the mean of the rows of ``corrections`` aimed at it."""
-        total = torch.zeros(n_columns, self.dim, device=self.device).index_add_(
-            0, columns, corrections
-        )
-        count = torch.zeros(n_columns, device=self.device).index_add_(
-            0, columns, torch.ones(len(columns), device=self.device)
-        )
-        return (total / count.clamp_min(1.0)[:, None]).T
+        else:
+            v = self.W_v[:, columns]
+            self.W_v[:, columns] = v / v.norm(dim=0, keepdim=True).clamp_min(1e-12)
 
     def node_indices(self, nodes: ArrayLike | torch.Tensor) -> torch.Tensor:
         """Checked node indices as a long tensor on the model's device (ValueError if out of range)."""
@@ -304,6 +303,25 @@ class CognitiveMapLearner:
     def action_indices(self, actions: ArrayLike | torch.Tensor) -> torch.Tensor:
         """Checked action codes as a long tensor on the model's device (ValueError if out of range)."""
         return _indices(actions, self.n_actions, "action", self.device)
+
+
+def _column_means(
+    corrections: torch.Tensor, columns: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """The distinct columns hit by a batch, and per column the mean of the corrections aimed at it.
+
+    Returns:
+        (distinct column indices (U,), means (dim, U)). Only these columns change, so an update
+        costs O(batch × dim), not O(n_columns × dim).
+    """
+    distinct, which = torch.unique(columns, return_inverse=True)
+    # one-hot (U, B) @ (B, dim) sums the repeated rows, like index_add_ (which is far slower on
+    # CPU for small batches), never overwriting them as ``x[idx] += v`` would
+    hits = (which[None, :] == torch.arange(len(distinct), device=columns.device)[:, None]).to(
+        corrections.dtype
+    )
+    total = hits @ corrections
+    return distinct, (total / hits.sum(dim=1, keepdim=True)).T
 
 
 def winner_take_all(scores: torch.Tensor, permitted: torch.Tensor) -> NDArray[np.int64]:
