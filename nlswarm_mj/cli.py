@@ -150,6 +150,26 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return _finish_episode(result, files)
 
 
+def _cmd_play(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from nlswarm_mj import player
+
+    files = _episode_files(args)
+    config = _run_config(args, render=files.video is not None)
+    kind = config.agent_types()[player.check_player_command(args.text, args.backend, args.agents).agent]
+    if args.path:
+        driver = player.load_script(args.path, kind)
+        config = replace(config, steps=args.steps or player.scripted_steps(driver, 0.1))
+        return _finish_episode(player.play(args.text, config, driver, args.checkpoint), files)
+    config = replace(config, steps=args.steps or 3000)
+    if args.viewer:
+        return _finish_episode(player.play(args.text, config, player.ViewerDriver(kind), args.checkpoint), files)
+    with player.KeyboardDriver(kind) as driver:
+        result = player.play(args.text, config, driver, args.checkpoint)
+    return _finish_episode(result, files)
+
+
 OBSTACLE_LAYOUT: tuple[tuple[float, float], ...] = ((-2.0, 1.5), (2.0, -1.5), (0.0, 3.0), (1.5, 2.0))
 """Box obstacles (centres, m) of the ``--obstacles`` evaluation world."""
 
@@ -208,6 +228,15 @@ def build_parser() -> argparse.ArgumentParser:
     _add_episode_flags(p)
     p.set_defaults(func=_cmd_run)
 
+    p = sub.add_parser("play", help="player mode: you drive one robot, the formation follows it")
+    p.add_argument("text", help='a formation around or beside the player, e.g. "form a circle around agent 0"')
+    _add_episode_flags(p)
+    how = p.add_mutually_exclusive_group()
+    how.add_argument("--path", metavar="FILE", help="scripted drive: JSON [[t, x, y], ...] waypoints or [actions]")
+    how.add_argument("--keyboard", action="store_true", help="keys in this terminal (the default without --path)")
+    how.add_argument("--viewer", action="store_true", help="keys in a mujoco.viewer window (needs a display)")
+    p.set_defaults(func=_cmd_play, steps=None)
+
     return parser
 
 
@@ -235,6 +264,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``nlswarm`` program."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.subcommand != "parse":
+        # The CML's matrices are small: a second torch thread only contends for the CPU (20× slower
+        # updates measured on a loaded 2-core machine), so the CLI plans and trains on one.
+        import torch
+
+        torch.set_num_threads(1)
     try:
         return int(args.func(args) or 0)
     except (ValueError, FileNotFoundError, RuntimeError) as exc:  # user-facing errors are these
