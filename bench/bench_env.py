@@ -15,12 +15,22 @@ Bare MuJoCo is timed twice: as the backend steps (rangefinders computed in the l
 each period only; this is the reference for the shim's overhead) and as plain
 ``mj_step(nstep=substeps)`` with every sensor in every substep, as compiled.
 
-JSON keys: ``machine`` (platform, python, mujoco, cpu count), ``seconds_per_measure``, ``rounds``,
+Clock: by default each timing is the process's CPU time (``time.process_time``), because the
+machines this runs on are shared: another process taking the core stretches wall time at random,
+CPU time counts only the work done, and env and bare are then compared on the same footing
+(``--clock wall`` times with ``time.perf_counter`` instead). Render fps is always wall time:
+Mesa's software GL renders in threads of its own. The whole throughput suite runs ``--repeats``
+times (default 3) and every figure reported is the median over the repeats; the load average is
+recorded before and after.
+
+JSON keys: ``machine`` (platform, python, mujoco, numpy, cpu count, lscpu head, load average
+before and after), ``clock``, ``repeats``, ``seconds_per_measure``, ``rounds``,
 ``throughput`` (list of {backend, agent_type, n_agents, steps, env_agent_steps_per_s,
 backend_agent_steps_per_s, bare_agent_steps_per_s, bare_all_sensors_agent_steps_per_s (NaN for
 kinematic), shim_overhead (env time / bare time), env_over_backend (env time / backend.step time)}), ``kinematic_speedup`` (list of {agent_type, n_agents,
 env_ratio, bare_ratio}: kinematic / mujoco agent-steps per second), ``render_fps`` (list of
-{backend, agent_type, n_agents, width, height, fps}).
+{backend, agent_type, n_agents, width, height, fps}), ``per_repeat`` (the throughput list of each
+repeat, unreduced).
 """
 
 from __future__ import annotations
@@ -29,6 +39,8 @@ import argparse
 import json
 import os
 import platform
+import statistics
+import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -44,6 +56,8 @@ TYPES = ("holonomic", "tank", "bicycle")
 SIZES = (3, 10, 30)
 BACKENDS = ("mujoco", "kinematic")
 RENDER_SIZE = (320, 240)
+CLOCKS: dict[str, Callable[[], float]] = {"cpu": time.process_time, "wall": time.perf_counter}
+_clock: Callable[[], float] = time.process_time
 
 
 def _rate(fn: Callable[[], object], seconds: float, min_calls: int = 5) -> float:
@@ -71,11 +85,11 @@ def _env(backend: str, agent_type: str, n: int, render: bool = False) -> SwarmPa
 
 
 def _timed(fn: Callable[[int], None], steps: int) -> float:
-    """Seconds to run ``fn(i)`` for i = 0..steps-1."""
-    start = time.perf_counter()
+    """Seconds (of the chosen clock) to run ``fn(i)`` for i = 0..steps-1."""
+    start = _clock()
     for i in range(steps):
         fn(i)
-    return time.perf_counter() - start
+    return _clock() - start
 
 
 def measure_throughput(
@@ -108,7 +122,7 @@ def measure_throughput(
         if backend == "mujoco":
             controls.append(sim.data.ctrl.copy())
         steps += 1
-    env_times = [time.perf_counter() - start]
+    env_times: list[float] = []  # the recording run copies controls: it is not timed
 
     def env_replay() -> float:
         env.reset(seed=0)
@@ -140,8 +154,8 @@ def measure_throughput(
 
         return _timed(bare_step, steps)
 
-    bare_times, backend_times, every_times = [bare_replay()], [backend_replay()], []
-    for _ in range(rounds - 1):
+    bare_times, backend_times, every_times = [], [], []
+    for _ in range(rounds):
         env_times.append(env_replay())
         bare_times.append(bare_replay())
         backend_times.append(backend_replay())
@@ -181,46 +195,118 @@ def measure_render(backend: str, agent_type: str, n: int, seconds: float) -> dic
     }
 
 
-def run(seconds: float, rounds: int) -> dict:
-    """All measurements; backends interleaved per swarm so machine load hits both alike."""
-    throughput = []
-    for agent_type in TYPES:
-        for n in SIZES:
-            for backend in BACKENDS:
-                throughput.append(measure_throughput(backend, agent_type, n, seconds, rounds))
-                print(f"  measured {backend:9s} {agent_type:9s} N={n}", file=sys.stderr)
+def _machine() -> dict:
+    """Where the figures came from: versions, CPU (``lscpu`` head) and load average."""
+    try:
+        lscpu = subprocess.run(
+            ["lscpu"], check=False, capture_output=True, text=True, timeout=10
+        ).stdout
+    except (OSError, subprocess.SubprocessError):
+        lscpu = ""
+    return {
+        "platform": platform.platform(),
+        "processor": platform.processor() or platform.machine(),
+        "cpu_count": os.cpu_count(),
+        "lscpu": lscpu.splitlines()[:10],
+        "python": platform.python_version(),
+        "mujoco": mujoco.__version__,
+        "numpy": np.__version__,
+    }
+
+
+def _median_rows(repeats: list[list[dict]], keys: tuple[str, ...]) -> list[dict]:
+    """Row by row, each figure in ``keys`` replaced by its median over the repeats."""
+    out = []
+    for rows in zip(*repeats):
+        row = dict(rows[0])
+        for k in keys:
+            row[k] = statistics.median(r[k] for r in rows)
+        out.append(row)
+    return out
+
+
+def _speedups(throughput: list[dict]) -> list[dict]:
+    """Kinematic / MuJoCo agent-steps per second for every swarm measured with both backends."""
     by_key = {(r["backend"], r["agent_type"], r["n_agents"]): r for r in throughput}
-    speedup = []
-    for agent_type in TYPES:
-        for n in SIZES:
-            kin, phy = by_key["kinematic", agent_type, n], by_key["mujoco", agent_type, n]
-            speedup.append(
-                {
-                    "agent_type": agent_type,
-                    "n_agents": n,
-                    "env_ratio": kin["env_agent_steps_per_s"] / phy["env_agent_steps_per_s"],
-                    "bare_ratio": kin["bare_agent_steps_per_s"] / phy["bare_agent_steps_per_s"],
-                }
-            )
-    render = [measure_render(b, t, 10, seconds) for t in TYPES for b in BACKENDS]
+    out = []
+    for (backend, agent_type, n), kin in by_key.items():
+        phy = by_key.get(("mujoco", agent_type, n))
+        if backend != "kinematic" or phy is None:
+            continue
+        out.append(
+            {
+                "agent_type": agent_type,
+                "n_agents": n,
+                "env_ratio": kin["env_agent_steps_per_s"] / phy["env_agent_steps_per_s"],
+                "bare_ratio": kin["bare_agent_steps_per_s"] / phy["bare_agent_steps_per_s"],
+            }
+        )
+    return out
+
+
+def run(
+    seconds: float,
+    rounds: int,
+    repeats: int = 3,
+    types: tuple[str, ...] = TYPES,
+    sizes: tuple[int, ...] = SIZES,
+    render: bool = True,
+) -> dict:
+    """All measurements; backends interleaved per swarm so machine load hits both alike.
+
+    The throughput suite runs ``repeats`` times; figures (and the kinematic/physics ratios,
+    formed within each repeat) are medians over the repeats.
+    """
+    load_before = os.getloadavg()
+    per_repeat: list[list[dict]] = []
+    for k in range(repeats):
+        throughput = []
+        for agent_type in types:
+            for n in sizes:
+                for backend in BACKENDS:
+                    throughput.append(measure_throughput(backend, agent_type, n, seconds, rounds))
+                    print(
+                        f"  repeat {k + 1}/{repeats}: measured {backend:9s} {agent_type:9s} N={n}",
+                        file=sys.stderr,
+                    )
+        per_repeat.append(throughput)
+    figures = (
+        "env_agent_steps_per_s",
+        "bare_agent_steps_per_s",
+        "backend_agent_steps_per_s",
+        "bare_all_sensors_agent_steps_per_s",
+        "shim_overhead",
+        "env_over_backend",
+    )
+    speedup = _median_rows([_speedups(t) for t in per_repeat], ("env_ratio", "bare_ratio"))
+    fps = [measure_render(b, t, 10, seconds) for t in types for b in BACKENDS] if render else []
     return {
         "machine": {
-            "platform": platform.platform(),
-            "processor": platform.processor() or platform.machine(),
-            "cpu_count": os.cpu_count(),
-            "python": platform.python_version(),
-            "mujoco": mujoco.__version__,
+            **_machine(),
+            "load_average_before": load_before,
+            "load_average_after": os.getloadavg(),
         },
+        "clock": "cpu" if _clock is time.process_time else "wall",
+        "repeats": repeats,
         "seconds_per_measure": seconds,
         "rounds": rounds,
-        "throughput": throughput,
+        "throughput": _median_rows(per_repeat, figures),
         "kinematic_speedup": speedup,
-        "render_fps": render,
+        "render_fps": fps,
+        "per_repeat": per_repeat,
     }
 
 
 def print_tables(result: dict) -> None:
     """The three tables, as Markdown (pasteable into BENCHMARKS.md)."""
+    m = result["machine"]
+    load = lambda la: " ".join(f"{x:.2f}" for x in la)
+    print(
+        f"{result['clock']} clock, median of {result['repeats']} repeats; python {m['python']}, "
+        f"mujoco {m['mujoco']}, numpy {m['numpy']}, {m['cpu_count']} CPUs; load average "
+        f"{load(m['load_average_before'])} before, {load(m['load_average_after'])} after"
+    )
+    print()
     print(
         "| backend | type | N | env agent-steps/s | backend.step agent-steps/s | bare agent-steps/s "
         "| bare, all sensors every substep | env/bare time | env/backend time |"
@@ -248,6 +334,7 @@ def print_tables(result: dict) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    global _clock
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
         "--json", metavar="PATH", help="also write the figures as JSON (keys: see module docstring)"
@@ -259,12 +346,37 @@ def main(argv: list[str] | None = None) -> int:
         "--rounds",
         type=int,
         default=3,
-        help="alternating env/bare repeats, fastest kept; default 3",
+        help="alternating env/bare repeats within a measurement, fastest kept; default 3",
     )
+    parser.add_argument(
+        "--repeats",
+        type=int,
+        default=3,
+        help="runs of the whole suite, medians reported; default 3",
+    )
+    parser.add_argument("--clock", choices=sorted(CLOCKS), default="cpu", help="default cpu")
+    parser.add_argument(
+        "--types", nargs="+", choices=TYPES, default=list(TYPES), help="agent types (default all)"
+    )
+    parser.add_argument(
+        "--sizes", nargs="+", type=int, default=list(SIZES), help="swarm sizes (default 3 10 30)"
+    )
+    parser.add_argument("--no-render", action="store_true", help="skip the render fps measure")
     args = parser.parse_args(argv)
-    if args.seconds <= 0 or args.rounds < 1:
-        parser.error(f"--seconds must be > 0 and --rounds >= 1, got {args.seconds}, {args.rounds}")
-    result = run(args.seconds, args.rounds)
+    if args.seconds <= 0 or args.rounds < 1 or args.repeats < 1 or min(args.sizes) < 1:
+        parser.error(
+            "--seconds must be > 0, --rounds, --repeats and --sizes >= 1; got "
+            f"{args.seconds}, {args.rounds}, {args.repeats}, {args.sizes}"
+        )
+    _clock = CLOCKS[args.clock]
+    result = run(
+        args.seconds,
+        args.rounds,
+        args.repeats,
+        tuple(args.types),
+        tuple(args.sizes),
+        render=not args.no_render,
+    )
     print_tables(result)
     if args.json:
         with open(args.json, "w", encoding="utf-8") as f:

@@ -176,6 +176,13 @@ class MujocoBackend:
             static[None, :] | ((owner[None, :] >= 0) & (owner[None, :] != owner[:, None]))
         )
         self._pair_hit = hit | hit.T
+        # When every pair MuJoCo may collide (contype/conaffinity match, different bodies, no
+        # explicit <pair>) is a collision pair, as in a holonomic swarm, any contact is one.
+        compat = (m.geom_contype[:, None] & m.geom_conaffinity[None, :]) | (
+            m.geom_contype[None, :] & m.geom_conaffinity[:, None]
+        )
+        may_touch = (compat != 0) & (m.geom_bodyid[:, None] != m.geom_bodyid[None, :])
+        self._every_contact_hits = m.npair == 0 and bool(self._pair_hit[may_touch].all())
         self._camera = m.camera(mp.TOP_CAMERA).id
         self._free_idx = np.flatnonzero(~self._is_holo)
         self._holo_idx = np.flatnonzero(self._is_holo)
@@ -208,10 +215,18 @@ class MujocoBackend:
         tables = {
             "holonomic": np.array([[0.0, s], [0.0, -s], [-s, 0.0], [s, 0.0], [0.0, 0.0]]),
             "tank": np.array(
-                [[wheel_v, wheel_v], [-wheel_v, -wheel_v], [-wheel_w, wheel_w], [wheel_w, -wheel_w], [0.0, 0.0]]
+                [
+                    [wheel_v, wheel_v],
+                    [-wheel_v, -wheel_v],
+                    [-wheel_w, wheel_w],
+                    [wheel_w, -wheel_w],
+                    [0.0, 0.0],
+                ]
             ),
             "bicycle": np.array(
-                [[0.0, bike_v], [0.0, -bike_v]] + [[a, bike_v] for a in BICYCLE_STEER_ANGLES] + [[0.0, 0.0]]
+                [[0.0, bike_v], [0.0, -bike_v]]
+                + [[a, bike_v] for a in BICYCLE_STEER_ANGLES]
+                + [[0.0, 0.0]]
             ),
         }
         names = {
@@ -224,7 +239,10 @@ class MujocoBackend:
         n = cfg.n_agents
         self._agent_rows = np.arange(n)
         self._ctrl_ids = np.array(
-            [[m.actuator(mp.agent_prefix(i) + a).id for a in names[t]] for i, t in enumerate(cfg.agent_types)],
+            [
+                [m.actuator(mp.agent_prefix(i) + a).id for a in names[t]]
+                for i, t in enumerate(cfg.agent_types)
+            ],
             dtype=np.int64,
         )
         self._ctrl_table = np.zeros((n, int(self._n_actions.max()), 2))
@@ -343,9 +361,9 @@ class MujocoBackend:
         m, d = self.model, self.data
         d.ctrl[self._ctrl_ids] = self._ctrl_table[self._agent_rows, a]
         self._feat = None
-        floor, pair_hit = self._floor, self._pair_hit
-        hits: list[NDArray[np.int32]] = []
-        step = mujoco.mj_step
+        floor, pair_hit, every_contact_hits = self._floor, self._pair_hit, self._every_contact_hits
+        hits: list[NDArray[np.int32]] = []  # (k, 2) geom pairs of the collision contacts seen
+        step, count = mujoco.mj_step, np.count_nonzero
         sensors_on = int(m.opt.disableflags) & ~self._sensor_bit
         m.opt.disableflags = sensors_on | self._sensor_bit
         last = self.substeps - 1
@@ -356,15 +374,16 @@ class MujocoBackend:
             step(m, d)
             if d.ncon:
                 contact = d.contact
+                if every_contact_hits:
+                    hits.append(contact.geom.copy())
+                    continue
                 g1 = contact.geom1
-                if (g1 != floor).any():  # only a contact off the floor can be a collision
-                    g2 = contact.geom2
-                    hit = pair_hit[g1, g2]
-                    if hit.any():
-                        hits.append(g1[hit])
-                        hits.append(g2[hit])
+                if count(g1 != floor):  # only a contact off the floor can be a collision
+                    hit = pair_hit[g1, contact.geom2]
+                    if count(hit):
+                        hits.append(contact.geom[hit])
         if hits:
-            agents = self._geom_agent[np.concatenate(hits)]
+            agents = self._geom_agent[np.concatenate(hits).ravel()]
             collisions[agents[agents >= 0]] = 1
         counts = d.warning.number
         fired = np.flatnonzero(counts > self._warn_counts)
@@ -381,7 +400,11 @@ class MujocoBackend:
 
     # --- state ---------------------------------------------------------------------------------
     def _features(self) -> NDArray[np.float64]:
-        """N × len(_FEATURES) physics state: x, y, theta, v, omega, steer, vx, vy (cached per state)."""
+        """N × len(_FEATURES) physics state: x, y, theta, v, omega, steer, vx, vy (cached per state).
+
+        v (forward speed in the body frame) is filled for the wheeled robots only, the types whose
+        observation has it.
+        """
         d = self.data
         if self._feat is not None and self._feat_time == d.time:
             return self._feat
@@ -389,16 +412,18 @@ class MujocoBackend:
         h = self._holo_rows
         if h is not None:
             q, v = d.qpos[self._holo_q], d.qvel[self._holo_v]  # (nh, 3): x, y, yaw and rates
-            out[h, 0:2] = q[:, 0:2]
+            out[h, 0:3] = q
             out[h, 2] = _wrap(q[:, 2])
             out[h, 6:8] = v[:, 0:2]
-            out[h, 4] = v[:, 2]
+            out[h, 4] = v[:, 2]  # v stays 0: no holonomic observation uses a forward speed
         f = self._free_rows
         if f is not None:
             q, v = d.qpos[self._free_q], d.qvel[self._free_v]  # (nf, 7) and (nf, 6) free joints
             qw, qx, qy, qz = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
             out[f, 0:2] = q[:, 0:2]
-            out[f, 2] = np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+            theta = np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+            out[f, 2] = theta
+            out[f, 3] = v[:, 0] * np.cos(theta) + v[:, 1] * np.sin(theta)
             out[f, 6:8] = v[:, 0:2]
             wx, wy, wz = v[:, 3], v[:, 4], v[:, 5]  # body-frame angular velocity
             out[f, 4] = (
@@ -409,7 +434,6 @@ class MujocoBackend:
         b = self._bike_idx
         if len(b):
             out[b, 5] = d.qpos[self._steer_qpos[b]]
-        out[:, 3] = out[:, 6] * np.cos(out[:, 2]) + out[:, 7] * np.sin(out[:, 2])
         self._feat, self._feat_time = out, d.time
         return out
 
