@@ -112,12 +112,12 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_config(args: argparse.Namespace, render: bool):
+def _run_config(args: argparse.Namespace, render: bool, steps: int | None = None):
     """The pipeline's RunConfig from the world flags of run/play."""
     from nlswarm_mj.pipeline import RunConfig
 
     return RunConfig(n_agents=args.agents, agent_type=args.agent_type, sim=args.sim,
-                     parser=args.backend, gating=args.gating, steps=args.steps, seed=args.seed,
+                     parser=args.backend, gating=args.gating, steps=steps or args.steps, seed=args.seed,
                      render=render)
 
 
@@ -156,18 +156,87 @@ def _cmd_play(args: argparse.Namespace) -> int:
     from nlswarm_mj import player
 
     files = _episode_files(args)
-    config = _run_config(args, render=files.video is not None)
+    config = _run_config(args, render=files.video is not None, steps=args.steps or 3000)
     kind = config.agent_types()[player.check_player_command(args.text, args.backend, args.agents).agent]
     if args.path:
         driver = player.load_script(args.path, kind)
         config = replace(config, steps=args.steps or player.scripted_steps(driver, 0.1))
         return _finish_episode(player.play(args.text, config, driver, args.checkpoint), files)
-    config = replace(config, steps=args.steps or 3000)
     if args.viewer:
         return _finish_episode(player.play(args.text, config, player.ViewerDriver(kind), args.checkpoint), files)
     with player.KeyboardDriver(kind) as driver:
         result = player.play(args.text, config, driver, args.checkpoint)
     return _finish_episode(result, files)
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from nlswarm_mj import compare, training
+    from nlswarm_mj.figures import check_figure_path
+
+    config = compare.CompareConfig(agent_types=tuple(args.agent_types), sims=tuple(args.sims),
+                                   episodes=args.episodes, n_agents=args.agents, steps=args.steps,
+                                   gating=args.gating)
+    from nlswarm_mj.pipeline import default_output_dir
+
+    outputs = {"json": args.json, "markdown": args.markdown, "plot": args.plot}
+    folder = None
+    if not any(outputs.values()):
+        folder = default_output_dir("compare")
+        outputs = {"json": folder / "compare.json", "markdown": folder / "compare.md",
+                   "plot": folder / "compare.png"}
+    for flag, path in outputs.items():
+        if folder is None and path is not None and not Path(path).parent.is_dir():
+            raise UserError(f"--{flag} {str(path)!r}: folder {str(Path(path).parent)!r} does not exist")
+    if outputs["plot"] and folder is None:
+        check_figure_path(outputs["plot"])
+    given = {}
+    for path in args.checkpoint:
+        trained = training.load(path)
+        given[(trained.config.agent_type, trained.config.sim)] = path
+    rows = compare.compare(config, given, progress=lambda line: print(line, file=sys.stderr))
+    table = compare.markdown_table(rows)
+    print(table, end="")
+    if folder is not None:
+        folder.mkdir(parents=True, exist_ok=True)
+    if outputs["json"]:
+        write_json(outputs["json"], compare.as_json(rows, config))
+    if outputs["markdown"]:
+        Path(outputs["markdown"]).write_text(table)
+    if outputs["plot"]:
+        compare.compare_figure(rows, outputs["plot"])
+    print("wrote " + ", ".join(str(p) for p in outputs.values() if p))
+    return 0
+
+
+def _cmd_figures(args: argparse.Namespace) -> int:
+    from nlswarm_mj import figures, training
+    from nlswarm_mj.pipeline import RunConfig, run
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    checkpoint = Path(args.checkpoint) if args.checkpoint else training.default_checkpoint(args.agent_type, args.sim)
+    log_path = Path(args.log) if args.log else figures.training_log_path(checkpoint)
+    try:
+        log, source = figures.load_training_log(log_path), str(log_path)
+    except FileNotFoundError as missing:
+        log, source = None, str(missing)
+        print(f"nlswarm figures: Fig. 3 skipped: {missing}", file=sys.stderr)
+
+    def episode(text: str, gating: bool, obstacles: tuple):
+        config = RunConfig(agent_type=args.agent_type, sim=args.sim, gating=gating, steps=args.steps,
+                           seed=args.seed, obstacles=obstacles)
+        return run(text, config, [checkpoint] if args.checkpoint else ())
+
+    summary = figures.reproduce(out, episode, log, source,
+                                f"CML training: {args.agent_type} on {checkpoint.stem.split('-')[-1]}")
+    write_json(out / "figures.json", summary)
+    for name in ("fig2", "fig3", "fig4"):
+        entry = summary[name]
+        if entry.get("path"):
+            extra = "" if "success_rate" not in entry else f" (success {100 * entry['success_rate']:.1f} %)"
+            print(f"{name}: {entry['path']}{extra}")
+    print(f"wrote {out / 'figures.json'}")
+    return 0
 
 
 OBSTACLE_LAYOUT: tuple[tuple[float, float], ...] = ((-2.0, 1.5), (2.0, -1.5), (0.0, 3.0), (1.5, 2.0))
@@ -236,6 +305,30 @@ def build_parser() -> argparse.ArgumentParser:
     how.add_argument("--keyboard", action="store_true", help="keys in this terminal (the default without --path)")
     how.add_argument("--viewer", action="store_true", help="keys in a mujoco.viewer window (needs a display)")
     p.set_defaults(func=_cmd_play, steps=None)
+
+    p = sub.add_parser("compare", help="MuJoCo vs kinematic baseline: same commands and seeds, side by side")
+    p.add_argument("--agent-types", nargs="+", default=["holonomic"], choices=("holonomic", "tank", "bicycle"))
+    p.add_argument("--sims", nargs="+", default=["mujoco", "kinematic"], choices=("mujoco", "kinematic"))
+    p.add_argument("--episodes", type=int, default=4, help="episodes per agent type and simulator (seeds 0..K-1)")
+    p.add_argument("--agents", type=int, default=10, help="robots per episode")
+    p.add_argument("--steps", type=int, default=600, help="most control periods per episode")
+    p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=True, help="lidar gating")
+    p.add_argument("--checkpoint", action="append", default=[], metavar="PATH",
+                   help="a controller instead of the shipped one for its type and simulator (repeatable)")
+    p.add_argument("--json", metavar="PATH", help="figures as JSON")
+    p.add_argument("--markdown", metavar="PATH", help="the table as markdown")
+    p.add_argument("--plot", metavar="PATH", help="the figure (.png, .pdf, .svg)")
+    p.set_defaults(func=_cmd_compare)
+
+    p = sub.add_parser("figures", help="reproduce the paper's Fig. 2 (paths), 3 (training), 4 (gating)")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder for fig2_paths.png, fig3_training.png, fig4_gated.png")
+    p.add_argument("--agent-type", default="holonomic", choices=("holonomic", "tank", "bicycle"))
+    p.add_argument("--sim", default="mujoco", choices=("mujoco", "kinematic"))
+    p.add_argument("--seed", type=int, default=0, help="seeds the start poses")
+    p.add_argument("--steps", type=int, default=600, help="most control periods per episode")
+    p.add_argument("--checkpoint", metavar="PATH", help="controller (default: the shipped one)")
+    p.add_argument("--log", metavar="PATH", help="training log for Fig. 3 (default: <checkpoint>.log.json)")
+    p.set_defaults(func=_cmd_figures)
 
     return parser
 

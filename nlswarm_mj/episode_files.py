@@ -39,7 +39,7 @@ class EpisodeFiles:
         folder: str | os.PathLike[str],
         want_video: bool = True,
     ) -> EpisodeFiles:
-        """The named files; with none named, all three in ``folder`` (created).
+        """The named files; with none named, all three in ``folder`` (made when written).
 
         Checked before the episode runs, so a bad path fails at once, not after the simulation.
 
@@ -48,9 +48,11 @@ class EpisodeFiles:
         """
         if video is None and plot is None and json_path is None:
             base = Path(folder)
-            base.mkdir(parents=True, exist_ok=True)
+            if base.exists() and not base.is_dir():
+                raise ValueError(f"--out {str(base)!r} is a file; give a folder")
             video = base / DEFAULT_NAMES["video"] if want_video else None
             plot, json_path = base / DEFAULT_NAMES["plot"], base / DEFAULT_NAMES["json"]
+            return cls(video, plot, json_path)  # the folder is made when they are written
         files = cls(*(None if p is None else Path(p) for p in (video, plot, json_path)))
         if files.video is not None:
             if files.video.suffix.lower() not in VIDEO_SUFFIXES:
@@ -83,6 +85,9 @@ def write_episode(result: EpisodeResult, files: EpisodeFiles) -> dict[str, str]:
         ValueError: a video was asked for but the episode was not rendered.
     """
     written: dict[str, str] = {}
+    for path in (files.video, files.plot, files.json):
+        if path is not None:
+            path.parent.mkdir(parents=True, exist_ok=True)
     if files.video is not None:
         if not result.frames:
             raise ValueError("the episode was run without rendering; no video to write")

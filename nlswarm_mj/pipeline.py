@@ -50,7 +50,9 @@ AGENT_TYPE_CHOICES: tuple[str, ...] = ("holonomic", "tank", "bicycle", "mixed")
 """What ``--agent-type`` accepts: one type for the whole swarm, or ``mixed`` (cycling the three)."""
 
 Driver = Callable[[int, NDArray[np.float64]], int]
-"""Player mode's hook: (control period, the driven robot's observation) -> its env action."""
+"""Player mode's hook: (control period, the driven robot's observation) -> its env action. It
+raises StopIteration to end the episode (the person quit); a driver with ``bind(swarm)`` is
+bound to the episode's swarm once it is built, one with ``close()`` is closed at the end."""
 
 
 @dataclass(frozen=True)
@@ -397,7 +399,10 @@ def hold_formation(
     for k in range(room_steps + 1, max_steps + 1):
         overrides = None
         if driver is not None and driven is not None:
-            overrides = {driven: int(driver(swarm.steps, swarm.observation(driven)))}
+            try:
+                overrides = {driven: int(driver(swarm.steps, swarm.observation(driven)))}
+            except StopIteration:  # the person quit
+                break
         collisions += swarm.step(formation.targets, overrides)
         formation = tracker.update(swarm.positions())
         refusals += tracker.refusal is not None
@@ -572,13 +577,20 @@ class EpisodeResult:
         }
 
 
-def check_command(command: Command, n_agents: int) -> Command:
-    """Refuse an object agent the swarm lacks before any simulator is built.
+def check_command(command: Command, config: RunConfig) -> Command:
+    """Refuse what no start poses could make work, before any simulator is built: an object
+    agent the swarm lacks, too few agents for the shape, or a shape that does not fit at its
+    place (or, centred on an agent, not even with that agent at the arena's centre).
 
     Raises:
-        ValueError: "agent K does not exist: agents are numbered 0..N-1".
+        ValueError: the task controller's reason.
     """
-    check_object_agent(command, n_agents)
+    check_object_agent(command, config.n_agents)
+    anywhere = np.zeros((config.n_agents, 2))  # where the robots are does not change these fits
+    if command.agent is None:
+        formation_targets(command, anywhere, config.formation_config())
+    elif command.preposition in ("around", "at"):
+        room_for(command, anywhere, config.formation_config())
     return command
 
 
@@ -605,10 +617,12 @@ def run_commands(
         FileNotFoundError: no controller for an agent type (the message says how to train one).
     """
     for command in commands:
-        check_command(command, config.n_agents)
+        check_command(command, config)
     swarm = Swarm(config, checkpoints)
     try:
         swarm.reset()
+        if hasattr(driver, "bind"):  # e.g. a viewer window on this swarm's model
+            driver.bind(swarm)
         segments = []
         for command in commands:
             driven = command.agent if driver is not None else None
@@ -622,6 +636,8 @@ def run_commands(
             checkpoints=swarm.checkpoints,
         )  # fmt: skip
     finally:
+        if hasattr(driver, "close"):
+            driver.close()
         swarm.close()
 
 
