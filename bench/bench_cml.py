@@ -243,7 +243,13 @@ def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--json", type=Path, help="write the figures here as JSON")
     parser.add_argument(
-        "--graphs", type=int, default=5, help="random 32-node graphs to average over"
+        "--graphs", type=int, default=3, help="random 32-node graphs to average over"
+    )
+    parser.add_argument(
+        "--threads",
+        type=int,
+        default=1,
+        help="torch intra-op threads (1: no spin-waits on a shared CPU)",
     )
     parser.add_argument(
         "--seconds", type=float, default=1.0, help="timing per speed measurement (s)"
