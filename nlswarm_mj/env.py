@@ -211,6 +211,7 @@ class _Swarm:
         self._low_flat, self._high_flat = np.concatenate(self._low), np.concatenate(self._high)
         self._n_actions_list = self.n_actions.tolist()
         self._all_permitted = np.ones((n, int(self.n_actions.max())), dtype=np.int8)
+        self._one_width = bool((self.n_actions == self.n_actions.max()).all())
         self._zero_rewards = [0.0] * n
         self._has_targets = False
         self.gate = (
@@ -318,16 +319,13 @@ class _Swarm:
             masks = self.gate.masks(self.backend.lidar(), self.backend.poses()[:, 2])
         else:
             masks = self._all_permitted.copy()
-        col = collisions.tolist()
         diverged = bool(diverged)
+        rows = (
+            list(masks) if self._one_width else [m[:k] for m, k in zip(masks, self._n_actions_list)]
+        )
         self.infos = [
-            {
-                "action_mask": masks[i, :k],
-                "collisions": col[i],
-                "warnings": list(warnings),
-                "diverged": diverged,
-            }
-            for i, k in enumerate(self._n_actions_list)
+            {"action_mask": mask, "collisions": c, "warnings": list(warnings), "diverged": diverged}
+            for mask, c in zip(rows, collisions.tolist())
         ]
 
 
@@ -452,13 +450,10 @@ class SwarmParallelEnv(_SwarmFacade, ParallelEnv):
         if missing:
             raise ValueError(f"step() needs an action for every live agent; missing: {missing}")
         arr = np.array([actions[a] for a in self.agents])
-        if (
-            not np.issubdtype(arr.dtype, np.integer)
-            or ((arr < 0) | (arr >= self._swarm.n_actions)).any()
-        ):
+        if arr.dtype.kind not in "iu" or ((arr < 0) | (arr >= self._swarm.n_actions)).any():
             for agent in self.agents:
                 self._swarm.check_action(agent, actions[agent])
-        diverged = self._swarm.step(arr.astype(np.int64))
+        diverged = self._swarm.step(arr.astype(np.int64, copy=False))
         self.num_cycles += 1
         truncate = self.num_cycles >= self._swarm.max_cycles
         agents = self.agents

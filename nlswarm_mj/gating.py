@@ -104,6 +104,8 @@ class LidarGate:
         # Body-frame directions do not change: their covering rays are found once.
         self._static_rows = ~world.any(axis=1)
         self._holo_rows = np.flatnonzero(~self._static_rows)
+        # the holonomic rows as a slice when they are the whole swarm: views instead of gathers
+        self._holo_sel = slice(None) if len(self._holo_rows) == n else self._holo_rows
         self._static_covered = self._covers(np.where(world, np.nan, body))
         # Holonomic rows: their covering rays are kept while each heading stays within the slack
         # (rad) that leaves every ray-to-direction gap on the same side of the cone (see masks).
@@ -127,10 +129,10 @@ class LidarGate:
         smallest |gap - cone| of its row, the same rays cover each direction. Held headings (the
         holonomic robots' yaw is servoed) then cost one comparison instead of the angle algebra.
         """
-        h = self._holo_rows
+        h = self._holo_sel
         moved = ~(np.abs(headings[h] - self._cached_headings) < self._slack)  # NaN: not cached
         if moved.any():
-            rows = h[moved]
+            rows = self._holo_rows[moved]
             gaps = self._gaps(self._direction[rows] - headings[rows, None])
             self._covered[rows] = gaps <= self._cone
             slack = np.abs(gaps - self._cone)
@@ -164,10 +166,12 @@ class LidarGate:
             covered = self._static_covered
         else:  # world-frame directions into the body frame
             covered = self._holonomic_covered(headings)
-        close = ~(lidar >= self.threshold)  # N×R; a NaN reading counts as close
-        permitted = ~(covered & close[:, None, :]).any(axis=2) & self._valid  # (N, A)
-        boxed = ~(permitted & self._moves).any(axis=1)
-        if boxed.any():
+        far = lidar >= self.threshold  # N×R; a NaN reading is not far
+        blocked = np.greater(covered, far[:, None, :]).any(axis=2)  # a covering ray is close
+        permitted = np.greater(self._valid, blocked)  # (N, A): valid and not blocked
+        can_move = (permitted & self._moves).any(axis=1)
+        if not can_move.all():
+            boxed = ~can_move
             # the covering rays' nearest reading per action (inf = nothing to hit)
             nearest = np.where(covered, lidar[:, None, :], np.inf).min(axis=2)
             best = np.where(self._moves, nearest, -np.inf).max(axis=1, keepdims=True)

@@ -440,6 +440,8 @@ class MujocoBackend:
     def observations(self) -> list[NDArray[np.float32]]:
         """One float32 observation per agent, components as ``agents.SPECS[type].observation``."""
         feats = self._features()
+        if len(self._obs_groups) == 1:  # one type: one gather, rows as views
+            return list(feats[:, self._obs_groups[0][2]].astype(np.float32))
         out: list[NDArray[np.float32]] = [None] * self.config.n_agents  # type: ignore[list-item]
         for rows, row_list, cols in self._obs_groups:  # one gather per agent type, then row views
             block = feats[rows][:, cols].astype(np.float32)
