@@ -108,6 +108,7 @@ class Planner:
         goals: GoalLike,
         mask: ArrayLike | torch.Tensor | None = None,
         agents: ArrayLike | None = None,
+        states: torch.Tensor | None = None,
     ) -> NDArray[np.int64]:
         """One action per agent, like :meth:`CognitiveMapLearner.act`, with this planner's options.
 
@@ -115,6 +116,9 @@ class Planner:
             nodes, goals, mask: as for :meth:`CognitiveMapLearner.act`.
             agents: distinct agent ids of the rows (B,), so the revisit memory follows each agent
                 when only some agents are asked (e.g. those not yet arrived); None = 0 … B − 1.
+            states: latent states s (B, dim) to plan from instead of the nodes' embeddings, e.g.
+                s = W_q o for a population-coded o spread over neighbouring nodes (eq. 1 with a
+                soft observation); the nodes still key the revisit memory.
 
         Raises:
             ValueError: as for :meth:`CognitiveMapLearner.act`, or repeated/negative agent ids.
@@ -123,7 +127,7 @@ class Planner:
         node_t = model.node_indices(nodes)
         goal_states = model.goal_states(goals, len(node_t))
         permitted = model.gate(mask, len(node_t))
-        scores = self._scores(node_t, goal_states)
+        scores = self._scores(node_t, goal_states, states)
         if self.revisit_memory:
             ids = self._agent_ids(agents, len(node_t))
             goal_key = torch.as_tensor(goals, device=model.device).reshape(len(node_t), -1).float()
@@ -134,10 +138,13 @@ class Planner:
             self._remember(ids, node_t, torch.as_tensor(actions, device=model.device))
         return actions
 
-    def _scores(self, nodes: torch.Tensor, goal_states: torch.Tensor) -> torch.Tensor:
+    def _scores(
+        self, nodes: torch.Tensor, goal_states: torch.Tensor, states: torch.Tensor | None = None
+    ) -> torch.Tensor:
         """(B, n_actions): eq. 5 for k = 1; the best imagined closeness to the goal for k > 1."""
         model = self.model
-        u = (goal_states - model.embed(nodes)) @ model.W_v  # eq. 5
+        s = model.embed(nodes) if states is None else states
+        u = (goal_states - s) @ model.W_v  # eq. 5
         if self.lookahead == 1:
             return u
         seq = self._sequences

@@ -47,7 +47,8 @@ def _planner_options(args: argparse.Namespace, base):
     """Planner options from the command line, on top of a checkpoint's own."""
     from dataclasses import replace
 
-    changes = {k: getattr(args, k) for k in ("lookahead", "revisit_memory", "goal") if getattr(args, k, None) is not None}
+    keys = ("lookahead", "revisit_memory", "goal", "readout", "arrive_radius")
+    changes = {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
     return replace(base, **changes)
 
 
@@ -247,6 +248,8 @@ def _add_planner_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--lookahead", type=int, help="action sequences imagined in latent space (1 = the paper)")
     p.add_argument("--revisit-memory", dest="revisit_memory", type=int, help="decisions remembered to break loops")
     p.add_argument("--goal", choices=("cell", "paper"), help="goal: any heading at the target cell, or the paper's masked observation")
+    p.add_argument("--readout", choices=("cell", "interpolated"), help="observation code: one-hot cell (the paper) or bilinear population code")
+    p.add_argument("--arrive-radius", dest="arrive_radius", type=float, help="stop within this distance (m) of the target (default: on entering its cell)")
 
 
 def _add_world_flags(p: argparse.ArgumentParser) -> None:

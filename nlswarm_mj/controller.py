@@ -10,8 +10,18 @@ component masked to the robot's current value, discretised to one node (so a tan
 cell *and* keep its current heading bin). ``goal="cell"`` accepts every node of the target cell
 (any heading, any steering): the goal state s* is the mean embedding of those nodes.
 
-A robot whose node lies in its target cell gets ``stop`` (the last env action); a robot with no
-target (NaN, e.g. the object agent of "around agent K") stops too.
+Read-out. ``readout="cell"`` is the paper's: the observation is the one-hot node of the robot's
+cell, s = W_q o. Inside the goal cell s = s*, so the CML cannot say where in the cell the target
+lies, and a robot that stops on entering its goal cell may be up to a cell diagonal (0.71 m for
+0.5 m cells) from its target. ``readout="interpolated"`` feeds the CML a population code instead:
+o spreads over the four nearest cell centres with bilinear weights (``Discretiser.soft_nodes``),
+for the robot and for its target, so s and s* vary smoothly with position and eq. 5 keeps
+pointing at the target inside its cell. The learned W_q, W_v are the same; only eq. 1's
+observation vector is soft.
+
+Arrival. With ``arrive_radius=None`` a robot whose position cell is its target's cell is arrived;
+with a radius (m), one within that distance of its target. An arrived robot gets ``stop`` (the
+last env action); a robot with no target (NaN, e.g. the object agent of "around agent K") stops too.
 """
 
 from __future__ import annotations
@@ -27,6 +37,7 @@ from nlswarm_mj.action_coding import ActionCoding
 from nlswarm_mj.discretise import Discretiser
 
 GOALS: tuple[str, ...] = ("cell", "paper")
+READOUTS: tuple[str, ...] = ("cell", "interpolated")
 
 
 @dataclass(frozen=True)
@@ -39,10 +50,18 @@ class PlannerOptions:
     """Decisions each robot remembers to break loops (0 = off, the paper)."""
     goal: str = "cell"
     """``cell`` (any heading at the target cell) or ``paper`` (target obs masked to current values)."""
+    readout: str = "cell"
+    """Observation code: ``cell`` (one-hot node, the paper) or ``interpolated`` (bilinear population code)."""
+    arrive_radius: float | None = None
+    """Distance to the target (m) at which a robot stops; None = on entering the target's cell."""
 
     def __post_init__(self) -> None:
         if self.goal not in GOALS:
             raise ValueError(f"unknown goal mode {self.goal!r}; allowed: {', '.join(GOALS)}")
+        if self.readout not in READOUTS:
+            raise ValueError(f"unknown read-out {self.readout!r}; allowed: {', '.join(READOUTS)}")
+        if self.arrive_radius is not None and not self.arrive_radius > 0:
+            raise ValueError(f"arrive_radius must be > 0 m or None, got {self.arrive_radius!r}")
 
 
 class CMLController:
@@ -94,11 +113,26 @@ class CMLController:
         if self.options.goal == "paper":
             masked = np.array(states, dtype=np.float64, copy=True)
             masked[:, :2] = targets
-            return self.model.embed(self.discretiser.nodes(masked))
-        sets = self.goal_nodes(targets)
-        if self._per_cell == 1:
-            return self.model.embed(sets[:, 0])
-        return self.model.goal_embedding(sets)
+            return self.latent_states(masked)
+        padded = np.zeros((len(targets), 4))
+        padded[:, :2] = targets[:, :2]
+        if self.options.readout == "interpolated":
+            nodes, weights = self.discretiser.soft_nodes(padded)  # heading bin 0: dropped below
+            cells = nodes // self._per_cell
+        else:
+            cells, weights = self._cells(padded)[:, None], np.ones((len(targets), 1))
+        sets = cells[:, :, None] * self._per_cell + np.arange(self._per_cell)[None, None, :]  # B × k × per_cell
+        every = self.model.W_q[:, torch.as_tensor(sets.reshape(-1))].T.reshape(*sets.shape, -1)
+        w = torch.as_tensor(weights, dtype=every.dtype)
+        return (every.mean(dim=2) * w[:, :, None]).sum(dim=1)
+
+    def latent_states(self, states: NDArray[np.float64]) -> torch.Tensor:
+        """s = W_q o of each robot (B, dim), o one-hot or interpolated as the options say."""
+        if self.options.readout == "cell":
+            return self.model.embed(self.discretiser.nodes(states))
+        nodes, weights = self.discretiser.soft_nodes(states)
+        every = self.model.W_q[:, torch.as_tensor(nodes.reshape(-1))].T.reshape(*nodes.shape, -1)
+        return (every * torch.as_tensor(weights, dtype=every.dtype)[:, :, None]).sum(dim=1)
 
     def goal_nodes(self, targets: ArrayLike) -> NDArray[np.int64]:
         """Every node of each target's cell, (B, n_headings * n_steer): the goal sets of the BFS reference."""
@@ -128,7 +162,10 @@ class CMLController:
         active = np.isfinite(t).all(axis=1)
         if active.any():
             arrived = np.zeros(len(s), dtype=bool)
-            arrived[active] = self._cells(s[active]) == self._cells(t[active])
+            if self.options.arrive_radius is None:
+                arrived[active] = self._cells(s[active]) == self._cells(t[active])
+            else:
+                arrived[active] = np.hypot(*(s[active, :2] - t[active, :2]).T) <= self.options.arrive_radius
             active &= ~arrived
         if not active.any():
             return actions
@@ -143,7 +180,8 @@ class CMLController:
         else:
             keep = np.ones(len(idx), dtype=bool)
         goals = self.goal_states(s[idx], t[idx])
-        codes = self.planner.act(nodes[idx], goals, code_mask)
+        latent = None if self.options.readout == "cell" else self.latent_states(s[idx])
+        codes = self.planner.act(nodes[idx], goals, code_mask, agents=idx, states=latent)
         chosen = self.coding.actions(codes)
         actions[idx[keep]] = chosen[keep]
         return actions

@@ -120,6 +120,29 @@ class Discretiser:
             node = node * self.n_steer + np.clip(is_, 0, self.n_steer - 1)
         return node
 
+    def soft_nodes(self, states: ArrayLike) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+        """A population code of each state over the four nearest cell centres (bilinear weights).
+
+        The one-hot node says only which cell a robot is in; this code also says where in the
+        cell, so a CML read out through it (s = W_q o with this soft o) changes smoothly with the
+        position. Heading and steering bins are those of :meth:`nodes`. Outside the outermost
+        cell centres the weights clamp to the edge cells.
+
+        Returns:
+            nodes (M×4) and weights (M×4, each row summing to 1).
+        """
+        s = np.atleast_2d(np.asarray(states, dtype=np.float64))
+        rest = self.nodes(s) % (self.n_headings * self.n_steer)
+        half = self.arena_size / 2.0
+        u = np.clip((s[:, :2] + half) / self.cell_size - 0.5, 0.0, self.n_side - 1.0)
+        low = np.minimum(np.floor(u), max(self.n_side - 2, 0)).astype(np.int64)
+        frac = u - low
+        high = np.minimum(low + 1, self.n_side - 1)
+        (x0, y0), (x1, y1), (fx, fy) = low.T, high.T, frac.T
+        cells = np.stack([y0 * self.n_side + x0, y0 * self.n_side + x1, y1 * self.n_side + x0, y1 * self.n_side + x1], 1)
+        weights = np.stack([(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy], 1)
+        return cells * (self.n_headings * self.n_steer) + rest[:, None], weights
+
     def node(self, state: ArrayLike) -> int:
         """Node index of one observation or pose (x, y[, theta[, steer]] first)."""
         return int(self.nodes(np.asarray(state, dtype=np.float64).reshape(1, -1))[0])
