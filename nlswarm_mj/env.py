@@ -209,6 +209,7 @@ class _Swarm:
         self._low = [self.observation_spaces[name].low for name in self.agent_names]
         self._high = [self.observation_spaces[name].high for name in self.agent_names]
         self._low_flat, self._high_flat = np.concatenate(self._low), np.concatenate(self._high)
+        self._symmetric = bool(np.array_equal(self._low_flat, -self._high_flat))
         self._n_actions_list = self.n_actions.tolist()
         self._all_permitted = np.ones((n, int(self.n_actions.max())), dtype=np.int8)
         self._one_width = bool((self.n_actions == self.n_actions.max()).all())
@@ -303,7 +304,9 @@ class _Swarm:
         obs = self.backend.observations()
         flat = np.concatenate(obs)
         if not (
-            (flat >= self._low_flat).all() and (flat <= self._high_flat).all()
+            (np.abs(flat) <= self._high_flat).all()
+            if self._symmetric
+            else ((flat >= self._low_flat).all() and (flat <= self._high_flat).all())
         ):  # NaN fails too
             clipped = []
             for i, o in enumerate(obs):
@@ -446,10 +449,13 @@ class SwarmParallelEnv(_SwarmFacade, ParallelEnv):
         """Move every live agent by its action; all agents must be given one."""
         if not self.agents:
             return {}, {}, {}, {}, {}
-        missing = [a for a in self.agents if a not in actions]
-        if missing:
-            raise ValueError(f"step() needs an action for every live agent; missing: {missing}")
-        arr = np.array([actions[a] for a in self.agents])
+        try:
+            arr = np.array([actions[a] for a in self.agents])
+        except KeyError:
+            missing = [a for a in self.agents if a not in actions]
+            raise ValueError(
+                f"step() needs an action for every live agent; missing: {missing}"
+            ) from None
         if arr.dtype.kind not in "iu" or ((arr < 0) | (arr >= self._swarm.n_actions)).any():
             for agent in self.agents:
                 self._swarm.check_action(agent, actions[agent])

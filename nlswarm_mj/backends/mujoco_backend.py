@@ -128,6 +128,7 @@ class MujocoBackend:
         self._lookup_ids()
         self._build_action_tables()
         self._warn_counts = self._warning_counts()
+        self._warn_bytes = self._warn_counts.tobytes()
         self.reset(np.random.default_rng(0), poses=self._grid_poses())
 
     # --- ids and addresses, once ---------------------------------------------------------------
@@ -331,6 +332,7 @@ class MujocoBackend:
         self._feat = None
         self._diverged = False
         self._warn_counts = self._warning_counts()
+        self._warn_bytes = self._warn_counts.tobytes()
 
     # --- step ----------------------------------------------------------------------------------
     def _warning_counts(self) -> NDArray[np.int32]:
@@ -386,10 +388,11 @@ class MujocoBackend:
             agents = self._geom_agent[np.concatenate(hits).ravel()]
             collisions[agents[agents >= 0]] = 1
         counts = d.warning.number
-        fired = np.flatnonzero(counts > self._warn_counts)
+        fired: NDArray[np.int64] | tuple[()] = ()
         warnings: list[str] = []
-        if len(fired):
-            self._warn_counts = counts.copy()
+        if counts.tobytes() != self._warn_bytes:  # one memcmp when nothing fired
+            fired = np.flatnonzero(counts > self._warn_counts)
+            self._warn_counts, self._warn_bytes = counts.copy(), counts.tobytes()
             warnings = [mujoco.mjtWarning(int(k)).name for k in fired]
         # MuJoCo itself resets a state past mjMAXVAL (and warns); the sum is a cheap NaN/inf probe
         finite = math.isfinite(float(d.qpos.sum()) + float(d.qvel.sum()))
