@@ -47,7 +47,7 @@ def _planner_options(args: argparse.Namespace, base):
     """Planner options from the command line, on top of a checkpoint's own."""
     from dataclasses import replace
 
-    keys = ("lookahead", "revisit_memory", "goal", "readout", "arrive_radius")
+    keys = ("lookahead", "revisit_memory", "goal", "readout", "arrive_radius", "unstick")
     changes = {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
     return replace(base, **changes)
 
@@ -249,6 +249,7 @@ def _add_planner_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--revisit-memory", dest="revisit_memory", type=int, help="decisions remembered to break loops")
     p.add_argument("--goal", choices=("cell", "paper"), help="goal: any heading at the target cell, or the paper's masked observation")
     p.add_argument("--readout", choices=("cell", "interpolated"), help="observation code: one-hot cell (the paper) or bilinear population code")
+    p.add_argument("--unstick", type=int, help="periods a motion that did not move the robot stays ruled out (0 = off)")
     p.add_argument("--arrive-radius", dest="arrive_radius", type=float, help="stop within this distance (m) of the target (default: on entering its cell)")
 
 
