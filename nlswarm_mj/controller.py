@@ -9,6 +9,9 @@ Goals. ``goal="paper"`` is the source paper's target observation: target (x, y),
 component masked to the robot's current value, discretised to one node (so a tank must reach the
 cell *and* keep its current heading bin). ``goal="cell"`` accepts every node of the target cell
 (any heading, any steering): the goal state s* is the mean embedding of those nodes.
+``goal="nearest"`` accepts the same nodes but keeps them as a goal set: the planner scores an
+action by its imagined distance to the *nearest* of them (``cml.Planner`` with goal sets), so a
+turn near the target is not mistaken for progress towards the mean of all headings.
 
 Read-out. ``readout="cell"`` is the paper's: the observation is the one-hot node of the robot's
 cell, s = W_q o. Inside the goal cell s = s*, so the CML cannot say where in the cell the target
@@ -18,6 +21,13 @@ o spreads over the four nearest cell centres with bilinear weights (``Discretise
 for the robot and for its target, so s and s* vary smoothly with position and eq. 5 keeps
 pointing at the target inside its cell. The learned W_q, W_v are the same; only eq. 1's
 observation vector is soft.
+
+Unsticking. Robots that drive into each other without gating push forever: each one's greedy
+choice is the same at the same node. With ``unstick=k`` a robot that commanded a motion but
+moved less than ``STALL_MOVE`` (and turned less than ``STALL_TURN``) rules that action out at
+its node for k periods, so the CML's next-best action takes it around the obstacle — the
+"suppress repeated actions" remedy for greedy loops (RESEARCH.md), fed by odometry rather than
+lidar. The memory of a robot is cleared when its node changes.
 
 Arrival. With ``arrive_radius=None`` a robot whose position cell is its target's cell is arrived;
 with a radius (m), one within that distance of its target. An arrived robot gets ``stop`` (the
@@ -34,9 +44,16 @@ from numpy.typing import ArrayLike, NDArray
 
 from cml import CognitiveMapLearner, Planner
 from nlswarm_mj.action_coding import ActionCoding
+from nlswarm_mj.agents import SPECS
 from nlswarm_mj.discretise import Discretiser
+from nlswarm_mj.node_hold import NodeHold
 
-GOALS: tuple[str, ...] = ("cell", "paper")
+STALL_MOVE = 0.02
+"""Displacement (m) in one period below which a commanded motion counts as blocked."""
+STALL_TURN = 0.05
+"""Heading change (rad) in one period below which a commanded motion counts as blocked."""
+
+GOALS: tuple[str, ...] = ("cell", "paper", "nearest")
 READOUTS: tuple[str, ...] = ("cell", "interpolated")
 
 
@@ -54,12 +71,21 @@ class PlannerOptions:
     """Observation code: ``cell`` (one-hot node, the paper) or ``interpolated`` (bilinear population code)."""
     arrive_radius: float | None = None
     """Distance to the target (m) at which a robot stops; None = on entering the target's cell."""
+    hold: bool = False
+    """Decide once per node: hold each action until the node changes, as exploration does
+    (``nlswarm_mj.node_hold``); False = re-plan every control period."""
+    align: bool = False
+    """With ``hold``: a turn in place is held until the heading reaches a bin centre."""
+    unstick: int = 0
+    """Periods for which a motion that left the robot where it was stays ruled out at that node (0 = off)."""
 
     def __post_init__(self) -> None:
         if self.goal not in GOALS:
             raise ValueError(f"unknown goal mode {self.goal!r}; allowed: {', '.join(GOALS)}")
         if self.readout not in READOUTS:
             raise ValueError(f"unknown read-out {self.readout!r}; allowed: {', '.join(READOUTS)}")
+        if self.unstick < 0:
+            raise ValueError(f"unstick must be >= 0 control periods, got {self.unstick!r}")
         if self.arrive_radius is not None and not self.arrive_radius > 0:
             raise ValueError(f"arrive_radius must be > 0 m or None, got {self.arrive_radius!r}")
 
@@ -103,10 +129,20 @@ class CMLController:
         """Which code may follow which (kept to save with the checkpoint)."""
         self.stop_action = coding.n_motion
         self._per_cell = d.n_headings * d.n_steer
+        names = SPECS[d.agent_type].actions
+        self.hold = NodeHold(d.n_headings, tuple(i for i, a in enumerate(names) if a.startswith("rotate")),
+                             options.align) if options.hold else None
+        """Held actions per robot (``options.hold``), else None."""
+        self.reset()
 
     def reset(self) -> None:
-        """Forget the planner's per-robot memory (a new episode)."""
+        """Forget the planner's and the unsticking's per-robot memory (a new episode)."""
         self.planner.reset()
+        if getattr(self, "hold", None) is not None:
+            self.hold.reset()
+        self._previous: tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.int64]] | None = None
+        self._blocked_until = np.zeros((0, self.coding.n_motion), dtype=np.int64)
+        self._period = 0
 
     def goal_states(self, states: NDArray[np.float64], targets: NDArray[np.float64]) -> torch.Tensor:
         """s* of each robot (B, dim) for its target (x, y)."""
@@ -124,6 +160,8 @@ class CMLController:
         sets = cells[:, :, None] * self._per_cell + np.arange(self._per_cell)[None, None, :]  # B × k × per_cell
         every = self.model.W_q[:, torch.as_tensor(sets.reshape(-1))].T.reshape(*sets.shape, -1)
         w = torch.as_tensor(weights, dtype=every.dtype)
+        if self.options.goal == "nearest":  # a goal set (B, per_cell, dim): any heading, scored by the nearest
+            return (every * w[:, :, None, None]).sum(dim=1)
         return (every.mean(dim=2) * w[:, :, None]).sum(dim=1)
 
     def latent_states(self, states: NDArray[np.float64]) -> torch.Tensor:
@@ -167,10 +205,28 @@ class CMLController:
             else:
                 arrived[active] = np.hypot(*(s[active, :2] - t[active, :2]).T) <= self.options.arrive_radius
             active &= ~arrived
+        if self.hold is not None:
+            due = self.hold.due(nodes, s, t, action_mask)
+            self.hold.release(~active)
         if not active.any():
             return actions
+        stuck = self._stalled(s, nodes)
         idx = np.flatnonzero(active)
+        if self.hold is not None:  # only robots at a new node (or whose hold ended) ask the CML
+            actions[idx] = self.hold.held()[idx]
+            idx = idx[due[idx]]
+            if len(idx) == 0:
+                self.hold.record(idx, nodes[idx], actions[idx], t[idx])
+                return actions
         mask = None if action_mask is None else np.asarray(action_mask)[idx]
+        if stuck is not None:
+            motion = np.ones((len(s), self.coding.n_motion + 1), dtype=bool)
+            if action_mask is not None:
+                motion[:] = np.asarray(action_mask).astype(bool)
+            free = motion[:, : self.coding.n_motion] & ~stuck
+            use = free.any(axis=1)  # all motions ruled out: forget the memory, keep the gating
+            motion[use, : self.coding.n_motion] = free[use]
+            mask = motion[idx].astype(np.int8)
         code_mask = self.coding.code_mask(nodes[idx], mask)
         if not code_mask.any(axis=1).all():
             # every motion is blocked for some robot: it waits (stop) rather than crash into something
@@ -184,7 +240,32 @@ class CMLController:
         codes = self.planner.act(nodes[idx], goals, code_mask, agents=idx, states=latent)
         chosen = self.coding.actions(codes)
         actions[idx[keep]] = chosen[keep]
+        if self.hold is not None:
+            actions[idx[~keep]] = self.stop_action
+            self.hold.record(idx, nodes[idx], actions[idx], t[idx])
+        if self.options.unstick:
+            self._previous = (s.copy(), nodes, actions.copy())
         return actions
+
+    def _stalled(self, states: NDArray[np.float64], nodes: NDArray[np.int64]) -> NDArray[np.bool_] | None:
+        """Per robot, the motions ruled out at its node by the unsticking memory (None when off)."""
+        if not self.options.unstick:
+            return None
+        self._period += 1
+        n = len(states)
+        if self._blocked_until.shape[0] != n or self._previous is None or len(self._previous[0]) != n:
+            self._blocked_until = np.zeros((n, self.coding.n_motion), dtype=np.int64)
+            return self._blocked_until > self._period
+        before, before_nodes, before_actions = self._previous
+        moved = np.hypot(*(states[:, :2] - before[:, :2]).T) >= STALL_MOVE
+        if states.shape[1] >= 3 and self.discretiser.agent_type != "holonomic":
+            turn = np.abs((states[:, 2] - before[:, 2] + np.pi) % (2 * np.pi) - np.pi)
+            moved |= turn >= STALL_TURN
+        self._blocked_until[nodes != before_nodes] = 0
+        blocked = (~moved) & (before_actions < self.coding.n_motion) & (nodes == before_nodes)
+        rows = np.flatnonzero(blocked)
+        self._blocked_until[rows, before_actions[rows]] = self._period + self.options.unstick
+        return self._blocked_until > self._period
 
     def _cells(self, xy: NDArray[np.float64]) -> NDArray[np.int64]:
         """Position-cell index of each row's x, y (the node with heading and steering bins dropped)."""
