@@ -113,7 +113,9 @@ class Planner:
         """One action per agent, like :meth:`CognitiveMapLearner.act`, with this planner's options.
 
         Args:
-            nodes, goals, mask: as for :meth:`CognitiveMapLearner.act`.
+            nodes, goals, mask: as for :meth:`CognitiveMapLearner.act`; ``goals`` may also be a
+                float tensor of goal sets (B, G, dim), any member of which is the goal (scored by
+                the nearest, see :meth:`_set_scores`).
             agents: distinct agent ids of the rows (B,), so the revisit memory follows each agent
                 when only some agents are asked (e.g. those not yet arrived); None = 0 … B − 1.
             states: latent states s (B, dim) to plan from instead of the nodes' embeddings, e.g.
@@ -125,7 +127,10 @@ class Planner:
         """
         model = self.model
         node_t = model.node_indices(nodes)
-        goal_states = model.goal_states(goals, len(node_t))
+        goal_set = isinstance(goals, torch.Tensor) and goals.ndim == 3
+        if goal_set and goals.shape[::2] != (len(node_t), model.dim):
+            raise ValueError(f"goal sets must have shape ({len(node_t)}, k, {model.dim}), got {tuple(goals.shape)}")
+        goal_states = goals.to(model.W_q.dtype) if goal_set else model.goal_states(goals, len(node_t))
         permitted = model.gate(mask, len(node_t))
         scores = self._scores(node_t, goal_states, states)
         if self.revisit_memory:
@@ -144,6 +149,8 @@ class Planner:
         """(B, n_actions): eq. 5 for k = 1; the best imagined closeness to the goal for k > 1."""
         model = self.model
         s = model.embed(nodes) if states is None else states
+        if goal_states.ndim == 3:
+            return self._set_scores(s, goal_states)
         u = (goal_states - s) @ model.W_v  # eq. 5
         if self.lookahead == 1:
             return u
@@ -156,6 +163,30 @@ class Planner:
         closeness = (2 * prefix_utility - prefix_norm2).amax(dim=2)  # −‖r − Σv‖² + ‖r‖²
         best = torch.full_like(u, -torch.inf)
         first = seq[:, 0].expand(len(u), -1)
+        return best.scatter_reduce(1, first, closeness, reduce="amax")
+
+    def _set_scores(self, s: torch.Tensor, goal_sets: torch.Tensor) -> torch.Tensor:
+        """(B, n_actions) for goal sets (B, G, dim): the best imagined closeness to the *nearest* member.
+
+        A goal that is a set of nodes (every heading of the target cell) is reached at any of
+        them, so a sequence is scored by max_j max_g −‖s*_g − ŝ_j‖², not by its distance to their
+        mean: near the target a turn then no longer looks like progress (the mean of a ring of
+        headings lies off every heading), which is what made greedy tanks spin. The same Gram
+        trick as for one goal, with ‖r_g‖² kept since it differs between members; k = 1 scores
+        single actions the same way.
+        """
+        model = self.model
+        r = goal_sets - s[:, None, :]  # (B, G, dim)
+        u = r @ model.W_v  # eq. 5 per member, (B, G, n_actions)
+        r2 = (r * r).sum(dim=2)  # (B, G)
+        seq = self._sequences
+        gram = model.W_v.T @ model.W_v
+        pair = gram[seq[:, :, None], seq[:, None, :]]
+        prefix_norm2 = pair.cumsum(1).cumsum(2).diagonal(dim1=1, dim2=2)  # (n_seq, k)
+        prefix_utility = u[:, :, seq].cumsum(dim=3)  # (B, G, n_seq, k)
+        closeness = (2 * prefix_utility - prefix_norm2 - r2[:, :, None, None]).amax(dim=3).amax(dim=1)
+        best = torch.full((len(s), model.n_actions), -torch.inf, device=s.device, dtype=s.dtype)
+        first = seq[:, 0].expand(len(s), -1)
         return best.scatter_reduce(1, first, closeness, reduce="amax")
 
     def _agent_ids(self, agents: ArrayLike | None, batch: int) -> torch.Tensor:

@@ -21,6 +21,7 @@ import torch
 
 from cml import ReplayBuffer, action_successors
 from cml.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
+from cml.population import PopulationCML
 from cml.reference import graph_from_transitions
 from cml.train import TrainConfig, TrainLog, train
 from nlswarm_mj.action_coding import ActionCoding
@@ -31,6 +32,7 @@ from nlswarm_mj.discretise import Discretiser
 from nlswarm_mj.env import parallel_env
 from nlswarm_mj.evaluation import evaluate
 from nlswarm_mj.exploration import explore
+from nlswarm_mj.factored_observation import OBSERVATIONS, factored_features
 
 CHECKPOINT_DIR = Path(__file__).resolve().parent / "checkpoints"
 """Where the shipped default checkpoints live (package data)."""
@@ -81,12 +83,18 @@ class LearnConfig:
     """Evaluation episodes each time."""
     planner: PlannerOptions = field(default_factory=PlannerOptions)
     """How the controller plans (used for the evaluations and saved as its default)."""
+    observation: str = "onehot"
+    """The CML's observation of a node while it learns: ``onehot`` (the paper) or ``factored``
+    (x column, y row and heading units, ``nlswarm_mj.factored_observation``; the checkpoint holds
+    the resulting W_q, so planning is unchanged)."""
 
     def __post_init__(self) -> None:
         if self.agent_type not in AGENT_TYPES:
             raise ValueError(f"unknown agent type {self.agent_type!r}; allowed: {', '.join(AGENT_TYPES)}")
         if self.sim not in BACKENDS:
             raise ValueError(f"unknown simulator {self.sim!r}; allowed: {', '.join(BACKENDS)}")
+        if self.observation not in OBSERVATIONS:
+            raise ValueError(f"unknown observation code {self.observation!r}; allowed: {', '.join(OBSERVATIONS)}")
 
     def discretiser(self) -> Discretiser:
         """The graph's node layout."""
@@ -158,7 +166,11 @@ def learn(config: LearnConfig, progress: bool = True) -> Trained:
     train_cfg = TrainConfig(batch_size=config.batch_size, n_minibatches=config.n_minibatches,
                             eval_every=config.eval_every, patience=config.patience, dim=config.dim,
                             lr_q=config.lr, lr_v=config.lr, seed=config.seed)
-    model = train_cfg.new_model(disc.n_nodes, coding.n_codes)
+    if config.observation == "factored":
+        model = PopulationCML(factored_features(disc), coding.n_codes, config.dim, config.lr, config.lr,
+                              seed=config.seed, normalise_actions=train_cfg.normalise_actions)
+    else:
+        model = train_cfg.new_model(disc.n_nodes, coding.n_codes)
     controller = CMLController(model, coding, config.planner, successors)
     eval_env = parallel_env(**config.env_kwargs(), n_agents=config.eval_agents, gating=False,
                             max_cycles=config.eval_steps)

@@ -1,0 +1,96 @@
+"""Decide once per node, as exploration does: hold each robot's action until its node changes.
+
+Exploration (``nlswarm_mj.exploration``) holds a random action until the node changes, so every
+edge the CML learns is "this action, held, leads from this node to that one". A controller that
+re-plans every control period asks the CML again at the same node (the answer cannot change) and
+makes the planner's revisit memory count periods instead of decisions: after one period it would
+rule out the action it is still executing. Holding keeps the decisions on the learned edges and
+makes revisit suppression mean what it says (do not repeat at a node what was already tried there).
+
+A robot re-decides when its node changed, when its held action becomes masked (lidar gating), when
+its target changed, or after ``max_hold`` periods without a new node (pressed against something).
+
+Alignment (``align``, robots that turn in place): a rotation enters the next heading bin at its
+edge, half a bin (22.5° for 8 bins) off the bin's centre, so the "forward" that follows drives
+diagonally across cells and lands in a neighbour the map did not predict. With ``align`` a rotation
+is held on, past the node change, until the heading is within ``ALIGN_TOLERANCE`` of the new bin's
+centre; the node does not change meanwhile, so the learned edges are the same.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+ALIGN_TOLERANCE = 0.12
+"""Heading error (rad) from a bin centre at which an aligning rotation ends (a tank turns
+``tank_turn_rate * control_dt`` = 0.2 rad per period, so a window of ±0.12 rad is never skipped)."""
+
+
+class NodeHold:
+    """Per-robot held actions for a swarm (rows = robots of one controller call).
+
+    Args:
+        n_headings: heading bins of the discretiser (for alignment).
+        rotations: env actions that turn in place (aligned when ``align``); empty = none.
+        align: hold rotations until the heading reaches a bin centre.
+        max_hold: periods an action is held without a new node before deciding again.
+    """
+
+    def __init__(self, n_headings: int, rotations: tuple[int, ...] = (), align: bool = False, max_hold: int = 30) -> None:
+        if max_hold < 1:
+            raise ValueError(f"max_hold must be >= 1 period, got {max_hold}")
+        self.bin_width = 2.0 * np.pi / n_headings
+        self.rotations = np.asarray(rotations, dtype=np.int64)
+        self.align = bool(align) and len(self.rotations) > 0
+        self.max_hold = int(max_hold)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every held action (a new episode)."""
+        self._node = np.empty(0, dtype=np.int64)
+        self._action = np.empty(0, dtype=np.int64)
+        self._periods = np.empty(0, dtype=np.int64)
+        self._target = np.empty((0, 2))
+
+    def due(
+        self,
+        nodes: NDArray[np.int64],
+        states: NDArray[np.float64],
+        targets: NDArray[np.float64],
+        action_mask: NDArray[np.integer] | None,
+    ) -> NDArray[np.bool_]:
+        """Which robots must ask the planner now (B,); the others keep :meth:`held`."""
+        n = len(nodes)
+        if len(self._node) != n:
+            self._node = np.full(n, -1, dtype=np.int64)
+            self._action = np.zeros(n, dtype=np.int64)
+            self._periods = np.zeros(n, dtype=np.int64)
+            self._target = np.full((n, 2), np.nan)
+        same_target = (targets[:, :2] == self._target).all(axis=1)
+        due = (nodes != self._node) | (self._periods >= self.max_hold) | ~same_target
+        if self.align:
+            offset = np.abs(np.remainder(states[:, 2] + 0.5 * self.bin_width, self.bin_width) - 0.5 * self.bin_width)
+            turning = np.isin(self._action, self.rotations) & (self._node >= 0) & (self._periods < self.max_hold)
+            due &= ~(turning & same_target & (offset > ALIGN_TOLERANCE))
+        if action_mask is not None:
+            due |= np.asarray(action_mask)[np.arange(n), self._action] == 0
+        return due
+
+    def held(self) -> NDArray[np.int64]:
+        """The action each robot holds (B,)."""
+        return self._action.copy()
+
+    def record(self, rows: NDArray[np.int64], nodes: NDArray[np.int64], actions: NDArray[np.int64],
+               targets: NDArray[np.float64]) -> None:
+        """Start holding ``actions`` for robots ``rows`` at ``nodes``; every robot's hold ages one period."""
+        self._node[rows] = nodes
+        self._action[rows] = actions
+        self._periods[rows] = 0
+        self._target[rows] = targets[:, :2]
+        self._periods += 1
+
+    def release(self, rows: NDArray[np.bool_]) -> None:
+        """Drop the holds of ``rows`` (robots that arrived or have no target): they decide afresh."""
+        self._node[rows] = -1
+        self._target[rows] = np.nan
