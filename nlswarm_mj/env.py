@@ -199,6 +199,7 @@ class _Swarm:
         self.max_cycles = a["max_cycles"]
         self.agent_names = [f"agent_{i}" for i in range(n)]
         self.n_actions = np.array([len(SPECS[t].actions) for t in types])
+        self.n_actions_u = self.n_actions.astype(np.uint64)
         self.observation_spaces = {
             name: Box(*_observation_bounds(t, self.config), dtype=np.float32)
             for name, t in zip(self.agent_names, types)
@@ -456,7 +457,10 @@ class SwarmParallelEnv(_SwarmFacade, ParallelEnv):
             raise ValueError(
                 f"step() needs an action for every live agent; missing: {missing}"
             ) from None
-        if arr.dtype.kind not in "iu" or ((arr < 0) | (arr >= self._swarm.n_actions)).any():
+        # int64 seen as uint64 puts negatives above every count: one comparison for both bounds
+        if arr.dtype != np.int64 or np.count_nonzero(
+            arr.view(np.uint64) >= self._swarm.n_actions_u
+        ):
             for agent in self.agents:
                 self._swarm.check_action(agent, actions[agent])
         diverged = self._swarm.step(arr.astype(np.int64, copy=False))

@@ -413,8 +413,11 @@ class KinematicBackend:
             q = (
                 rx * rx + ry * ry + self._disc_offset
             )  # |rel|^2 - r^2; +inf on the diagonal: no self-hits
-            disc = b * b - q
-            t = np.where((disc >= 0.0) & (b >= 0.0), b - np.sqrt(np.maximum(disc, 0.0)), np.inf)
+            with np.errstate(invalid="ignore"):
+                t = b - np.sqrt(b * b - q)  # NaN where the ray's line misses the disc
+            # Outside a disc (q >= 0) the root is at most |b|, so t < 0 exactly when the disc lies
+            # behind (b < 0); a miss (NaN) fails the test too.
+            t = np.where(t >= 0.0, t, np.inf)
             if (q < 0.0).any():  # inside another robot's disc (overlap): contact at range 0
                 t = np.where(q < 0.0, 0.0, t)
             np.minimum(best, t.min(axis=2), out=best)

@@ -236,6 +236,7 @@ class MujocoBackend:
             "bicycle": mp.BICYCLE_ACTUATORS,
         }
         self._n_actions = np.array([len(SPECS[t].actions) for t in cfg.agent_types])
+        self._n_actions_u = self._n_actions.astype(np.uint64)
         # one table for the whole swarm: _ctrl_table[i, a] are agent i's two set-points for action a
         n = cfg.n_agents
         self._agent_rows = np.arange(n)
@@ -344,6 +345,9 @@ class MujocoBackend:
             raise ValueError(
                 f"actions must be {self.config.n_agents} integers, one per agent; got {actions!r}"
             )
+        # int64 seen as uint64 puts negatives above every count: one comparison for both bounds
+        if a.dtype == np.int64 and not np.count_nonzero(a.view(np.uint64) >= self._n_actions_u):
+            return a
         bad = (a < 0) | (a >= self._n_actions)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
