@@ -197,6 +197,6 @@ def compare_figure(rows: Sequence[Row], path: str | os.PathLike[str]) -> Path:
                    label=sim)  # fmt: skip
         ax.set_xticks(np.arange(len(kinds)), kinds)
         ax.set_ylabel(label)
-    axes[0].legend()
+    axes[0].legend(loc="lower right")
     fig.suptitle("MuJoCo physics vs kinematic baseline (same commands and seeds)")
     return save_figure(fig, path)

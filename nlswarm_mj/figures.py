@@ -80,6 +80,7 @@ def save_figure(fig: Figure, path: str | os.PathLike[str], dpi: int = 130) -> Pa
     tmp = Path(tmp_name)
     try:
         fig.savefig(tmp, dpi=dpi)
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; a figure is for sharing
         os.replace(tmp, target)
     finally:
         tmp.unlink(missing_ok=True)
