@@ -103,6 +103,7 @@ class LidarGate:
         self._cone = cone + 1e-9  # rays exactly at the cone's edge count
         # Body-frame directions do not change: their covering rays are found once.
         self._static_rows = ~world.any(axis=1)
+        self._all_static = bool(self._static_rows.all())
         self._holo_rows = np.flatnonzero(~self._static_rows)
         # the holonomic rows as a slice when they are the whole swarm: views instead of gathers
         self._holo_sel = slice(None) if len(self._holo_rows) == n else self._holo_rows
@@ -129,9 +130,9 @@ class LidarGate:
         smallest |gap - cone| of its row, the same rays cover each direction. Held headings (the
         holonomic robots' yaw is servoed) then cost one comparison instead of the angle algebra.
         """
-        h = self._holo_sel
-        moved = ~(np.abs(headings[h] - self._cached_headings) < self._slack)  # NaN: not cached
-        if moved.any():
+        held = np.abs(headings[self._holo_sel] - self._cached_headings) < self._slack
+        if not held.all():
+            moved = ~held  # NaN (not cached yet, or a NaN heading) counts as moved
             rows = self._holo_rows[moved]
             gaps = self._gaps(self._direction[rows] - headings[rows, None])
             self._covered[rows] = gaps <= self._cone
@@ -162,7 +163,7 @@ class LidarGate:
             raise ValueError(
                 f"need lidar of shape {(n, r)} and headings of shape {(n,)}; got {lidar.shape}, {headings.shape}"
             )
-        if self._static_rows.all():
+        if self._all_static:
             covered = self._static_covered
         else:  # world-frame directions into the body frame
             covered = self._holonomic_covered(headings)

@@ -71,6 +71,32 @@ _DIVERGENCE_WARNINGS = {
     mujoco.mjtWarning.mjWARN_BADQVEL,
 }
 _SPAWN_TRIES = 2000
+_ZERO = np.zeros(1)
+
+
+def _quat_terms() -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """M (16×5) and c (5) with [q_a q_b]_ab @ M + c = (2(wz+xy), 1-2(yy+zz), R20, R21, R22).
+
+    For a unit quaternion (w, x, y, z): yaw = atan2 of the first two; the last three are the
+    rotation matrix's bottom row, which turns the body-frame angular velocity into the world yaw
+    rate. Every column sums two products scaled by ±2, so it rounds as the written formula does.
+    """
+    w, x, y, z = range(4)
+    cols = (
+        {(w, z): 2.0, (x, y): 2.0},
+        {(y, y): -2.0, (z, z): -2.0},
+        {(x, z): 2.0, (w, y): -2.0},
+        {(y, z): 2.0, (w, x): 2.0},
+        {(x, x): -2.0, (y, y): -2.0},
+    )
+    m = np.zeros((16, len(cols)))
+    for k, col in enumerate(cols):
+        for (a, b), coef in col.items():
+            m[4 * a + b, k] = coef
+    return m, np.array([0.0, 1.0, 0.0, 0.0, 1.0])
+
+
+_QUAT_TERMS, _QUAT_OFFSET = _quat_terms()
 
 
 def _wrap(angle: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -195,10 +221,17 @@ class MujocoBackend:
         # rows of each group as a slice when the group is the whole swarm (a view, no gather)
         self._holo_rows = _rows_of(self._is_holo)
         self._free_rows = _rows_of(~self._is_holo)
-        qh, vh = self._qpos_adr[self._holo_idx], self._qvel_adr[self._holo_idx]
-        self._holo_q, self._holo_v = qh[:, None] + np.arange(3), vh[:, None] + np.arange(3)
         qf, vf = self._qpos_adr[self._free_idx], self._qvel_adr[self._free_idx]
         self._free_q, self._free_v = qf[:, None] + np.arange(7), vf[:, None] + np.arange(6)
+        # _feature_gather[i, k]: where feature k of agent i sits in [qpos, qvel, 0] (last = 0)
+        nq, zero = m.nq, m.nq + m.nv
+        gather = np.full((n, len(_FEATURES)), zero, dtype=np.int64)
+        gather[:, 0], gather[:, 1] = self._qpos_adr, self._qpos_adr + 1
+        gather[:, 6], gather[:, 7] = nq + self._qvel_adr, nq + self._qvel_adr + 1
+        gather[self._holo_idx, 2] = self._qpos_adr[self._holo_idx] + 2
+        gather[self._holo_idx, 4] = nq + self._qvel_adr[self._holo_idx] + 2
+        gather[self._bike_idx, 5] = self._steer_qpos[self._bike_idx]
+        self._feature_gather = gather
         self._obs_groups = []
         for t in ("holonomic", "tank", "bicycle"):
             rows = np.flatnonzero(self._types == t)
@@ -415,32 +448,24 @@ class MujocoBackend:
         d = self.data
         if self._feat is not None and self._feat_time == d.time:
             return self._feat
-        out = np.zeros((self.config.n_agents, len(_FEATURES)))
+        # One gather copies every feature that is a plain coordinate (x, y, vx, vy, the holonomic
+        # yaw and yaw rate, the steering angle) out of [qpos, qvel, 0]; the rest is filled below.
+        out = np.concatenate((d.qpos, d.qvel, _ZERO))[self._feature_gather]
         h = self._holo_rows
-        if h is not None:
-            q, v = d.qpos[self._holo_q], d.qvel[self._holo_v]  # (nh, 3): x, y, yaw and rates
-            out[h, 0:3] = q
-            out[h, 2] = _wrap(q[:, 2])
-            out[h, 6:8] = v[:, 0:2]
-            out[h, 4] = v[:, 2]  # v stays 0: no holonomic observation uses a forward speed
+        if h is not None:  # v stays 0: no holonomic observation uses a forward speed
+            out[h, 2] = _wrap(out[h, 2])
         f = self._free_rows
         if f is not None:
             q, v = d.qpos[self._free_q], d.qvel[self._free_v]  # (nf, 7) and (nf, 6) free joints
-            qw, qx, qy, qz = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
-            out[f, 0:2] = q[:, 0:2]
-            theta = np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+            quat = q[:, 3:7]
+            # the heading's atan2 arguments and the world-z row of the rotation matrix, as sums of
+            # two quaternion products each: one outer product and one constant matrix
+            terms = (quat[:, :, None] * quat[:, None, :]).reshape(-1, 16) @ _QUAT_TERMS
+            terms += _QUAT_OFFSET
+            theta = np.arctan2(terms[:, 0], terms[:, 1])
             out[f, 2] = theta
             out[f, 3] = v[:, 0] * np.cos(theta) + v[:, 1] * np.sin(theta)
-            out[f, 6:8] = v[:, 0:2]
-            wx, wy, wz = v[:, 3], v[:, 4], v[:, 5]  # body-frame angular velocity
-            out[f, 4] = (
-                2.0 * (qx * qz - qw * qy) * wx
-                + 2.0 * (qy * qz + qw * qx) * wy
-                + (1.0 - 2.0 * (qx * qx + qy * qy)) * wz
-            )
-        b = self._bike_idx
-        if len(b):
-            out[b, 5] = d.qpos[self._steer_qpos[b]]
+            out[f, 4] = (terms[:, 2:5] * v[:, 3:6]).sum(axis=1)  # world yaw rate from body-frame w
         self._feat, self._feat_time = out, d.time
         return out
 
