@@ -47,6 +47,10 @@ def _planner_options(args: argparse.Namespace, base):
     """Planner options from the command line, on top of a checkpoint's own."""
     from dataclasses import replace
 
+    if getattr(args, "paper_planner", False):
+        from nlswarm_mj.controller import PlannerOptions
+
+        base = PlannerOptions()  # every option at its default: the source paper's planner
     keys = ("lookahead", "revisit_memory", "goal", "readout", "arrive_radius", "unstick")
     changes = {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
     return replace(base, **changes)
@@ -59,7 +63,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
     planner = _planner_options(args, PlannerOptions())
     config = training.LearnConfig(agent_type=args.agent_type, sim=args.sim, seed=args.seed, coding=args.coding,
                                   n_transitions=args.transitions, n_minibatches=args.minibatches,
-                                  n_headings=args.headings, planner=planner)
+                                  n_headings=args.headings, planner=planner,
+                                  obstacles=OBSTACLE_LAYOUT if args.obstacles else ())
     out = Path(args.out) if args.out else training.default_checkpoint(args.agent_type, args.sim)
     if not out.parent.is_dir():
         raise UserError(f"--out {str(out)!r}: folder {str(out.parent)!r} does not exist")
@@ -96,12 +101,13 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from nlswarm_mj.config import Obstacle
 
     trained = _load_trained(args)
-    obstacles = tuple(Obstacle(x, y) for x, y in OBSTACLE_LAYOUT) if args.obstacles else ()
+    # without --obstacles: the world the checkpoint was trained in (open for the shipped ones)
+    obstacles = tuple(Obstacle(x, y) for x, y in OBSTACLE_LAYOUT) if args.obstacles else None
     result = trained.evaluate(episodes=args.episodes, seed=args.seed, n_agents=args.agents,
                               max_steps=args.steps, gating=args.gating, obstacles=obstacles)
     payload = {
         "agent_type": trained.config.agent_type, "sim": trained.config.sim, "gating": args.gating,
-        "obstacles": bool(args.obstacles), "coding": trained.config.coding,
+        "obstacles": bool(args.obstacles or trained.config.obstacles), "coding": trained.config.coding,
         "planner": vars(trained.controller.options), "seed": args.seed, **result.as_dict(),
     }
     ratio = "n/a" if result.path_length_ratio is None else f"{result.path_length_ratio:.3f}"
@@ -249,6 +255,8 @@ def _add_planner_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--revisit-memory", dest="revisit_memory", type=int, help="decisions remembered to break loops")
     p.add_argument("--goal", choices=("cell", "paper"), help="goal: any heading at the target cell, or the paper's masked observation")
     p.add_argument("--readout", choices=("cell", "interpolated"), help="observation code: one-hot cell (the paper) or bilinear population code")
+    p.add_argument("--paper-planner", dest="paper_planner", action="store_true",
+                   help="plan as the source paper did (greedy, one-hot cell read-out, no unsticking), whatever the checkpoint says")
     p.add_argument("--unstick", type=int, help="periods a motion that did not move the robot stays ruled out (0 = off)")
     p.add_argument("--arrive-radius", dest="arrive_radius", type=float, help="stop within this distance (m) of the target (default: on entering its cell)")
 
@@ -277,6 +285,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--headings", type=int, default=8, help="heading bins of the graph (tank, bicycle)")
     p.add_argument("--transitions", type=int, default=30000, help="graph edges to explore")
     p.add_argument("--minibatches", type=int, default=6000, help="most minibatches")
+    p.add_argument("--obstacles", action="store_true",
+                   help="explore and learn among the box obstacles of OBSTACLE_LAYOUT (the map bends around them)")
     _add_planner_flags(p)
     p.add_argument("--log", metavar="PATH", help="write the training log (JSON)")
     p.add_argument("--plot", metavar="PATH", help="write the training curves (PNG)")
