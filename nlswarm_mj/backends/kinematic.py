@@ -141,7 +141,7 @@ class KinematicBackend:
         self._box_lo = np.array([[o.x - o.half_x, o.y - o.half_y] for o in obs]).reshape(-1, 2)
         self._box_hi = np.array([[o.x + o.half_x, o.y + o.half_y] for o in obs]).reshape(-1, 2)
         self._off_diag = ~np.eye(n, dtype=bool)
-        self._disc_offset = np.where(self._off_diag, -(config.agent_radius**2), np.inf)[:, None, :]
+        self._disc_offset = np.where(self._off_diag, -(config.agent_radius**2), np.inf)[:, :, None]
         self._order = np.sign(np.arange(n)[:, None] - np.arange(n)[None, :]).astype(np.float64)
         self._background: dict[tuple[int, int], NDArray[np.uint8]] = {}
 
@@ -406,13 +406,13 @@ class KinematicBackend:
             hit = t_far >= np.maximum(t_near, 0.0)
             np.minimum(best, np.where(hit, np.maximum(t_near, 0.0), np.inf).min(axis=2), out=best)
         if cfg.n_agents > 1:
-            rx = (self._pos[:, 0] - x)[:, None, :]  # (N, 1, N): from robot i to robot j
-            ry = (self._pos[:, 1] - y)[:, None, :]
-            # b (N, R, N): distance along ray r of robot i to its closest approach to robot j's centre
-            b = c[..., None] * rx + s[..., None] * ry
-            q = (
-                rx * rx + ry * ry + self._disc_offset
-            )  # |rel|^2 - r^2; +inf on the diagonal: no self-hits
+            # Layout (N_j, N_i, R): the minimum over the other robots j is then one elementwise
+            # minimum over contiguous N×R slabs rather than a reduction along a short last axis.
+            rx = (self._pos[:, 0:1] - self._pos[:, 0])[:, :, None]  # (N, N, 1): robot i to robot j
+            ry = (self._pos[:, 1:2] - self._pos[:, 1])[:, :, None]
+            # b (N, N, R): distance along ray r of robot i to its closest approach to robot j's centre
+            b = c * rx + s * ry
+            q = rx * rx + ry * ry + self._disc_offset  # |rel|^2 - r^2; +inf where j = i: no self-hits
             with np.errstate(invalid="ignore"):
                 t = b - np.sqrt(b * b - q)  # NaN where the ray's line misses the disc
             # Outside a disc (q >= 0) the root is at most |b|, so t < 0 exactly when the disc lies
@@ -420,7 +420,7 @@ class KinematicBackend:
             t = np.where(t >= 0.0, t, np.inf)
             if (q < 0.0).any():  # inside another robot's disc (overlap): contact at range 0
                 t = np.where(q < 0.0, 0.0, t)
-            np.minimum(best, t.min(axis=2), out=best)
+            np.minimum(best, t.min(axis=0), out=best)
         return best
 
     def _random_poses(self, rng: np.random.Generator) -> NDArray[np.float64]:
