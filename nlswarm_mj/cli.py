@@ -51,7 +51,7 @@ def _planner_options(args: argparse.Namespace, base):
         from nlswarm_mj.controller import PlannerOptions
 
         base = PlannerOptions()  # every option at its default: the source paper's planner
-    keys = ("lookahead", "revisit_memory", "goal", "readout", "arrive_radius", "unstick")
+    keys = ("lookahead", "revisit_memory", "goal", "readout", "arrive_radius", "unstick", "hold", "align")
     changes = {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
     return replace(base, **changes)
 
@@ -64,6 +64,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
     config = training.LearnConfig(agent_type=args.agent_type, sim=args.sim, seed=args.seed, coding=args.coding,
                                   n_transitions=args.transitions, n_minibatches=args.minibatches,
                                   n_headings=args.headings, planner=planner,
+                                  **{k: getattr(args, k) for k in ("observation", "batch_size", "lr", "dim", "eval_every")
+                                     if getattr(args, k, None) is not None},
                                   obstacles=OBSTACLE_LAYOUT if args.obstacles else ())
     out = Path(args.out) if args.out else training.default_checkpoint(args.agent_type, args.sim)
     if not out.parent.is_dir():
@@ -253,7 +255,12 @@ OBSTACLE_LAYOUT: tuple[tuple[float, float], ...] = ((-2.0, 1.5), (2.0, -1.5), (0
 def _add_planner_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--lookahead", type=int, help="action sequences imagined in latent space (1 = the paper)")
     p.add_argument("--revisit-memory", dest="revisit_memory", type=int, help="decisions remembered to break loops")
-    p.add_argument("--goal", choices=("cell", "paper"), help="goal: any heading at the target cell, or the paper's masked observation")
+    p.add_argument("--goal", choices=("cell", "paper", "nearest"),
+                   help="goal: any heading at the target cell (mean, or nearest member), or the paper's masked observation")
+    p.add_argument("--hold", action=argparse.BooleanOptionalAction, default=None,
+                   help="decide once per node: hold each action until the node changes")
+    p.add_argument("--align", action=argparse.BooleanOptionalAction, default=None,
+                   help="with --hold: hold a turn in place until the heading reaches a bin centre")
     p.add_argument("--readout", choices=("cell", "interpolated"), help="observation code: one-hot cell (the paper) or bilinear population code")
     p.add_argument("--paper-planner", dest="paper_planner", action="store_true",
                    help="plan as the source paper did (greedy, one-hot cell read-out, no unsticking), whatever the checkpoint says")
@@ -285,6 +292,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--headings", type=int, default=8, help="heading bins of the graph (tank, bicycle)")
     p.add_argument("--transitions", type=int, default=30000, help="graph edges to explore")
     p.add_argument("--minibatches", type=int, default=6000, help="most minibatches")
+    p.add_argument("--observation", choices=("onehot", "factored"), help="node code while learning (default onehot, the paper)")
+    p.add_argument("--batch-size", dest="batch_size", type=int, help="transitions per minibatch")
+    p.add_argument("--lr", type=float, help="λ_q = λ_v of the delta rules")
+    p.add_argument("--dim", type=int, help="latent dimension of the CML")
+    p.add_argument("--eval-every", dest="eval_every", type=int, help="minibatches between training-time evaluations")
     p.add_argument("--obstacles", action="store_true",
                    help="explore and learn among the box obstacles of OBSTACLE_LAYOUT (the map bends around them)")
     _add_planner_flags(p)

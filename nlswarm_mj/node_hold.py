@@ -8,7 +8,8 @@ rule out the action it is still executing. Holding keeps the decisions on the le
 makes revisit suppression mean what it says (do not repeat at a node what was already tried there).
 
 A robot re-decides when its node changed, when its held action becomes masked (lidar gating), when
-its target changed, or after ``max_hold`` periods without a new node (pressed against something).
+its target changed, when the last period left it where it was (``STALL_MOVE``, ``STALL_TURN``:
+pressed against a wall or a robot), or after ``max_hold`` periods without a new node.
 
 Alignment (``align``, robots that turn in place): a rotation enters the next heading bin at its
 edge, half a bin (22.5° for 8 bins) off the bin's centre, so the "forward" that follows drives
@@ -25,6 +26,12 @@ from numpy.typing import NDArray
 ALIGN_TOLERANCE = 0.12
 """Heading error (rad) from a bin centre at which an aligning rotation ends (a tank turns
 ``tank_turn_rate * control_dt`` = 0.2 rad per period, so a window of ±0.12 rad is never skipped)."""
+
+
+STALL_MOVE = 0.02
+"""Displacement (m) in one period below which a held motion counts as blocked."""
+STALL_TURN = 0.05
+"""Heading change (rad) in one period below which a held motion counts as blocked."""
 
 
 class NodeHold:
@@ -52,6 +59,7 @@ class NodeHold:
         self._action = np.empty(0, dtype=np.int64)
         self._periods = np.empty(0, dtype=np.int64)
         self._target = np.empty((0, 2))
+        self._pose = np.empty((0, 3))
 
     def due(
         self,
@@ -67,8 +75,15 @@ class NodeHold:
             self._action = np.zeros(n, dtype=np.int64)
             self._periods = np.zeros(n, dtype=np.int64)
             self._target = np.full((n, 2), np.nan)
+            self._pose = np.full((n, 3), np.nan)
+        pose = np.zeros((n, 3))
+        pose[:, : min(3, states.shape[1])] = states[:, :3]
+        moved = np.hypot(*(pose[:, :2] - self._pose[:, :2]).T) >= STALL_MOVE
+        moved |= np.abs(np.remainder(pose[:, 2] - self._pose[:, 2] + np.pi, 2 * np.pi) - np.pi) >= STALL_TURN
+        stalled = ~moved & (self._periods >= 2) & (self._node >= 0)  # ~np.isnan: compare is False
+        self._pose = pose
         same_target = (targets[:, :2] == self._target).all(axis=1)
-        due = (nodes != self._node) | (self._periods >= self.max_hold) | ~same_target
+        due = (nodes != self._node) | (self._periods >= self.max_hold) | ~same_target | stalled
         if self.align:
             offset = np.abs(np.remainder(states[:, 2] + 0.5 * self.bin_width, self.bin_width) - 0.5 * self.bin_width)
             turning = np.isin(self._action, self.rotations) & (self._node >= 0) & (self._periods < self.max_hold)
