@@ -27,6 +27,7 @@ from cml.train import TrainConfig, TrainLog, train
 from nlswarm_mj.action_coding import ActionCoding
 from nlswarm_mj.agents import AGENT_TYPES
 from nlswarm_mj.backends import BACKENDS
+from nlswarm_mj.config import Obstacle
 from nlswarm_mj.controller import CMLController, PlannerOptions
 from nlswarm_mj.discretise import Discretiser
 from nlswarm_mj.env import parallel_env
@@ -87,6 +88,10 @@ class LearnConfig:
     """The CML's observation of a node while it learns: ``onehot`` (the paper) or ``factored``
     (x column, y row and heading units, ``nlswarm_mj.factored_observation``; the checkpoint holds
     the resulting W_q, so planning is unchanged)."""
+    obstacles: tuple[tuple[float, ...], ...] = ()
+    """Box obstacles of the world it learns in, as ``Obstacle`` fields (x, y[, half_x, half_y]) in m
+    (empty = the paper's open arena). Exploration then reveals no edges through them, so the
+    learned map bends around them; the checkpoint's own evaluations use the same world."""
 
     def __post_init__(self) -> None:
         if self.agent_type not in AGENT_TYPES:
@@ -102,7 +107,10 @@ class LearnConfig:
 
     def env_kwargs(self) -> dict[str, Any]:
         """The world shared by exploration, evaluation and later use of the checkpoint."""
-        return {"agent_types": self.agent_type, "backend": self.sim, "arena_size": self.arena_size}
+        kwargs: dict[str, Any] = {"agent_types": self.agent_type, "backend": self.sim, "arena_size": self.arena_size}
+        if self.obstacles:
+            kwargs["obstacles"] = tuple(Obstacle(*o) for o in self.obstacles)
+        return kwargs
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form (stored in the checkpoint)."""
@@ -118,6 +126,8 @@ class LearnConfig:
         data = dict(data)
         if isinstance(data.get("planner"), dict):
             data["planner"] = PlannerOptions(**data["planner"])
+        if "obstacles" in data:  # JSON lists back to tuples (the dataclass is frozen and hashable)
+            data["obstacles"] = tuple(tuple(float(v) for v in o) for o in data["obstacles"])
         return cls(**data)
 
 
@@ -134,14 +144,19 @@ class Trained:
     explore_steps: int = 0
 
     def evaluate(self, *, episodes: int, seed: int, n_agents: int = 10, max_steps: int = 400,
-                 gating: bool = False, obstacles: tuple = (), options: PlannerOptions | None = None):
-        """Run ``nlswarm_mj.evaluation.evaluate`` for this controller in its own world."""
+                 gating: bool = False, obstacles: tuple | None = (), options: PlannerOptions | None = None):
+        """Run ``nlswarm_mj.evaluation.evaluate`` for this controller in its own world.
+
+        ``obstacles=None`` evaluates among the obstacles it was trained with (``LearnConfig.obstacles``).
+        """
         controller = self.controller
         if options is not None and options != controller.options:
             controller = CMLController(controller.model, controller.coding, options, controller.planner_successors)
         cfg = self.config
-        env = parallel_env(**cfg.env_kwargs(), n_agents=n_agents, gating=gating, obstacles=obstacles,
-                           max_cycles=max_steps)
+        world = cfg.env_kwargs()
+        if obstacles is not None:
+            world["obstacles"] = obstacles
+        env = parallel_env(**world, n_agents=n_agents, gating=gating, max_cycles=max_steps)
         try:
             return evaluate(env, controller.act, episodes=episodes, seed=seed, max_steps=max_steps,
                             cell_size=cfg.cell_size, node_of=controller.discretiser.nodes,
