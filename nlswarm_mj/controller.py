@@ -45,6 +45,7 @@ from numpy.typing import ArrayLike, NDArray
 from cml import CognitiveMapLearner, Planner
 from nlswarm_mj.action_coding import ActionCoding
 from nlswarm_mj.agents import SPECS
+from nlswarm_mj.detour import Detour
 from nlswarm_mj.discretise import Discretiser
 from nlswarm_mj.node_hold import NodeHold
 
@@ -78,6 +79,9 @@ class PlannerOptions:
     """With ``hold``: a turn in place is held until the heading reaches a bin centre."""
     unstick: int = 0
     """Periods for which a motion that left the robot where it was stays ruled out at that node (0 = off)."""
+    detour: bool = False
+    """Holonomic, gated: when the CML's best move is vetoed, follow the obstacle until the CML's
+    latent distance to the goal is below the hit's (``nlswarm_mj.detour``); False = the paper."""
 
     def __post_init__(self) -> None:
         if self.goal not in GOALS:
@@ -130,6 +134,11 @@ class CMLController:
         self.stop_action = coding.n_motion
         self._per_cell = d.n_headings * d.n_steer
         names = SPECS[d.agent_type].actions
+        if options.detour and (d.agent_type != "holonomic" or coding.kind != "plain" or options.goal == "nearest"):
+            raise ValueError(f"detour needs holonomic robots, plain coding and one goal state per robot; got "
+                             f"{d.agent_type}, {coding.kind!r} coding, goal {options.goal!r}")
+        self.detour = Detour(min_distance=d.cell_size) if options.detour else None
+        """Boundary-following state (``options.detour``), else None."""
         self.hold = NodeHold(d.n_headings, tuple(i for i, a in enumerate(names) if a.startswith("rotate")),
                              options.align) if options.hold else None
         """Held actions per robot (``options.hold``), else None."""
@@ -140,6 +149,8 @@ class CMLController:
         self.planner.reset()
         if getattr(self, "hold", None) is not None:
             self.hold.reset()
+        if getattr(self, "detour", None) is not None:
+            self.detour.reset()
         self._previous: tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.int64]] | None = None
         self._blocked_until = np.zeros((0, self.coding.n_motion), dtype=np.int64)
         self._period = 0
@@ -227,6 +238,12 @@ class CMLController:
             use = free.any(axis=1)  # all motions ruled out: forget the memory, keep the gating
             motion[use, : self.coding.n_motion] = free[use]
             mask = motion[idx].astype(np.int8)
+        goals = self.goal_states(s[idx], t[idx])
+        latent = self.latent_states(s[idx])
+        if self.detour is not None and mask is not None:
+            u = ((goals - latent) @ self.model.W_v).numpy()  # eq. 5, ungated
+            gap = torch.linalg.vector_norm(goals - latent, dim=1).numpy()
+            mask = self.detour.restrict(idx, u, gap, np.hypot(*(s[idx, :2] - t[idx, :2]).T), t[idx, :2], mask)
         code_mask = self.coding.code_mask(nodes[idx], mask)
         if not code_mask.any(axis=1).all():
             # every motion is blocked for some robot: it waits (stop) rather than crash into something
@@ -235,8 +252,8 @@ class CMLController:
             keep = ~blocked
         else:
             keep = np.ones(len(idx), dtype=bool)
-        goals = self.goal_states(s[idx], t[idx])
-        latent = None if self.options.readout == "cell" else self.latent_states(s[idx])
+        if self.options.readout == "cell":
+            latent = None  # the planner embeds the nodes itself
         codes = self.planner.act(nodes[idx], goals, code_mask, agents=idx, states=latent)
         chosen = self.coding.actions(codes)
         actions[idx[keep]] = chosen[keep]

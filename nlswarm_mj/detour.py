@@ -1,0 +1,161 @@
+"""Detours for gated holonomic robots: follow what blocks the CML's choice until the CML is closer.
+
+Why. With lidar gating, the greedy CML's best action (eq. 5) may be vetoed: a box or a robot lies
+ahead. Its next-best actions are the two sideways moves, and which of them is better flips as the
+robot moves (the interpolated read-out makes eq. 5 a smooth function of position), so the robot
+jitters left-right-left in front of the obstacle for ever: "gated agents sometimes got stuck".
+Two robots meeting head-on do the same in mirror image.
+
+What. A bug-style boundary follower on the holonomic robot's four world-frame moves, started and
+ended by the CML:
+
+- *hit*: the CML's ungated best motion p is gated (and the robot is farther than ``min_distance``
+  from its target). The robot sidesteps to the side whose eq. 5 utility is larger; when the two
+  are within ``tie`` of each other, to its right (facing p), so two robots meeting head-on pass
+  each other instead of sidestepping into each other. It remembers its latent distance to the
+  goal, ‖s* − s‖, at the hit.
+- *follow*: each period it tries, in order, to turn toward the side the obstacle is on, to keep
+  its direction, to turn away, to reverse: the first move the gate permits (the right- or
+  left-hand rule on a 4-neighbour lattice), so it hugs the obstacle at the gate's clearance.
+- *leave*: the CML's best motion is permitted again and its latent distance to the goal is below
+  the hit's (the Bug2 rule, with the CML's own distance instead of a Euclidean one), or the
+  detour has lasted ``max_periods``. Then eq. 5 decides again.
+
+The follower only narrows the mask the CML plans under to one move; the gate and the planner are
+unchanged, so a robot that never meets a vetoed best action behaves exactly as without it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+UP, DOWN, LEFT, RIGHT = 0, 1, 2, 3
+"""The holonomic motion actions (``agents.SPECS['holonomic']``: up, down, left, right, stop)."""
+CCW = np.array([LEFT, RIGHT, DOWN, UP])
+"""A quarter turn counter-clockwise of each move (up -> left -> down -> right -> up)."""
+CW = np.array([RIGHT, LEFT, UP, DOWN])
+"""A quarter turn clockwise of each move."""
+REVERSE = np.array([DOWN, UP, RIGHT, LEFT])
+"""The opposite of each move."""
+
+
+class Detour:
+    """Per-robot boundary-following state for a swarm of holonomic robots.
+
+    Rows are robot ids (the controller's row in the swarm); the state grows on demand.
+
+    Args:
+        tie: utilities (eq. 5) closer than this pick the right-hand sidestep.
+        max_periods: periods after which a detour is abandoned (greedy again).
+        min_distance: no detour starts within this distance (m) of the target (it has arrived
+            as far as the evaluation is concerned; circling an arrived neighbour would lose it).
+
+    Raises:
+        ValueError: negative tie, max_periods < 1 or negative min_distance.
+    """
+
+    def __init__(self, tie: float = 0.05, max_periods: int = 200, min_distance: float = 0.5) -> None:
+        if tie < 0 or max_periods < 1 or min_distance < 0:
+            raise ValueError(
+                f"need tie >= 0, max_periods >= 1 and min_distance >= 0 m; got {tie}, {max_periods}, {min_distance}"
+            )
+        self.tie = float(tie)
+        self.max_periods = int(max_periods)
+        self.min_distance = float(min_distance)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every detour (a new episode)."""
+        self.heading = np.full(0, -1, dtype=np.int64)
+        """Current detour move per robot, −1 = not detouring."""
+        self.side = np.zeros(0, dtype=np.int64)
+        """+1: the obstacle is counter-clockwise of the move (left-hand wall), −1: clockwise."""
+        self.hit_distance = np.zeros(0)
+        self.periods = np.zeros(0, dtype=np.int64)
+        self.target = np.zeros((0, 2))
+
+    @property
+    def active(self) -> NDArray[np.bool_]:
+        """Which robots are detouring."""
+        return self.heading >= 0
+
+    def restrict(
+        self,
+        ids: NDArray[np.int64],
+        utilities: NDArray[np.float64],
+        latent_distance: NDArray[np.float64],
+        distance: NDArray[np.float64],
+        targets: NDArray[np.float64],
+        mask: NDArray[np.int8],
+    ) -> NDArray[np.int8]:
+        """The mask the CML plans under: the gate's, narrowed to one move for detouring robots.
+
+        Args:
+            ids: robot ids of the rows (B,).
+            utilities: eq. 5 utilities of the four moves (B, 4), ungated.
+            latent_distance: ‖s* − s‖ per row (B,).
+            distance: Euclidean distance (m) to the target per row (B,).
+            targets: target (x, y) per row (B, 2); a new target ends a detour.
+            mask: the gate's mask (B, 5), 1 = permitted (moves, then stop).
+
+        Returns:
+            (B, 5) int8 mask.
+        """
+        self._grow(int(ids.max()) + 1 if len(ids) else 0)
+        out = np.array(mask, dtype=np.int8, copy=True)
+        free = out[:, :4].astype(bool)
+        if not free.any(axis=1).any():
+            return out
+        rows = np.arange(len(ids))
+        best = np.argmax(utilities, axis=1)
+        moved_target = ~np.all(np.isclose(self.target[ids], targets), axis=1)
+        self.heading[ids[moved_target]] = -1
+        self.target[ids] = targets
+        on = self.heading[ids] >= 0
+        # leave: the CML's choice is free again and the CML says it is closer than at the hit
+        leave = on & free[rows, best] & (latent_distance < self.hit_distance[ids])
+        leave |= on & (self.periods[ids] >= self.max_periods)
+        self.heading[ids[leave]] = -1
+        on &= ~leave
+        # hit: the CML's choice is gated, the robot is not at its target, and some move is free
+        hit = ~on & ~free[rows, best] & (distance > self.min_distance) & free.any(axis=1)
+        if hit.any():
+            h = np.flatnonzero(hit)
+            right, left = CW[best[h]], CCW[best[h]]  # facing p: its right is a clockwise quarter turn
+            u_right, u_left = utilities[h, right], utilities[h, left]
+            go_right = (u_right >= u_left - self.tie) & free[h, right]
+            go_right |= ~free[h, left]
+            heading = np.where(go_right, right, left)
+            # moving right of p, the obstacle (at p) is counter-clockwise of the move: side +1
+            self.side[ids[h]] = np.where(go_right, 1, -1)
+            self.heading[ids[h]] = heading
+            self.hit_distance[ids[h]] = latent_distance[h]
+            self.periods[ids[h]] = 0
+            on |= hit
+        if not on.any():
+            return out
+        r = np.flatnonzero(on)
+        heading, side = self.heading[ids[r]], self.side[ids[r]]
+        toward = np.where(side > 0, CCW[heading], CW[heading])
+        away = np.where(side > 0, CW[heading], CCW[heading])
+        choice = np.full(len(r), -1, dtype=np.int64)
+        for option in (toward, heading, away, REVERSE[heading]):
+            take = (choice < 0) & free[r, option]
+            choice[take] = option[take]
+        boxed = choice < 0  # nothing free: keep the detour, the controller makes it wait
+        self.heading[ids[r[~boxed]]] = choice[~boxed]
+        self.periods[ids[r]] += 1
+        out[r, :4] = 0
+        out[r[~boxed], choice[~boxed]] = 1
+        return out
+
+    def _grow(self, n: int) -> None:
+        extra = n - len(self.heading)
+        if extra <= 0:
+            return
+        self.heading = np.concatenate([self.heading, np.full(extra, -1, dtype=np.int64)])
+        self.side = np.concatenate([self.side, np.zeros(extra, dtype=np.int64)])
+        self.hit_distance = np.concatenate([self.hit_distance, np.zeros(extra)])
+        self.periods = np.concatenate([self.periods, np.zeros(extra, dtype=np.int64)])
+        self.target = np.concatenate([self.target, np.full((extra, 2), np.nan)])
