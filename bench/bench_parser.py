@@ -4,13 +4,14 @@ Run:  .venv/bin/python bench/bench_parser.py [--json PATH] [--backends hdc,llm] 
                                              [--limit N] [--llm-model PATH] [--threads T]
 
 Each backend runs in its own fresh interpreter, so its memory figure is its own: resident set
-size (psutil RSS) at interpreter start, after ``import nlp``, after loading the backend (the
-HDC item memories, or the LLM's weights) and after the whole set, with numpy's and the tasks
-package's imports (the Command type; ``tasks/__init__`` pulls in scipy) measured apart.
-``beyond_interpreter`` (end minus start) includes all of them; ``own`` (end minus after the
-tasks import) is what the backend itself adds, torch and transformers included for the LLM. Latency is per call, after one warm-up call,
-in milliseconds. ``--limit N`` takes the first N examples of each group in turn (round robin),
-so a short LLM run still sees every kind of example.
+size (psutil RSS) at interpreter start, after numpy's import, after the tasks package's (the
+Command type; ``tasks/__init__`` pulls in scipy), after ``import nlp``, after loading the backend
+(the HDC item memories, or the LLM's weights) and after the whole set. ``beyond_interpreter``
+(end minus start) includes all of them; ``own`` (end minus after the tasks import) is what the
+backend itself adds, torch and transformers included for the LLM. Latency is per call, after
+one warm-up call, in milliseconds. ``--limit N`` takes the first N examples of each group in turn
+(round robin), so a short LLM run still sees every kind of example; every backend gets the same
+examples.
 
 JSON keys: ``set``, ``limit``, ``machine``, ``backends`` (name → {n_commands, n_refusals,
 exact_match, slot_accuracy {shape, preposition, object}, refusal_accuracy, false_refusals,
@@ -40,7 +41,6 @@ def _round_robin(examples: list, limit: int | None) -> list:
     """The first ``limit`` examples taken one group at a time, so every group is represented."""
     if limit is None or limit >= len(examples):
         return examples
-    # commands and refusals alternate within the round robin too
     groups: dict[str, list] = {}
     for example in examples:
         groups.setdefault(example.group, []).append(example)

@@ -51,7 +51,9 @@ class SlotReading:
     @property
     def ambiguous(self) -> bool:
         """True when the runner-up is about as strong as the winner (a tie of evidence)."""
-        return self.runner_up is not None and self.runner_up_similarity >= TIE_RATIO * self.similarity
+        if self.runner_up is None:
+            return False
+        return self.runner_up_similarity >= TIE_RATIO * self.similarity
 
 
 class CommandSpace:

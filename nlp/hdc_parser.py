@@ -73,18 +73,18 @@ class _Cues:
 
     shapes: list[tuple[str, float, str]] = field(default_factory=list)  # (shape, weight, word)
     relations: list[tuple[str, float, str]] = field(default_factory=list)  # (preposition, w, words)
-    objects: list[tuple[str | int, float, str]] = field(default_factory=list)  # (place | K, w, words)
+    # (place or agent number K, weight, words)
+    objects: list[tuple[str | int, float, str]] = field(default_factory=list)
 
 
 def _quote(text: str) -> str:
     return repr(text if len(text) <= 80 else text[:77] + "...")
 
 
-def _concepts(text: str) -> tuple[list[_Item], list[tuple[str, str, float]]]:
-    """Stage 1: the sentence as concept items; unknown words with their nearest lexicon word."""
+def _concepts(text: str) -> list[_Item]:
+    """Stage 1: the sentence as concept items (unknown words kept as "unknown" items)."""
     tokens = tokenize(text)
     items: list[_Item] = []
-    unknown: list[tuple[str, str, float]] = []
     for i, token in enumerate(tokens):
         if token.type is TokenType.INTEGER:
             items.append(_Item("integer", token.value, token.text, position=i))
@@ -97,7 +97,6 @@ def _concepts(text: str) -> tuple[list[_Item], list[tuple[str, str, float]]]:
         else:
             reading = read_word(token.text)
             if reading.entry is None:
-                unknown.append((token.text, reading.nearest, reading.similarity))
                 items.append(_Item("unknown", None, token.text, position=i))
                 continue
             kind = reading.entry.kind
@@ -112,7 +111,7 @@ def _concepts(text: str) -> tuple[list[_Item], list[tuple[str, str, float]]]:
                 items.append(
                     _Item(kind, reading.entry.value, token.text, reading.similarity, i)
                 )
-    return items, unknown
+    return items
 
 
 def _is_relation_word(word: str) -> bool:
@@ -203,7 +202,7 @@ def _read_in_context(items: list[_Item]) -> tuple[list[_Item], list[str]]:
     return kept, unknown
 
 
-def _merge_numbers(items: list[_Item], text: str) -> list[_Item]:
+def _merge_numbers(items: list[_Item]) -> list[_Item]:
     """Join number words into one number: "twenty one" → 21, "one hundred and five" → 105."""
     out: list[_Item] = []
     i = 0
@@ -523,11 +522,11 @@ def parse_hdc(text: str) -> Command:
         raise ParseError(f"a command is at most {MAX_TEXT_LENGTH} characters, got {len(text)}")
     if not text.strip():
         raise ParseError("empty command: say e.g. 'form a circle around agent 1'")
-    items, _ = _concepts(text)
+    items = _concepts(text)
     if items and items[0].kind is Kind.QUESTION:
         raise ParseError(f"this is a question, not a command: {_quote(text)}")
     items, unknown = _read_in_context(items)
-    items = _merge_numbers(items, text)
+    items = _merge_numbers(items)
     items = _agent_references(items, text)
     items = _group_places(items, text)
     cues = _cues(items, text)

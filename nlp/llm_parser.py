@@ -143,7 +143,8 @@ def load_causal_lm(path: Path):
     bars = hf_logging.is_progress_bar_enabled()
     hf_logging.disable_progress_bar()
     try:
-        tensors = load_gguf_checkpoint(str(path), return_tensors=True, model_to_load=model)["tensors"]
+        checkpoint = load_gguf_checkpoint(str(path), return_tensors=True, model_to_load=model)
+        tensors = checkpoint.pop("tensors")
     finally:
         if bars:
             hf_logging.enable_progress_bar()
@@ -359,7 +360,7 @@ class LLMParser:
         try:
             return Command.from_dict(json.loads(command_json))
         except ValueError as error:
-            raise ParseError(f"the language model's answer is not a valid command: {error}") from None
+            raise ParseError(f"the language model's answer is no valid command: {error}") from None
 
     def _agent_number(self, logp) -> str:
         """Digits of the agent number, each the most likely digit; stops at the closing quote."""

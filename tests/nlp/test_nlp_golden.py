@@ -26,7 +26,8 @@ GOLDEN: list[tuple[str, tuple[str, str, str]]] = [
     # typos, case, punctuation, filler
     ("form a cirlce around agnet 3", ("circle", "around", "agent 3")),
     ("FORM A SQAURE AROUND AGENT 5!!!", ("square", "around", "agent 5")),
-    ("Please, could you kindly make a trinagle to the rigth of robot 2?", ("triangle", "right_of", "agent 2")),
+    ("Please, could you kindly make a trinagle to the rigth of robot 2?",
+     ("triangle", "right_of", "agent 2")),
     ("hexgon in the top lfet cornr", ("hexagon", "at", "top_left")),
     ("pentgon udner agent 2", ("pentagon", "below", "agent 2")),
     ("make a sircle around robot 4", ("circle", "around", "agent 4")),
