@@ -3,7 +3,8 @@
 The sets live in ``nlp/data/`` as JSONL, one example a line: ``{"text": ..., "expected":
 {"shape", "preposition", "object"}}`` for a command, ``{"text": ..., "refuse": true}`` for text
 that must raise ParseError, each with a ``group`` ("plain", "typos", "refusal", ...).
-``dev.jsonl`` is the set the parser was tuned on; ``eval.jsonl`` the one it is reported on.
+``dev.jsonl`` is the set the parser was tuned on; ``eval.jsonl`` the one it is reported on;
+``holdout.jsonl`` was written last (docs/nlp.md says how the three were kept apart).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import numpy as np
 from nlp.errors import ParseError
 from tasks.command import KEYS, Command
 
-SETS: tuple[str, ...] = ("dev", "eval")
+SETS: tuple[str, ...] = ("dev", "eval", "holdout")
 """The labelled sets shipped in ``nlp/data``."""
 
 

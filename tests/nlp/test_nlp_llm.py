@@ -39,6 +39,14 @@ def test_model_path_comes_from_the_argument_then_the_environment(monkeypatch, tm
         resolve_model_path(tmp_path / "missing.gguf")
 
 
+def test_few_shot_examples_are_not_in_the_reported_sets() -> None:
+    from nlp.evaluation import load_examples
+    from nlp.llm_parser import _EXAMPLES
+
+    reported = {e.text.lower() for name in ("eval", "holdout") for e in load_examples(name)}
+    assert not [text for text, _ in _EXAMPLES if text.lower() in reported]
+
+
 @pytest.fixture(scope="module")
 def llm():
     from nlp.llm_parser import get_parser
