@@ -76,7 +76,7 @@ _EXAMPLES: tuple[tuple[str, tuple[str, str, str]], ...] = (
     ("diamond west of drone eleven", ("diamond", "left_of", "agent 11")),
     ("arrange in a row on the right side", ("line", "at", "right")),
     ("surround agent 9", ("circle", "around", "agent 9")),
-    ("make a square around the robot", (NONE, NONE, NONE)),
+    ("make a circle around the drone", (NONE, NONE, NONE)),
     ("hexagon below robot #5", ("hexagon", "below", "agent 5")),
     ("a circle in the lower right of the arena", ("circle", "at", "bottom_right")),
 )
