@@ -77,6 +77,8 @@ class PlannerOptions:
     (``nlswarm_mj.node_hold``); False = re-plan every control period."""
     align: bool = False
     """With ``hold``: a turn in place is held until the heading reaches a bin centre."""
+    approach: bool = False
+    """With ``hold``: a robot entering its goal cell keeps driving while it closes in on the target."""
     unstick: int = 0
     """Periods for which a motion that left the robot where it was stays ruled out at that node (0 = off)."""
     detour: bool = False
@@ -140,7 +142,7 @@ class CMLController:
         self.detour = Detour(min_distance=d.cell_size) if options.detour else None
         """Boundary-following state (``options.detour``), else None."""
         self.hold = NodeHold(d.n_headings, tuple(i for i, a in enumerate(names) if a.startswith("rotate")),
-                             options.align) if options.hold else None
+                             options.align, drives=(names.index("forward"), names.index("backward"))) if options.hold else None
         """Held actions per robot (``options.hold``), else None."""
         self.reset()
 
@@ -209,8 +211,8 @@ class CMLController:
         actions = np.full(len(s), self.stop_action, dtype=np.int64)
         nodes = self.discretiser.nodes(s)
         active = np.isfinite(t).all(axis=1)
+        arrived = np.zeros(len(s), dtype=bool)
         if active.any():
-            arrived = np.zeros(len(s), dtype=bool)
             if self.options.arrive_radius is None:
                 arrived[active] = self._cells(s[active]) == self._cells(t[active])
             else:
@@ -218,7 +220,9 @@ class CMLController:
             active &= ~arrived
         if self.hold is not None:
             due = self.hold.due(nodes, s, t, action_mask)
-            self.hold.release(~active)
+            coast = self.hold.coasting(s, t, arrived) if self.options.approach else np.zeros(len(s), dtype=bool)
+            self.hold.release(~active & ~coast)
+            actions[coast] = self.hold.held()[coast]
         if not active.any():
             return actions
         stuck = self._stalled(s, nodes)
@@ -259,7 +263,7 @@ class CMLController:
         actions[idx[keep]] = chosen[keep]
         if self.hold is not None:
             actions[idx[~keep]] = self.stop_action
-            self.hold.record(idx, nodes[idx], actions[idx], t[idx])
+            actions[idx] = self.hold.record(idx, nodes[idx], actions[idx], t[idx], s[idx])
         if self.options.unstick:
             self._previous = (s.copy(), nodes, actions.copy())
         return actions
