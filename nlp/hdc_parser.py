@@ -252,7 +252,11 @@ def _is_number(item: _Item) -> bool:
     return item.kind in ("integer", Kind.ORDINAL)
 
 
-def _agent_references(items: list[_Item], text: str) -> list[_Item]:
+_LIST_WORDS = frozenset({"and", "or", "to", "through", "plus", "nor"})
+"""Between two numbers these make a list or a range: "robot 1 and 2" names two agents."""
+
+
+def _agent_references(items: list[_Item], text: str, words: list[str]) -> list[_Item]:
     """Replace agent phrases by ``ref`` items: "robot #2", "agent number three", "the 3rd bot"."""
     weird = (Kind.TOO_BIG, Kind.FRACTION, "malformed")
     out: list[_Item] = []
@@ -295,6 +299,14 @@ def _agent_references(items: list[_Item], text: str) -> list[_Item]:
                 problem = _number_problem(number)
                 if problem:
                     raise ParseError(f"{problem} (in {_quote(text)})")
+                after = items[j + 1] if j + 1 < len(items) else None
+                if (after is not None and after.kind == "integer"
+                        and after.position == number.position + 2
+                        and words[number.position + 1] in _LIST_WORDS):
+                    raise ParseError(
+                        f"two agent numbers, {number.text} and {after.text}: name one agent "
+                        f"(in {_quote(text)})"
+                    )
                 fraction = next((it for it in items[j + 1:j + 3] if it.kind is Kind.FRACTION
                                  and it.position <= number.position + 3), None)
                 if fraction is not None:  # "agent three and a half", "agent 3 point 5"
@@ -527,7 +539,7 @@ def parse_hdc(text: str) -> Command:
         raise ParseError(f"this is a question, not a command: {_quote(text)}")
     items, unknown = _read_in_context(items)
     items = _merge_numbers(items)
-    items = _agent_references(items, text)
+    items = _agent_references(items, text, [t.text for t in tokenize(text)])
     items = _group_places(items, text)
     cues = _cues(items, text)
 

@@ -245,6 +245,8 @@ _FILLERS = (
     "straight", "regular", "equal", "equally", "even", "evenly", "spaced", "spacing", "nicely",
     "good", "great", "giant", "huge", "tiny", "compact", "loose", "exact", "exactly",
     "single", "simple", "basic", "new", "same", "most", "very", "far", "really", "slightly",
+    "bit", "tad", "lot", "much", "more", "less", "further", "farther", "closer", "somewhat",
+    "directly", "just", "approximately", "roughly",
     # misc
     "is", "located", "sits", "sitting", "currently", "standing", "where", "relative",
     "respect", "regards", "regarding", "thing", "stuff", "guy", "one", "ones", "of",

@@ -72,6 +72,7 @@ GOLDEN: list[tuple[str, tuple[str, str, str]]] = [
     ("line up around agent 6", ("line", "around", "agent 6")),
     ("orbit agent 3", ("circle", "around", "agent 3")),
     ("make a circle about agent 2", ("circle", "around", "agent 2")),
+    ("make a line a bit to the right of robot 2", ("line", "right_of", "agent 2")),
 ]
 
 REFUSALS: list[tuple[str, str]] = [
@@ -108,6 +109,7 @@ REFUSALS: list[tuple[str, str]] = [
     ("circle around bto 7", "did you mean 'agent 7'"),
     ("form a line to the left of", "of' what"),
     ("form a circle around me", "around' what"),
+    ("form a circle around robot 1 and 2", "two agent numbers"),
 ]
 
 
