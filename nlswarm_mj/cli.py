@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 from collections.abc import Sequence
@@ -51,7 +52,7 @@ def _planner_options(args: argparse.Namespace, base):
         from nlswarm_mj.controller import PlannerOptions
 
         base = PlannerOptions()  # every option at its default: the source paper's planner
-    keys = ("lookahead", "revisit_memory", "goal", "readout", "arrive_radius", "unstick", "hold", "align")
+    keys = ("lookahead", "revisit_memory", "goal", "readout", "arrive_radius", "unstick", "hold", "align", "detour")
     changes = {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
     return replace(base, **changes)
 
@@ -105,11 +106,14 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     trained = _load_trained(args)
     # without --obstacles: the world the checkpoint was trained in (open for the shipped ones)
     obstacles = tuple(Obstacle(x, y) for x, y in OBSTACLE_LAYOUT) if args.obstacles else None
+    gate = {"clearance": args.clearance, "gate_cone": None if args.gate_cone is None else math.radians(args.gate_cone)}
     result = trained.evaluate(episodes=args.episodes, seed=args.seed, n_agents=args.agents,
-                              max_steps=args.steps, gating=args.gating, obstacles=obstacles)
+                              max_steps=args.steps, gating=args.gating, obstacles=obstacles,
+                              world={k: v for k, v in gate.items() if v is not None})
     payload = {
         "agent_type": trained.config.agent_type, "sim": trained.config.sim, "gating": args.gating,
-        "obstacles": bool(args.obstacles or trained.config.obstacles), "coding": trained.config.coding,
+        "obstacles": bool(args.obstacles or trained.config.obstacles), "clearance": args.clearance,
+        "gate_cone_deg": args.gate_cone, "coding": trained.config.coding,
         "planner": vars(trained.controller.options), "seed": args.seed, **result.as_dict(),
     }
     ratio = "n/a" if result.path_length_ratio is None else f"{result.path_length_ratio:.3f}"
@@ -265,6 +269,8 @@ def _add_planner_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--paper-planner", dest="paper_planner", action="store_true",
                    help="plan as the source paper did (greedy, one-hot cell read-out, no unsticking), whatever the checkpoint says")
     p.add_argument("--unstick", type=int, help="periods a motion that did not move the robot stays ruled out (0 = off)")
+    p.add_argument("--detour", action=argparse.BooleanOptionalAction, default=None,
+                   help="holonomic, gated: follow what vetoes the CML's best move until the CML is closer to the goal")
     p.add_argument("--arrive-radius", dest="arrive_radius", type=float, help="stop within this distance (m) of the target (default: on entering its cell)")
 
 
@@ -314,6 +320,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--steps", type=int, default=400, help="control periods per episode (0.1 s each)")
     p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=False, help="lidar gating")
     p.add_argument("--obstacles", action="store_true", help="add the box obstacles of OBSTACLE_LAYOUT")
+    p.add_argument("--clearance", type=float, help="gating: free gap (m) wanted ahead of a robot's hull (default 0.5)")
+    p.add_argument("--gate-cone", dest="gate_cone", type=float,
+                   help="gating: half-angle (degrees) of the lidar rays that cover a direction of motion (default 45)")
     _add_planner_flags(p)
     p.add_argument("--json", metavar="PATH", help="write the figures as JSON")
     p.set_defaults(func=_cmd_evaluate)

@@ -55,11 +55,13 @@ class Detour:
         ValueError: negative tie, max_periods < 1 or negative min_distance.
     """
 
-    def __init__(self, tie: float = 0.05, max_periods: int = 200, min_distance: float = 0.5) -> None:
-        if tie < 0 or max_periods < 1 or min_distance < 0:
+    def __init__(self, tie: float = 0.05, max_periods: int = 60, min_distance: float = 0.5, min_run: int = 5) -> None:
+        if tie < 0 or max_periods < 1 or min_distance < 0 or min_run < 1:
             raise ValueError(
-                f"need tie >= 0, max_periods >= 1 and min_distance >= 0 m; got {tie}, {max_periods}, {min_distance}"
+                f"need tie >= 0, max_periods >= 1, min_distance >= 0 m and min_run >= 1; "
+                f"got {tie}, {max_periods}, {min_distance}, {min_run}"
             )
+        self.min_run = int(min_run)
         self.tie = float(tie)
         self.max_periods = int(max_periods)
         self.min_distance = float(min_distance)
@@ -73,6 +75,10 @@ class Detour:
         """+1: the obstacle is counter-clockwise of the move (left-hand wall), −1: clockwise."""
         self.hit_distance = np.zeros(0)
         self.periods = np.zeros(0, dtype=np.int64)
+        self.run = np.zeros(0, dtype=np.int64)
+        """Periods since the last change of direction."""
+        self.flip = np.zeros(0, dtype=bool)
+        """The robot's last detour timed out: its next one sidesteps the other way."""
         self.target = np.zeros((0, 2))
 
     @property
@@ -115,7 +121,9 @@ class Detour:
         on = self.heading[ids] >= 0
         # leave: the CML's choice is free again and the CML says it is closer than at the hit
         leave = on & free[rows, best] & (latent_distance < self.hit_distance[ids])
-        leave |= on & (self.periods[ids] >= self.max_periods)
+        timed_out = on & (self.periods[ids] >= self.max_periods)
+        self.flip[ids[timed_out]] ^= True  # that side led nowhere: the next detour takes the other
+        leave |= timed_out
         self.heading[ids[leave]] = -1
         on &= ~leave
         # hit: the CML's choice is gated, the robot is not at its target, and some move is free
@@ -124,14 +132,16 @@ class Detour:
             h = np.flatnonzero(hit)
             right, left = CW[best[h]], CCW[best[h]]  # facing p: its right is a clockwise quarter turn
             u_right, u_left = utilities[h, right], utilities[h, left]
-            go_right = (u_right >= u_left - self.tie) & free[h, right]
-            go_right |= ~free[h, left]
+            go_right = u_right >= u_left - self.tie
+            go_right ^= self.flip[ids[h]]
+            go_right = np.where(free[h, right] & free[h, left], go_right, free[h, right])
             heading = np.where(go_right, right, left)
             # moving right of p, the obstacle (at p) is counter-clockwise of the move: side +1
             self.side[ids[h]] = np.where(go_right, 1, -1)
             self.heading[ids[h]] = heading
             self.hit_distance[ids[h]] = latent_distance[h]
             self.periods[ids[h]] = 0
+            self.run[ids[h]] = 0
             on |= hit
         if not on.any():
             return out
@@ -140,10 +150,15 @@ class Detour:
         toward = np.where(side > 0, CCW[heading], CW[heading])
         away = np.where(side > 0, CW[heading], CCW[heading])
         choice = np.full(len(r), -1, dtype=np.int64)
-        for option in (toward, heading, away, REVERSE[heading]):
-            take = (choice < 0) & free[r, option]
+        # turning toward the obstacle only after a straight run: where the gate sees nothing on
+        # that side (a corner, or the obstacle out of range) it would otherwise circle on the spot
+        may_turn = self.run[ids[r]] >= self.min_run
+        for option, allowed in ((toward, may_turn), (heading, True), (away, True), (REVERSE[heading], True)):
+            take = (choice < 0) & free[r, option] & allowed
             choice[take] = option[take]
         boxed = choice < 0  # nothing free: keep the detour, the controller makes it wait
+        turned = ~boxed & (choice != heading)
+        self.run[ids[r]] = np.where(turned, 0, self.run[ids[r]] + 1)
         self.heading[ids[r[~boxed]]] = choice[~boxed]
         self.periods[ids[r]] += 1
         out[r, :4] = 0
@@ -158,4 +173,6 @@ class Detour:
         self.side = np.concatenate([self.side, np.zeros(extra, dtype=np.int64)])
         self.hit_distance = np.concatenate([self.hit_distance, np.zeros(extra)])
         self.periods = np.concatenate([self.periods, np.zeros(extra, dtype=np.int64)])
+        self.run = np.concatenate([self.run, np.zeros(extra, dtype=np.int64)])
+        self.flip = np.concatenate([self.flip, np.zeros(extra, dtype=bool)])
         self.target = np.concatenate([self.target, np.full((extra, 2), np.nan)])

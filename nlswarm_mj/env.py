@@ -45,7 +45,8 @@ Arguments (keyword only; anything else is refused):
     n_agents (10, or the list's length), backend ("mujoco" | "kinematic"), render_mode
     (None | "rgb_array"), max_cycles (500), arena_size (10.0 m), obstacles (``config.Obstacle``
     or (x, y[, half_x, half_y]) tuples), lidar_rays (8), lidar_range (3.0 m), clearance
-    (0.5 m of free gap for gating), gating (True), control_dt (0.1 s), render_width (320 px),
+    (0.5 m of free gap for gating), gate_cone (pi/4: half-angle of the rays that cover a
+    direction of motion, ``gating.LidarGate``), gating (True), control_dt (0.1 s), render_width (320 px),
     render_height (240 px), trails (False: draw each robot's path when rendering).
 """
 
@@ -64,7 +65,7 @@ from pettingzoo.utils import AgentSelector, wrappers
 from nlswarm_mj.agents import BICYCLE_MAX_STEER, SPECS, check_agent_types
 from nlswarm_mj.backends import BACKENDS, Backend, make_backend
 from nlswarm_mj.config import Obstacle, WorldConfig
-from nlswarm_mj.gating import LidarGate
+from nlswarm_mj.gating import DEFAULT_CONE, LidarGate
 
 METADATA: dict[str, Any] = {
     "name": "nlswarm_v0",
@@ -90,6 +91,7 @@ ARGUMENTS: dict[str, Any] = {
     "lidar_rays": 8,
     "lidar_range": 3.0,
     "clearance": 0.5,
+    "gate_cone": DEFAULT_CONE,
     "gating": True,
     "control_dt": 0.1,
     "render_width": 320,
@@ -223,6 +225,7 @@ class _Swarm:
                 a["clearance"],
                 self.config.agent_radius,
                 self.config.bicycle_wheelbase,
+                float(a["gate_cone"]),
             )
             if a["gating"]
             else None

@@ -88,6 +88,8 @@ class LearnConfig:
     """The CML's observation of a node while it learns: ``onehot`` (the paper) or ``factored``
     (x column, y row and heading units, ``nlswarm_mj.factored_observation``; the checkpoint holds
     the resulting W_q, so planning is unchanged)."""
+    explore_align: bool = False
+    """Explore with aligned turns and drives (``explore(align=True)``), as an aligned controller acts."""
     obstacles: tuple[tuple[float, ...], ...] = ()
     """Box obstacles of the world it learns in, as ``Obstacle`` fields (x, y[, half_x, half_y]) in m
     (empty = the paper's open arena). Exploration then reveals no edges through them, so the
@@ -144,19 +146,21 @@ class Trained:
     explore_steps: int = 0
 
     def evaluate(self, *, episodes: int, seed: int, n_agents: int = 10, max_steps: int = 400,
-                 gating: bool = False, obstacles: tuple | None = (), options: PlannerOptions | None = None):
+                 gating: bool = False, obstacles: tuple | None = (), options: PlannerOptions | None = None,
+                 world: dict[str, Any] | None = None):
         """Run ``nlswarm_mj.evaluation.evaluate`` for this controller in its own world.
 
-        ``obstacles=None`` evaluates among the obstacles it was trained with (``LearnConfig.obstacles``).
+        ``obstacles=None`` evaluates among the obstacles it was trained with (``LearnConfig.obstacles``);
+        ``world`` adds env arguments, e.g. the gate's ``clearance`` and ``gate_cone``.
         """
         controller = self.controller
         if options is not None and options != controller.options:
             controller = CMLController(controller.model, controller.coding, options, controller.planner_successors)
         cfg = self.config
-        world = cfg.env_kwargs()
+        extra, world = world, cfg.env_kwargs()
         if obstacles is not None:
             world["obstacles"] = obstacles
-        env = parallel_env(**world, n_agents=n_agents, gating=gating, max_cycles=max_steps)
+        env = parallel_env(**{**world, **(extra or {})}, n_agents=n_agents, gating=gating, max_cycles=max_steps)
         try:
             return evaluate(env, controller.act, episodes=episodes, seed=seed, max_steps=max_steps,
                             cell_size=cfg.cell_size, node_of=controller.discretiser.nodes,
@@ -171,7 +175,8 @@ def learn(config: LearnConfig, progress: bool = True) -> Trained:
     coding = ActionCoding(config.coding, disc)
     env = parallel_env(**config.env_kwargs(), n_agents=config.explore_agents, gating=False, max_cycles=300)
     try:
-        data = explore(env, coding, config.n_transitions, seed=config.seed, progress=progress)
+        data = explore(env, coding, config.n_transitions, seed=config.seed, progress=progress,
+                       align=config.explore_align)
     finally:
         env.close()
     codes = coding.codes(data.nodes, data.actions)
