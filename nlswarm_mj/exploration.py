@@ -18,7 +18,9 @@ from numpy.typing import NDArray
 from tqdm.auto import tqdm
 
 from nlswarm_mj.action_coding import ActionCoding
+from nlswarm_mj.agents import SPECS
 from nlswarm_mj.env import SwarmParallelEnv
+from nlswarm_mj.node_hold import NodeHold
 
 
 @dataclass
@@ -44,6 +46,7 @@ def explore(
     episode_steps: int = 300,
     max_hold: int = 30,
     progress: bool = False,
+    align: bool = False,
 ) -> Transitions:
     """Collect at least ``n_transitions`` edges with random held actions (gating ignored).
 
@@ -55,6 +58,9 @@ def explore(
         episode_steps: control periods before the swarm is reset to fresh random poses.
         max_hold: periods a hold may last without reaching a new node.
         progress: show a progress bar.
+        align: robots that turn in place (tank) explore with the controller's aligned primitives
+            (``nlswarm_mj.node_hold``): a turn is held on to the next bin centre and a drive starts
+            from a bin centre, so the edges learned are the ones an aligned controller will meet.
 
     Raises:
         ValueError: the env has robots of another type than the coding's.
@@ -66,6 +72,13 @@ def explore(
     rng = np.random.default_rng(seed)
     disc = coding.discretiser
     n = env.config.n_agents
+    names = SPECS[agent_type].actions
+    rotations = tuple(i for i, a in enumerate(names) if a.startswith("rotate"))
+    hold = None
+    if align and rotations:
+        hold = NodeHold(disc.n_headings, rotations, align=True, max_hold=max_hold,
+                        drives=(names.index("forward"), names.index("backward")))
+    no_target = np.zeros((n, 2))
     found: list[NDArray[np.int64]] = []
     total, steps = 0, 0
     bar = tqdm(total=n_transitions, desc=f"explore {agent_type}", disable=not progress, unit="edge")
@@ -74,12 +87,33 @@ def explore(
         node = disc.nodes(np.stack(list(obs.values())))
         start, held = node.copy(), np.zeros(n, dtype=np.int64)
         action = rng.integers(coding.n_motion, size=n)
+        if hold is not None:
+            hold.reset()
+            states = np.stack(list(obs.values())).astype(np.float64)
+            hold.due(node, states, no_target, None)
+            intent, action = action, hold.record(np.arange(n), node, action, no_target, states)
         for _ in range(episode_steps):
             obs, _, terminated, truncated, _ = env.step(dict(zip(env.agents, action.tolist())))
             steps += 1
             if any(terminated.values()):
                 break
             node = disc.nodes(np.stack(list(obs.values())))
+            if hold is not None:
+                states = np.stack(list(obs.values())).astype(np.float64)
+                due = hold.due(node, states, no_target, None)
+                moved = node != start
+                if moved.any():
+                    found.append(np.stack([start[moved], intent[moved], node[moved]], axis=1))
+                    total += int(moved.sum())
+                    bar.update(int(moved.sum()))
+                start[moved] = node[moved]
+                rows = np.flatnonzero(due)
+                intent[rows] = rng.integers(coding.n_motion, size=len(rows))
+                hold.record(rows, node[rows], intent[rows], no_target[rows], states[rows])
+                action = hold.held()
+                if total >= n_transitions or any(truncated.values()):
+                    break
+                continue
             held += 1
             moved = node != start
             if moved.any():

@@ -70,17 +70,21 @@ class LearnConfig:
     """Most minibatches."""
     eval_every: int = 500
     """Minibatches between evaluations."""
-    patience: int = 4
+    patience: int = 6
     """Evaluations without improvement before stopping early."""
+    tie_tolerance: float = 0.05
+    """Later models within this relative margin of the best evaluation replace it (cml.train.TrainConfig)."""
     dim: int = 512
     """Latent dimension of the CML."""
-    lr: float = 0.1
-    """λ_q = λ_v of the delta rules."""
+    lr: float = 0.3
+    """λ_q = λ_v of the delta rules. Above the CML's 0.1 default: a 20×20 map stretches to unit steps
+    like diffusion (∝ side² / λ updates per column); at 0.1 adjacent cells were still 0.2 apart after
+    early stopping and greedy loops appeared, at 0.3 they are 0.5 apart after 6000 minibatches."""
     eval_agents: int = 10
     """Robots in each training-time evaluation episode."""
     eval_steps: int = 300
     """Control periods of a training-time evaluation episode."""
-    eval_episodes: int = 1
+    eval_episodes: int = 2
     """Evaluation episodes each time."""
     planner: PlannerOptions = field(default_factory=PlannerOptions)
     """How the controller plans (used for the evaluations and saved as its default)."""
@@ -184,7 +188,8 @@ def learn(config: LearnConfig, progress: bool = True) -> Trained:
     buffer.add(data.nodes, codes, data.next_nodes)
     successors = action_successors(data.nodes, codes, data.next_nodes, coding.n_codes)
     train_cfg = TrainConfig(batch_size=config.batch_size, n_minibatches=config.n_minibatches,
-                            eval_every=config.eval_every, patience=config.patience, dim=config.dim,
+                            eval_every=config.eval_every, patience=config.patience,
+                            tie_tolerance=config.tie_tolerance, dim=config.dim,
                             lr_q=config.lr, lr_v=config.lr, seed=config.seed)
     if config.observation == "factored":
         model = PopulationCML(factored_features(disc), coding.n_codes, config.dim, config.lr, config.lr,
