@@ -25,13 +25,15 @@ the cost of a step with many rays.
 A collision is a contact between one of an agent's geoms and a wall, an obstacle or another
 agent in any substep of the period (wheel/caster-floor contact does not count). Every substep is
 checked, so a graze that starts and ends inside the period is still reported: after each
-``mj_step`` the shim reads ``data.ncon`` and the contacts' first geoms (one C-speed comparison:
-floor contacts, the only kind wheeled robots have while driving freely, never count), and only
-when some contact does not touch the floor it looks the geom pairs up in a table built once.
-The price is one Python-level ``mj_step`` call per substep instead of one ``nstep`` call per
-period (about 1 µs each); checking only at the end of the period would be cheaper but would miss
-contacts that are over by then. MuJoCo warnings that fired during the period are reported
-(``data.warning.number`` compared as an array); a non-finite state or MuJoCo's bad-acceleration
+``mj_step`` the shim reads ``data.ncon``; in a swarm whose every possible contact is a collision
+(holonomic: hulls and walls only) it just records the contacts' geoms, otherwise it compares
+their first geoms with the floor (floor contacts, the only kind wheeled robots have while driving
+freely, never count) and only when some contact is off the floor looks the pairs up in a table
+built once. The price is one Python-level ``mj_step`` call per substep instead of one ``nstep``
+call per period (about 0.4 µs each, 3.5 % of a 10-robot holonomic period); checking only at the
+end of the period would be cheaper but would miss contacts that are over by then. MuJoCo
+warnings that fired during the period are reported (``data.warning.number`` compared as bytes,
+then as an array); a non-finite state or MuJoCo's bad-acceleration
 reset marks the run diverged, and later steps refuse to run until ``reset``.
 
 The physics state is turned into features (x, y, theta, ...) once per state and cached, so that
