@@ -32,7 +32,7 @@ from nlswarm_mj.controller import CMLController, PlannerOptions
 from nlswarm_mj.discretise import Discretiser
 from nlswarm_mj.env import parallel_env
 from nlswarm_mj.evaluation import evaluate
-from nlswarm_mj.exploration import explore
+from nlswarm_mj.exploration import Transitions, explore
 from nlswarm_mj.factored_observation import OBSERVATIONS, factored_features
 
 CHECKPOINT_DIR = Path(__file__).resolve().parent / "checkpoints"
@@ -173,16 +173,29 @@ class Trained:
             env.close()
 
 
-def learn(config: LearnConfig, progress: bool = True) -> Trained:
-    """Explore, train and early-stop a CML controller as the source paper does."""
-    disc = config.discretiser()
-    coding = ActionCoding(config.coding, disc)
+def explore_for(config: LearnConfig, progress: bool = False) -> Transitions:
+    """The exploration :func:`learn` runs for ``config`` (its world, discretiser, seed and size)."""
+    coding = ActionCoding(config.coding, config.discretiser())
     env = parallel_env(**config.env_kwargs(), n_agents=config.explore_agents, gating=False, max_cycles=300)
     try:
-        data = explore(env, coding, config.n_transitions, seed=config.seed, progress=progress,
+        return explore(env, coding, config.n_transitions, seed=config.seed, progress=progress,
                        align=config.explore_align)
     finally:
         env.close()
+
+
+def learn(config: LearnConfig, progress: bool = True, transitions: Transitions | None = None) -> Trained:
+    """Explore, train and early-stop a CML controller as the source paper does.
+
+    Args:
+        config: the run's settings.
+        progress: show progress bars.
+        transitions: edges explored before with the same world, discretiser and seed (e.g. by
+            :func:`explore_for`), to compare codings or observation codes on the same data.
+    """
+    disc = config.discretiser()
+    coding = ActionCoding(config.coding, disc)
+    data = explore_for(config, progress) if transitions is None else transitions
     codes = coding.codes(data.nodes, data.actions)
     buffer = ReplayBuffer(len(data), seed=config.seed)
     buffer.add(data.nodes, codes, data.next_nodes)
