@@ -159,7 +159,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from nlswarm_mj.sequence import run_sequence
 
     files = _episode_files(args)
-    result = run_sequence(args.text, _run_config(args, render=files.video is not None), args.checkpoint)
+    result = run_sequence(args.text, _run_config(args, render=files.video is not None), args.checkpoint,
+                          train_missing=args.train_missing)
     return _finish_episode(result, files)
 
 
@@ -330,6 +331,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("run", help="text -> formation: one episode, with video, paths plot and JSON")
     p.add_argument("text", help='e.g. "form a circle around agent 1"; several: "..., then ..."')
     _add_episode_flags(p)
+    p.add_argument("--train-missing", dest="train_missing", action="store_true",
+                   help="train and save the default checkpoint of an agent type that has none (minutes)")
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("play", help="player mode: you drive one robot, the formation follows it")

@@ -162,7 +162,9 @@ def markdown_table(rows: Sequence[Row]) -> str:
             "| time to formation | collisions / episode | wall time / episode |")  # fmt: skip
     lines = [head, "|---|---|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
-        when = "—" if r.mean_time_to_formation_s is None else f"{r.mean_time_to_formation_s:.1f} s"
+        when = "—"
+        if r.mean_time_to_formation_s is not None:
+            when = f"{r.mean_time_to_formation_s:.1f} s"
         lines.append(
             f"| {r.agent_type} | {r.sim} | {100 * r.success_rate:.1f} % | "
             f"{round(r.reached_rate * r.episodes)}/{r.episodes} | {r.mean_final_distance:.3f} m | "

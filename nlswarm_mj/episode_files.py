@@ -137,6 +137,13 @@ def summary_lines(result: EpisodeResult) -> list[str]:
             f"   {'mean final distance':<20}{segment.mean_final_distance:.3f} m",
             f"   {'collisions':<20}{segment.collisions} robot-periods",
         ]
+        if segment.driven is not None:
+            lines.append(
+                f"   {'following player':<20}agent {segment.driven}: mean distance to the moving "
+                f"targets at most {segment.max_tracking_distance:.2f} m in the second half"
+            )
+            if segment.refusals:
+                lines.append(f"   {'no room':<20}{segment.refusals} periods (formation kept)")
         if segment.formation.scale < 1:
             lines.append(f"   {'shrunk to fit':<20}scale {segment.formation.scale:.2f}")
     lines.append(f"{'wall time':<23}{result.wall_s:.1f} s for {result.steps} periods")

@@ -173,7 +173,8 @@ def training_figure(log: TrainLog, path: str | os.PathLike[str], title: str) -> 
 
 
 def training_log_path(checkpoint: str | os.PathLike[str]) -> Path:
-    """Where a checkpoint's training log lives: ``<name>.log.json`` beside ``<name>.safetensors``."""
+    """Where a checkpoint's training log lives: ``<name>.log.json`` beside ``<name>.safetensors``
+    (``nlswarm train --log`` writes it; the shipped checkpoints have theirs)."""
     return Path(checkpoint).with_suffix(".log.json")
 
 
@@ -192,7 +193,9 @@ def load_training_log(path: str | os.PathLike[str]) -> TrainLog:
     try:
         return TrainLog.load(path)
     except (ValueError, TypeError, KeyError) as err:
-        raise ValueError(f"{path} is not a training log written by nlswarm train --log: {err}") from err
+        raise ValueError(
+            f"{path} is not a training log written by nlswarm train --log: {err}"
+        ) from err
 
 
 def reproduce(

@@ -1,4 +1,4 @@
-"""One episode of the whole pipeline: text -> Command -> targets -> one CML per agent type -> physics.
+"""One episode of the pipeline: text -> Command -> targets -> one CML per agent type -> physics.
 
 ``run(text, config)`` is what ``nlswarm run "form a circle around agent 1"`` does:
 
@@ -126,6 +126,7 @@ def load_controllers(
     sim: str,
     checkpoints: Sequence[str | os.PathLike[str]] = (),
     arena_size: float = 10.0,
+    train_missing: bool = False,
 ) -> dict[str, tuple[training.Trained, Path]]:
     """One trained controller per agent type present, and the file it came from.
 
@@ -134,6 +135,8 @@ def load_controllers(
         sim: the simulator whose shipped checkpoints to use for types without a given one.
         checkpoints: explicit checkpoint files; each says its own agent type.
         arena_size: the world's arena (m); a controller trained on another is refused.
+        train_missing: train (with progress bars) and save the default checkpoint of a type
+            that has none, instead of refusing (``training.learn`` with its defaults: minutes).
 
     Raises:
         FileNotFoundError: a type with neither a given nor a shipped checkpoint (the message says
@@ -155,10 +158,19 @@ def load_controllers(
         given[kind] = (trained, Path(path))
     out: dict[str, tuple[training.Trained, Path]] = {}
     for kind in dict.fromkeys(agent_types):
+        path = training.default_checkpoint(kind, sim)
         if kind in given:
             trained, path = given[kind]
+        elif train_missing and not path.is_file():
+            trained = training.learn(training.LearnConfig(agent_type=kind, sim=sim,
+                                                          arena_size=arena_size))  # fmt: skip
+            training.save(trained, path)
         else:
-            trained, path = training.load_default(kind, sim), training.default_checkpoint(kind, sim)
+            try:
+                trained = training.load_default(kind, sim)
+            except FileNotFoundError as missing:
+                hint = "or let nlswarm run train it: --train-missing"
+                raise FileNotFoundError(f"{missing}; {hint}") from None
         if trained.config.arena_size != arena_size:
             raise ValueError(
                 f"the {kind} controller was trained in a {trained.config.arena_size} m arena, "
@@ -193,6 +205,8 @@ class Segment:
     refusals: int = 0
     """Periods in which the tracker kept the previous formation because the shape did not fit
     around the object's new position (player mode)."""
+    driven: int | None = None
+    """The robot a driver moved (player mode), or None."""
 
     @property
     def reached(self) -> bool:
@@ -218,13 +232,15 @@ class Segment:
             "success_rate": self.success_rate,
             "mean_final_distance": self.mean_final_distance,
             "reached": self.reached,
-            "time_to_formation_s": None if self.reached_at is None else self.reached_at * control_dt,
+            "time_to_formation_s": None if self.reached_at is None
+            else self.reached_at * control_dt,
             "steps": self.steps,
             "start_step": self.start_step,
             "collisions": self.collisions,
             "max_tracking_distance": None if np.isnan(self.max_tracking_distance)
             else self.max_tracking_distance,
             "refusals": self.refusals,
+            "player": self.driven,
             "final_distances": [None if np.isnan(d) else float(d) for d in self.final_distances],
             "formation_scale": self.formation.scale,
         }  # fmt: skip
@@ -236,17 +252,23 @@ class Swarm:
     Args:
         config: the world and episode settings.
         checkpoints: explicit controller checkpoints (see :func:`load_controllers`).
+        train_missing: train the default checkpoint of a type that has none.
 
     Raises:
         FileNotFoundError, ValueError: as :func:`load_controllers`, or a bad world.
     """
 
     def __init__(
-        self, config: RunConfig, checkpoints: Sequence[str | os.PathLike[str]] = ()
+        self,
+        config: RunConfig,
+        checkpoints: Sequence[str | os.PathLike[str]] = (),
+        train_missing: bool = False,
     ) -> None:
         self.config = config
         self.agent_types = config.agent_types()
-        loaded = load_controllers(self.agent_types, config.sim, checkpoints, config.arena_size)
+        loaded = load_controllers(
+            self.agent_types, config.sim, checkpoints, config.arena_size, train_missing
+        )
         self.trained = {kind: trained for kind, (trained, _) in loaded.items()}
         self.checkpoints = {kind: str(path) for kind, (_, path) in loaded.items()}
         """The checkpoint file behind each agent type's controller."""
@@ -283,7 +305,11 @@ class Swarm:
         self._infos: dict[str, dict] = {}
 
     def reset(self, poses: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
-        """Place the robots (random free poses from the seed, or ``poses`` N × 3); their positions."""
+        """Place the robots (random free poses from the seed, or ``poses`` N × 3).
+
+        Returns:
+            Their positions (N × 2, m).
+        """
         started = time.perf_counter()
         options = None if poses is None else {"poses": poses}
         self._obs, self._infos = self.env.reset(seed=self.config.seed, options=options)
@@ -422,6 +448,7 @@ def hold_formation(
         steps=swarm.steps - start_step, reached_at=reached_at, final_distances=final,
         collisions=collisions, success_radius=swarm.success_radius,
         max_tracking_distance=max(half) if half else float("nan"), refusals=refusals,
+        driven=driven if driver is not None else None,
     )  # fmt: skip
 
 
@@ -479,13 +506,20 @@ def _fit_scale(
         return 0.0
 
 
+ROOM_STALL_STEPS = 20
+"""Periods without 0.1 m of progress after which the object agent's walk to room ends, if the
+shape fits where it is by then (gating may hold it behind a neighbour)."""
+
+
 def _make_room(swarm: Swarm, command: Command, max_steps: int) -> tuple[int, int]:
     """Drive the object agent to where its formation fits (see :func:`room_for`), the others
     stopped; returns (collisions, periods taken). Nothing happens when it fits already.
 
+    The walk ends once the agent has arrived or stalled (:data:`ROOM_STALL_STEPS`) where the
+    shape fits; it takes at most half of ``max_steps``, so the formation keeps the other half.
+
     Raises:
-        ValueError: the shape does not fit anywhere, or the object agent did not get there in
-            ``max_steps`` periods.
+        ValueError: the shape does not fit anywhere, or still not where the object agent got to.
     """
     point = room_for(command, swarm.positions(), swarm.config.formation_config())
     if point is None:
@@ -496,20 +530,25 @@ def _make_room(swarm: Swarm, command: Command, max_steps: int) -> tuple[int, int
     swarm.set_targets(targets)
     collisions = 0
     config = swarm.config.formation_config()
-    for k in range(1, max_steps + 1):
+    budget = max(1, max_steps // 2)
+    best, best_at = np.inf, 0
+    for k in range(1, budget + 1):
         collisions += swarm.step(targets)
         here = swarm.positions()
-        arrived = np.linalg.norm(here[agent] - point) <= swarm.success_radius
-        stopped = swarm.speeds()[agent] < STOPPED_SPEED  # its controller stops it in the cell
-        if (arrived or stopped) and _fit_scale(command, here, config, agent, here[agent]) > 0:
+        distance = float(np.linalg.norm(here[agent] - point))
+        if distance < best - 0.1:
+            best, best_at = distance, k
+        scale = _fit_scale(command, here, config, agent, here[agent])
+        done = distance <= swarm.success_radius or k - best_at >= ROOM_STALL_STEPS
+        if scale > 0 and done:
             return collisions, k
     here = swarm.positions()
     if _fit_scale(command, here, config, agent, here[agent]) > 0:
-        return collisions, max_steps
+        return collisions, budget
     raise ValueError(
         f"{command.shape} {command.preposition.replace('_', ' ')} {command.object}: agent "
         f"{agent} is too close to a wall for it and did not reach ({point[0]:.2f}, "
-        f"{point[1]:.2f}) m, where it would fit, in {max_steps} periods"
+        f"{point[1]:.2f}) m, where it would fit, in {budget} periods"
     )
 
 
@@ -601,6 +640,7 @@ def run_commands(
     checkpoints: Sequence[str | os.PathLike[str]] = (),
     driver: Driver | None = None,
     until_reached: bool = True,
+    train_missing: bool = False,
 ) -> EpisodeResult:
     """One episode holding ``commands`` one after the other, each until reached or timed out.
 
@@ -611,6 +651,7 @@ def run_commands(
         checkpoints: explicit controller checkpoints.
         driver: player mode: moves each command's object agent (see :func:`hold_formation`).
         until_reached: end a command's segment once it is reached.
+        train_missing: train the default checkpoint of an agent type that has none.
 
     Raises:
         ValueError: an object agent the swarm lacks, or a formation that does not fit.
@@ -618,7 +659,7 @@ def run_commands(
     """
     for command in commands:
         check_command(command, config)
-    swarm = Swarm(config, checkpoints)
+    swarm = Swarm(config, checkpoints, train_missing)
     try:
         swarm.reset()
         if hasattr(driver, "bind"):  # e.g. a viewer window on this swarm's model

@@ -129,7 +129,9 @@ class ActionScript:
         for k, action in enumerate(actions):
             if isinstance(action, str) and action in names:
                 out.append(names.index(action))
-            elif isinstance(action, int) and not isinstance(action, bool) and 0 <= action < len(names):
+            elif isinstance(action, int) and not isinstance(action, bool) and (
+                0 <= action < len(names)
+            ):
                 out.append(action)
             else:
                 raise ValueError(
@@ -294,7 +296,9 @@ class ViewerDriver:
         """
         backend = swarm.env.backend
         if not hasattr(backend, "model"):
-            raise ValueError("the viewer shows the MuJoCo simulator; use --sim mujoco or --keyboard")
+            raise ValueError(
+                "the viewer shows the MuJoCo simulator; use --sim mujoco or --keyboard"
+            )
         import mujoco.viewer
 
         self._handle = mujoco.viewer.launch_passive(

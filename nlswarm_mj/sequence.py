@@ -1,4 +1,4 @@
-"""Several formation commands in one episode: "form a line at the top, then a circle around agent 3".
+"""Several commands in one episode: "form a line at the top, then a circle around agent 3".
 
 The text is split into commands at the words that order them ("then", "and then", "after that",
 "afterwards", "finally"), at semicolons and at sentence ends; each part is parsed by ``nlp.parse``
@@ -74,7 +74,10 @@ def _with_previous_shape(part: str, commands: list[Command], backend: str) -> Co
 
 
 def run_sequence(
-    text: str, config: RunConfig = RunConfig(), checkpoints: Sequence[str | os.PathLike[str]] = ()
+    text: str,
+    config: RunConfig = RunConfig(),
+    checkpoints: Sequence[str | os.PathLike[str]] = (),
+    train_missing: bool = False,
 ) -> EpisodeResult:
     """Parse every command of ``text`` and hold each in turn in one episode.
 
@@ -82,4 +85,5 @@ def run_sequence(
         nlp.ParseError: as :func:`parse_sequence`.
         ValueError, FileNotFoundError: as ``pipeline.run_commands``.
     """
-    return run_commands(text, parse_sequence(text, config.parser), config, checkpoints)
+    commands = parse_sequence(text, config.parser)
+    return run_commands(text, commands, config, checkpoints, train_missing=train_missing)

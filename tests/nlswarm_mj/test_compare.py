@@ -14,8 +14,9 @@ from nlswarm_mj.compare import CompareConfig, compare, compare_figure, markdown_
 
 
 def test_both_simulators_run_the_same_episodes_with_their_own_controllers(tmp_path: Path) -> None:
-    config = CompareConfig(episodes=2, commands=("form a circle around agent 1", "form a line at the top"),
-                           steps=400)  # fmt: skip
+    config = CompareConfig(
+        episodes=2, commands=("form a circle around agent 1", "form a line at the top"), steps=400
+    )
     rows = compare(config)
     assert [(r.agent_type, r.sim) for r in rows] == [("holonomic", "mujoco"),
                                                      ("holonomic", "kinematic")]  # fmt: skip

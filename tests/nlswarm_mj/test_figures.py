@@ -44,7 +44,8 @@ def test_training_figure_is_titled_and_refuses_empty_logs(tmp_path: Path) -> Non
 
 
 def test_training_log_lives_beside_its_checkpoint(tmp_path: Path) -> None:
-    assert training_log_path("a/holonomic-mujoco.safetensors") == Path("a/holonomic-mujoco.log.json")
+    log = training_log_path("a/holonomic-mujoco.safetensors")
+    assert log == Path("a/holonomic-mujoco.log.json")
     with pytest.raises(FileNotFoundError, match="nlswarm train .* --log"):
         load_training_log(tmp_path / "none.log.json")
     (tmp_path / "bad.log.json").write_text("[1, 2]")

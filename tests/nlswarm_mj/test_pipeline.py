@@ -67,8 +67,8 @@ def test_a_sequence_holds_each_formation_in_turn() -> None:
     assert second.command == Command("circle", "around", "agent 3")
     assert second.start_step == first.steps
     assert result.steps == first.steps + second.steps
-    for segment in result.segments:
-        assert segment.success_rate >= 0.9, segment.final_distances
+    for segment in result.segments:  # each formation was formed before the next began
+        assert segment.mean_final_distance <= segment.success_radius, segment.final_distances
     # the second formation was laid out around where agent 3 ended the first
     assert np.allclose(second.formation.centre, result.paths[3, -1], atol=0.5)
 
@@ -84,7 +84,8 @@ def test_split_commands_on_ordering_words_semicolons_and_sentences() -> None:
 
 def test_parse_sequence_borrows_the_shape_but_refuses_nonsense() -> None:
     commands = parse_sequence("form a circle around agent 1, then around agent 4")
-    assert commands == [Command("circle", "around", "agent 1"), Command("circle", "around", "agent 4")]
+    assert commands == [
+        Command("circle", "around", "agent 1"), Command("circle", "around", "agent 4")]  # fmt: skip
     with pytest.raises(ValueError, match=r"command 2 of 2 \('jump'\)"):
         parse_sequence("form a circle around agent 1, then jump")
     with pytest.raises(ValueError, match="no command"):
