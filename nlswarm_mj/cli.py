@@ -328,14 +328,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", metavar="PATH", help="write the figures as JSON")
     p.set_defaults(func=_cmd_evaluate)
 
-    p = sub.add_parser("run", help="text -> formation: one episode, with video, paths plot and JSON")
+    p = _one_line_errors(sub.add_parser("run", help="text -> formation: one episode, with video, paths plot and JSON"))
     p.add_argument("text", help='e.g. "form a circle around agent 1"; several: "..., then ..."')
     _add_episode_flags(p)
     p.add_argument("--train-missing", dest="train_missing", action="store_true",
                    help="train and save the default checkpoint of an agent type that has none (minutes)")
     p.set_defaults(func=_cmd_run)
 
-    p = sub.add_parser("play", help="player mode: you drive one robot, the formation follows it")
+    p = _one_line_errors(sub.add_parser("play", help="player mode: you drive one robot, the formation follows it"))
     p.add_argument("text", help='a formation around or beside the player, e.g. "form a circle around agent 0"')
     _add_episode_flags(p)
     how = p.add_mutually_exclusive_group()
@@ -344,7 +344,7 @@ def build_parser() -> argparse.ArgumentParser:
     how.add_argument("--viewer", action="store_true", help="keys in a mujoco.viewer window (needs a display)")
     p.set_defaults(func=_cmd_play, steps=None)
 
-    p = sub.add_parser("compare", help="MuJoCo vs kinematic baseline: same commands and seeds, side by side")
+    p = _one_line_errors(sub.add_parser("compare", help="MuJoCo vs kinematic baseline: same commands and seeds, side by side"))
     p.add_argument("--agent-types", nargs="+", default=["holonomic"], choices=("holonomic", "tank", "bicycle"))
     p.add_argument("--sims", nargs="+", default=["mujoco", "kinematic"], choices=("mujoco", "kinematic"))
     p.add_argument("--episodes", type=int, default=4, help="episodes per agent type and simulator (seeds 0..K-1)")
@@ -358,7 +358,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="PATH", help="the figure (.png, .pdf, .svg)")
     p.set_defaults(func=_cmd_compare)
 
-    p = sub.add_parser("figures", help="reproduce the paper's Fig. 2 (paths), 3 (training), 4 (gating)")
+    p = _one_line_errors(sub.add_parser("figures", help="reproduce the paper's Fig. 2 (paths), 3 (training), 4 (gating)"))
     p.add_argument("--out", required=True, metavar="DIR", help="folder for fig2_paths.png, fig3_training.png, fig4_gated.png")
     p.add_argument("--agent-type", default="holonomic", choices=("holonomic", "tank", "bicycle"))
     p.add_argument("--sim", default="mujoco", choices=("mujoco", "kinematic"))
@@ -369,6 +369,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_figures)
 
     return parser
+
+
+def _one_line_errors(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Bad flags of ``p`` (an unknown agent type, a missing value) end as one line and exit 2."""
+
+    def error(message: str) -> None:
+        p.exit(EXIT_USER_ERROR, f"{p.prog}: error: {message} (see {p.prog} --help)\n")
+
+    p.error = error  # type: ignore[method-assign]
+    return p
 
 
 def _add_episode_flags(p: argparse.ArgumentParser) -> None:

@@ -151,3 +151,14 @@ def test_no_egl_is_one_line_not_a_traceback(tmp_path: Path) -> None:
     assert "Traceback" not in done.stderr
     lines = [line for line in done.stderr.splitlines() if line.startswith("nlswarm run:")]
     assert len(lines) == 1 and "OpenGL/EGL" in lines[0], done.stderr
+
+
+def test_an_unknown_agent_type_is_one_line_and_exit_code_2(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["run", "form a circle", "--agent-type", "drone"])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert "invalid choice: 'drone'" in err and "'mixed'" in err
