@@ -45,6 +45,13 @@ class TrainConfig:
     """Minibatches between two evaluations."""
     patience: int = 8
     """Evaluations without a new best before stopping early; 0 = never stop early."""
+    tie_tolerance: float = 0.0
+    """Relative margin within which a later evaluation ties the best (0 = the paper's strict best).
+
+    The evaluation distance is noisy and saturates (robots stop within an arrive radius), so a
+    strict best often keeps an early, still-contracted map. With a tolerance t, a later model whose
+    distance is within (1 + t) × best replaces the kept weights (more training, same measured
+    quality), and only an improvement beyond the margin resets the patience."""
     dim: int = 512
     """Latent dimension d of the CML."""
     lr_q: float = 0.1
@@ -60,6 +67,8 @@ class TrainConfig:
         for name in ("batch_size", "n_minibatches", "eval_every", "dim"):
             if getattr(self, name) < 1:
                 raise ValueError(f"TrainConfig.{name} must be >= 1, got {getattr(self, name)}")
+        if not 0.0 <= self.tie_tolerance < 1.0:
+            raise ValueError(f"TrainConfig.tie_tolerance must be in [0, 1), got {self.tie_tolerance}")
         if self.patience < 0:
             raise ValueError(f"TrainConfig.patience must be >= 0, got {self.patience}")
 
@@ -167,12 +176,12 @@ def train(
         log.eval_minibatch.append(minibatch)
         log.eval_distance.append(distance)
         log.eval_metrics.append({k: _jsonable(v) for k, v in metrics.items()})
-        if distance < log.best_distance:
-            log.best_distance, log.best_minibatch = distance, minibatch
+        improved = distance < log.best_distance / (1.0 + config.tie_tolerance)
+        if improved or (config.tie_tolerance and distance <= log.best_distance * (1.0 + config.tie_tolerance)):
+            log.best_minibatch = minibatch
+            log.best_distance = min(distance, log.best_distance)
             best_weights = model.state_dict()
-            evaluations_since_best = 0
-        else:
-            evaluations_since_best += 1
+        evaluations_since_best = 0 if improved else evaluations_since_best + 1
         bar.set_postfix(
             error=f"{log.prediction_error[-1]:.3f}",
             distance=f"{distance:.3g}",
