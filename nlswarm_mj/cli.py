@@ -226,9 +226,15 @@ def _cmd_figures(args: argparse.Namespace) -> int:
     from nlswarm_mj import figures, training
     from nlswarm_mj.pipeline import RunConfig, run
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     checkpoint = Path(args.checkpoint) if args.checkpoint else training.default_checkpoint(args.agent_type, args.sim)
+    trained = training.load(checkpoint) if args.checkpoint else training.load_default(args.agent_type, args.sim)
+    if trained.config.agent_type != args.agent_type:
+        raise UserError(f"--checkpoint {str(checkpoint)!r} is for {trained.config.agent_type} robots, "
+                        f"not --agent-type {args.agent_type}")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {args.out!r} is a file; give a folder")
+    out.mkdir(parents=True, exist_ok=True)
     log_path = Path(args.log) if args.log else figures.training_log_path(checkpoint)
     try:
         log, source = figures.load_training_log(log_path), str(log_path)
@@ -242,7 +248,7 @@ def _cmd_figures(args: argparse.Namespace) -> int:
         return run(text, config, [checkpoint] if args.checkpoint else ())
 
     summary = figures.reproduce(out, episode, log, source,
-                                f"CML training: {args.agent_type} on {checkpoint.stem.split('-')[-1]}")
+                                f"CML training: {args.agent_type} on {trained.config.sim}")
     write_json(out / "figures.json", summary)
     for name in ("fig2", "fig3", "fig4"):
         entry = summary[name]
