@@ -79,6 +79,8 @@ class Detour:
         """Periods since the last change of direction."""
         self.flip = np.zeros(0, dtype=bool)
         """The robot's last detour timed out: its next one sidesteps the other way."""
+        self.seen = np.zeros(0, dtype=bool)
+        """The gate vetoed the move toward the obstacle's side since the last turn (it is still there)."""
         self.target = np.zeros((0, 2))
 
     @property
@@ -142,6 +144,7 @@ class Detour:
             self.hit_distance[ids[h]] = latent_distance[h]
             self.periods[ids[h]] = 0
             self.run[ids[h]] = 0
+            self.seen[ids[h]] = True  # the vetoed best move is the obstacle's side
             on |= hit
         if not on.any():
             return out
@@ -149,16 +152,24 @@ class Detour:
         heading, side = self.heading[ids[r]], self.side[ids[r]]
         toward = np.where(side > 0, CCW[heading], CW[heading])
         away = np.where(side > 0, CW[heading], CCW[heading])
-        choice = np.full(len(r), -1, dtype=np.int64)
         # turning toward the obstacle only after a straight run: where the gate sees nothing on
         # that side (a corner, or the obstacle out of range) it would otherwise circle on the spot
         may_turn = self.run[ids[r]] >= self.min_run
+        self.seen[ids[r]] |= ~free[r, toward]
+        # free toward the obstacle's side after a whole run without seeing it there: it is lost
+        # (open space), so the follower would only circle; eq. 5 decides again
+        lost = may_turn & free[r, toward] & ~self.seen[ids[r]]
+        if lost.any():
+            self.heading[ids[r[lost]]] = -1
+            r, heading, toward, away, may_turn = (v[~lost] for v in (r, heading, toward, away, may_turn))
+        choice = np.full(len(r), -1, dtype=np.int64)
         for option, allowed in ((toward, may_turn), (heading, True), (away, True), (REVERSE[heading], True)):
             take = (choice < 0) & free[r, option] & allowed
             choice[take] = option[take]
         boxed = choice < 0  # nothing free: keep the detour, the controller makes it wait
         turned = ~boxed & (choice != heading)
         self.run[ids[r]] = np.where(turned, 0, self.run[ids[r]] + 1)
+        self.seen[ids[r[turned]]] = False
         self.heading[ids[r[~boxed]]] = choice[~boxed]
         self.periods[ids[r]] += 1
         out[r, :4] = 0
@@ -175,4 +186,5 @@ class Detour:
         self.periods = np.concatenate([self.periods, np.zeros(extra, dtype=np.int64)])
         self.run = np.concatenate([self.run, np.zeros(extra, dtype=np.int64)])
         self.flip = np.concatenate([self.flip, np.zeros(extra, dtype=bool)])
+        self.seen = np.concatenate([self.seen, np.zeros(extra, dtype=bool)])
         self.target = np.concatenate([self.target, np.full((extra, 2), np.nan)])
