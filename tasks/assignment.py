@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import linear_sum_assignment
-from scipy.spatial.distance import cdist
 
 from tasks.config import ASSIGNMENTS
 
@@ -20,10 +18,14 @@ def travel_costs(
     positions: NDArray[np.float64], points: NDArray[np.float64]
 ) -> NDArray[np.float64]:
     """``cost[i, j]``: distance from agent position i to target point j (m)."""
+    from scipy.spatial.distance import cdist  # scipy on first use: the parser imports tasks for its vocabulary
+
     return cdist(np.asarray(positions, dtype=float), np.asarray(points, dtype=float))
 
 
 def _least_total(cost: NDArray[np.float64]) -> NDArray[np.intp]:
+    from scipy.optimize import linear_sum_assignment
+
     rows, cols = linear_sum_assignment(cost)
     order = np.empty(len(rows), dtype=np.intp)
     order[rows] = cols
@@ -33,6 +35,8 @@ def _least_total(cost: NDArray[np.float64]) -> NDArray[np.intp]:
 def _least_largest(cost: NDArray[np.float64]) -> NDArray[np.intp]:
     # The smallest threshold under which a perfect matching exists, by bisection over the
     # distinct costs; a matching uses only allowed edges iff the 0/1 "forbidden" cost sums to 0.
+    from scipy.optimize import linear_sum_assignment
+
     thresholds = np.unique(cost)
     lo, hi = 0, len(thresholds) - 1
     while lo < hi:
