@@ -612,6 +612,8 @@ class EpisodeResult:
             "checkpoints": self.checkpoints,
             "config": self.config.to_dict(),
             "segments": [s.as_dict(self.control_dt) for s in self.segments],
+            "start_positions": self.paths[:, 0].tolist(),
+            "final_positions": self.paths[:, -1].tolist(),
             "frames": len(self.frames),
         }
 

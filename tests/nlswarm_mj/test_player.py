@@ -101,3 +101,40 @@ def test_play_without_a_terminal_or_path_is_one_line(capsys: pytest.CaptureFixtu
     assert cli.main(["play", "form a circle around agent 0", "--sim", "kinematic"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "--path FILE" in err
+
+
+def test_keyboard_play_in_a_terminal_moves_the_player_and_quits_on_q(tmp_path: Path) -> None:
+    import os
+    import pty
+    import subprocess
+    import sys
+    import time
+
+    master, slave = pty.openpty()
+    out = tmp_path / "play.json"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "nlswarm_mj.cli", "play", "form a circle around agent 0",
+         "--keyboard", "--sim", "kinematic", "--steps", "600", "--json", str(out)],
+        stdin=slave, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    os.close(slave)
+    try:
+        deadline = time.monotonic() + 120
+        banner = ""
+        while "player keys" not in banner and time.monotonic() < deadline:
+            banner += process.stderr.readline()  # the driver is listening once it says so
+        os.write(master, b"d")  # holonomic: right, sticky
+        time.sleep(1.5)
+        os.write(master, b"q")
+        _, err = process.communicate(timeout=120)
+    finally:
+        os.close(master)
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 0, err
+    result = json.loads(out.read_text())
+    steps = result["steps"]
+    assert 5 <= steps < 600  # it quit on q, long before the budget
+    assert result["segments"][0]["player"] == 0
+    (x0, y0), (x1, y1) = result["start_positions"][0], result["final_positions"][0]
+    assert x1 - x0 >= 0.5 and abs(y1 - y0) <= 0.1  # "d" drove it right, and only right
