@@ -79,6 +79,8 @@ class RunConfig:
     """Static box obstacles."""
     spacing: float = 1.0
     """Preferred spacing of neighbouring targets (m), ``FormationConfig.spacing``."""
+    assignment: str = "optimal"
+    """How robots are matched to the formation's points (``tasks.ASSIGNMENTS``)."""
     render: bool = False
     """Render a frame per control period (for the video)."""
     render_size: tuple[int, int] = (480, 480)
@@ -99,6 +101,7 @@ class RunConfig:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise ValueError(f"{name} must be a whole number >= 1, got {value!r}")
+        self.formation_config()  # refuses an unknown assignment or a bad spacing now
         w, h = self.render_size
         if w < 2 or h < 2 or w % 2 or h % 2:
             raise ValueError(f"render_size must be two even sizes >= 2 px, got {self.render_size}")
@@ -109,14 +112,16 @@ class RunConfig:
 
     def formation_config(self) -> FormationConfig:
         """The task controller's geometry for this world."""
-        return FormationConfig(spacing=self.spacing, arena_size=self.arena_size)
+        return FormationConfig(
+            spacing=self.spacing, arena_size=self.arena_size, assignment=self.assignment
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form (in every result file)."""
         return {
             "n_agents": self.n_agents, "agent_type": self.agent_type, "sim": self.sim,
             "parser": self.parser, "gating": self.gating, "steps": self.steps, "seed": self.seed,
-            "arena_size": self.arena_size, "spacing": self.spacing,
+            "arena_size": self.arena_size, "spacing": self.spacing, "assignment": self.assignment,
             "obstacles": [[o.x, o.y, o.half_x, o.half_y] for o in self.obstacles],
         }  # fmt: skip
 
