@@ -162,3 +162,40 @@ def test_an_unknown_agent_type_is_one_line_and_exit_code_2(
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1
     assert "invalid choice: 'drone'" in err and "'mixed'" in err
+
+
+@pytest.fixture(scope="module")
+def tiny_checkpoints(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """Real but barely trained tank and bicycle controllers (seconds to learn): enough to test
+    that a mixed swarm gets one controller per type, not to test how well they steer."""
+    folder = tmp_path_factory.mktemp("tiny")
+    out = {}
+    for kind in ("tank", "bicycle"):
+        config = training.LearnConfig(agent_type=kind, sim="kinematic", n_transitions=600,
+                                      n_minibatches=40, eval_every=40, explore_agents=10,
+                                      eval_steps=10, eval_agents=3, batch_size=32)  # fmt: skip
+        out[kind] = training.save(training.learn(config, progress=False), folder / f"{kind}.st")
+    return out
+
+
+def test_a_mixed_swarm_gets_one_controller_per_agent_type(tiny_checkpoints: dict) -> None:
+    config = RunConfig(agent_type="mixed", sim="kinematic", steps=40, gating=False)
+    result = run("form a circle in the center", config, list(tiny_checkpoints.values()))
+    assert result.agent_types[:4] == ("holonomic", "tank", "bicycle", "holonomic")
+    assert result.checkpoints == {
+        "holonomic": str(training.default_checkpoint("holonomic", "kinematic")),
+        "tank": str(tiny_checkpoints["tank"]), "bicycle": str(tiny_checkpoints["bicycle"]),
+    }  # fmt: skip
+    holonomic = [i for i, kind in enumerate(result.agent_types) if kind == "holonomic"]
+    start = np.linalg.norm(result.paths[holonomic, 0] - result.targets[holonomic, -1], axis=1)
+    end = np.linalg.norm(result.paths[holonomic, -1] - result.targets[holonomic, -1], axis=1)
+    # the trained holonomic controller drove its own robots: all closer, the mean at most half
+    assert (end < start).all() and end.mean() <= 0.5 * start.mean(), (start, end)
+
+
+def test_checkpoints_must_match_the_swarm(tiny_checkpoints: dict) -> None:
+    with pytest.raises(ValueError, match="is for tank robots, but the swarm has only holonomic"):
+        run("form a circle", RunConfig(sim="kinematic", steps=1), [tiny_checkpoints["tank"]])
+    twice = [tiny_checkpoints["tank"]] * 2
+    with pytest.raises(ValueError, match="two checkpoints for tank robots"):
+        run("form a circle", RunConfig(agent_type="mixed", sim="kinematic", steps=1), twice)
