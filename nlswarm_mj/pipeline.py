@@ -12,7 +12,8 @@
 4. the parallel env steps until the formation is reached or ``config.steps`` periods have passed.
 
 "Reached": every formation robot is within one grid cell (the controller's ``cell_size``, the
-success radius of ``nlswarm evaluate``) of its target and slower than :data:`STOPPED_SPEED`.
+success radius of ``nlswarm evaluate``) of its target and stopped (:data:`STOPPED_SPEED`,
+:data:`STOPPED_TURN_RATE`).
 The object agent of "around agent K" has no target (a NaN row): its controller stops it.
 
 The pieces are reusable: :class:`Swarm` is a live episode (env, controllers, the record of paths,
@@ -44,7 +45,9 @@ from tasks import Command, Formation, FormationConfig, FormationTracker, formati
 from tasks.formation import check_object_agent
 
 STOPPED_SPEED = 0.05
-"""A robot slower than this (m/s) counts as stopped for "the formation is reached"."""
+"""A robot slower than this (m/s) counts as stopped for "the formation is reached"..."""
+STOPPED_TURN_RATE = 0.1
+"""... if it also turns slower than this (rad/s; tank and bicycle)."""
 
 AGENT_TYPE_CHOICES: tuple[str, ...] = ("holonomic", "tank", "bicycle", "mixed")
 """What ``--agent-type`` accepts: one type for the whole swarm, or ``mixed`` (cycling the three)."""
@@ -283,11 +286,8 @@ class Swarm:
         self.success_radius = max(t.config.cell_size for t in self.trained.values())
         types = np.array(self.agent_types)
         self._rows = {kind: np.flatnonzero(types == kind) for kind in self.controllers}
-        self._speed_columns = {
-            kind: [SPECS[kind].observation.index(c) for c in ("vx", "vy", "v") if c in
-                   SPECS[kind].observation]
-            for kind in self.controllers
-        }  # fmt: skip
+        self._speed_columns = {kind: _columns(kind, ("vx", "vy", "v")) for kind in self.controllers}
+        self._turn_columns = {kind: _columns(kind, ("omega",)) for kind in self.controllers}
         self.env: SwarmParallelEnv = parallel_env(
             agent_types=list(self.agent_types), backend=config.sim, arena_size=config.arena_size,
             obstacles=config.obstacles, gating=config.gating, max_cycles=10**9,
@@ -335,13 +335,15 @@ class Swarm:
         """Current (x, y) of every robot (N × 2, m)."""
         return np.stack([np.asarray(self._obs[n][:2], dtype=np.float64) for n in self.names])
 
-    def speeds(self) -> NDArray[np.float64]:
-        """Current speed of every robot (m/s)."""
-        out = np.zeros(len(self.names))
+    def stopped(self) -> NDArray[np.bool_]:
+        """Which robots are stopped: slower than :data:`STOPPED_SPEED` and, where the type turns,
+        turning slower than :data:`STOPPED_TURN_RATE`."""
+        out = np.zeros(len(self.names), dtype=bool)
         for kind, rows in self._rows.items():
-            cols = self._speed_columns[kind]
             states = np.stack([self._obs[self.names[i]] for i in rows]).astype(np.float64)
-            out[rows] = np.linalg.norm(states[:, cols], axis=1)
+            speed = np.linalg.norm(states[:, self._speed_columns[kind]], axis=1)
+            turn = np.abs(states[:, self._turn_columns[kind]]).max(axis=1, initial=0.0)
+            out[rows] = (speed < STOPPED_SPEED) & (turn < STOPPED_TURN_RATE)
         return out
 
     def set_targets(self, targets: NDArray[np.float64]) -> None:
@@ -396,6 +398,12 @@ class Swarm:
         self.env.close()
 
 
+def _columns(kind: str, names: tuple[str, ...]) -> list[int]:
+    """Indices of those of ``names`` that ``kind``'s observation has."""
+    observation = SPECS[kind].observation
+    return [observation.index(c) for c in names if c in observation]
+
+
 def hold_formation(
     swarm: Swarm,
     command: Command,
@@ -442,7 +450,7 @@ def hold_formation(
         active = np.isfinite(distances)
         tracking.append(float(distances[active].mean()) if active.any() else 0.0)
         arrived = distances[active] <= swarm.success_radius
-        if reached_at is None and arrived.all() and (swarm.speeds()[active] < STOPPED_SPEED).all():
+        if reached_at is None and arrived.all() and swarm.stopped()[active].all():
             reached_at = k
             if until_reached:
                 break
