@@ -217,6 +217,16 @@ class _KeyState:
             self.action = self.names.index(self.keys[key.lower()])
 
 
+def _keys(typed: str) -> list[str]:
+    """Split what the terminal delivered into keys: single characters and arrow sequences."""
+    keys, i = [], 0
+    while i < len(typed):
+        width = 3 if typed.startswith("\x1b[", i) else 1
+        keys.append(typed[i : i + width])
+        i += width
+    return keys
+
+
 class KeyboardDriver:
     """Keys typed in the terminal drive the robot, one control period of real time per step.
 
@@ -261,8 +271,8 @@ class KeyboardDriver:
             ready, _, _ = select.select([sys.stdin], [], [], max(wait, 0.0))
             if not ready:
                 break
-            key = os.read(sys.stdin.fileno(), 8).decode(errors="ignore")
-            self.state.press(key if key in _ARROWS else key[:1])
+            for key in _keys(os.read(sys.stdin.fileno(), 64).decode(errors="ignore")):
+                self.state.press(key)
         self._next = max(self._next, time.monotonic())
         if self.state.quit:
             raise StopIteration

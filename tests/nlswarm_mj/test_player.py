@@ -13,6 +13,7 @@ from nlswarm_mj import cli
 from nlswarm_mj.player import (
     ActionScript,
     WaypointDriver,
+    _keys,
     _KeyState,
     check_player_command,
     load_script,
@@ -73,6 +74,10 @@ def test_path_files_of_waypoints_and_of_actions(tmp_path: Path) -> None:
         load_script(tmp_path / "back.json", "holonomic")
     with pytest.raises(FileNotFoundError, match="no path file"):
         load_script(tmp_path / "none.json", "holonomic")
+
+
+def test_terminal_input_splits_into_keys_and_arrows() -> None:
+    assert _keys("dd\x1b[A\x1b[Cq") == ["d", "d", "\x1b[A", "\x1b[C", "q"]
 
 
 def test_keys_are_sticky_space_stops_q_quits() -> None:
