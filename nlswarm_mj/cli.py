@@ -431,6 +431,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"nlswarm {args.subcommand}: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `nlswarm run ... | head`: the reader left, nothing to report
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":

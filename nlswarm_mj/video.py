@@ -109,6 +109,7 @@ def _write_atomic(target: Path, frames: list[NDArray[np.uint8]], fps: float) -> 
     tmp = Path(tmp_name)
     try:
         _write(tmp, frames, fps)
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; a video is meant to be shared
         os.replace(tmp, target)
     finally:
         tmp.unlink(missing_ok=True)
