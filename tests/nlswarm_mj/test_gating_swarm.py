@@ -66,7 +66,7 @@ def test_gated_swarm_of_ten_reaches_targets_among_obstacles(trained: training.Tr
     options = dataclasses.replace(trained.controller.options, detour=True)
     result = trained.evaluate(episodes=4, seed=1, n_agents=10, max_steps=400, gating=True,
                               obstacles=OBSTACLE_LAYOUT, options=options, world=GATE)
-    # measured 95 % success, 5 % stuck, 0 contacts on these 4 episodes (10 episodes: 98 %, 2 %, 0)
+    # measured 97.5 % success, 2.5 % stuck, 0 contacts on these 4 episodes (10 episodes, seeds 1-3: 97-99 %)
     assert result.success_rate >= 0.9
     assert result.stuck_rate <= 0.1
     assert result.collisions <= 5
