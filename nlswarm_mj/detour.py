@@ -74,6 +74,7 @@ class Detour:
         self.side = np.zeros(0, dtype=np.int64)
         """+1: the obstacle is counter-clockwise of the move (left-hand wall), −1: clockwise."""
         self.hit_distance = np.zeros(0)
+        """Latent distance at the robot's closest hit since its target was set (inf = none)."""
         self.periods = np.zeros(0, dtype=np.int64)
         self.run = np.zeros(0, dtype=np.int64)
         """Periods since the last change of direction."""
@@ -119,12 +120,14 @@ class Detour:
         best = np.argmax(utilities, axis=1)
         moved_target = ~np.all(np.isclose(self.target[ids], targets), axis=1)
         self.heading[ids[moved_target]] = -1
+        self.hit_distance[ids[moved_target]] = np.inf
         self.target[ids] = targets
         on = self.heading[ids] >= 0
         # leave: the CML's choice is free again and the CML says it is closer than at the hit
         leave = on & free[rows, best] & (latent_distance < self.hit_distance[ids])
         timed_out = on & (self.periods[ids] >= self.max_periods)
         self.flip[ids[timed_out]] ^= True  # that side led nowhere: the next detour takes the other
+        self.hit_distance[ids[timed_out]] = np.inf
         leave |= timed_out
         self.heading[ids[leave]] = -1
         on &= ~leave
@@ -136,12 +139,16 @@ class Detour:
             u_right, u_left = utilities[h, right], utilities[h, left]
             go_right = u_right >= u_left - self.tie
             go_right ^= self.flip[ids[h]]
+            # hitting again no closer than before: the same obstacle, so the same side (Bug2 keeps
+            # its side; alternating sides between hits walks a robot back and forth)
+            again = latent_distance[h] >= self.hit_distance[ids[h]]
+            go_right = np.where(again, self.side[ids[h]] > 0, go_right)
             go_right = np.where(free[h, right] & free[h, left], go_right, free[h, right])
             heading = np.where(go_right, right, left)
             # moving right of p, the obstacle (at p) is counter-clockwise of the move: side +1
             self.side[ids[h]] = np.where(go_right, 1, -1)
             self.heading[ids[h]] = heading
-            self.hit_distance[ids[h]] = latent_distance[h]
+            self.hit_distance[ids[h]] = np.minimum(self.hit_distance[ids[h]], latent_distance[h])
             self.periods[ids[h]] = 0
             self.run[ids[h]] = 0
             self.seen[ids[h]] = True  # the vetoed best move is the obstacle's side
@@ -182,7 +189,7 @@ class Detour:
             return
         self.heading = np.concatenate([self.heading, np.full(extra, -1, dtype=np.int64)])
         self.side = np.concatenate([self.side, np.zeros(extra, dtype=np.int64)])
-        self.hit_distance = np.concatenate([self.hit_distance, np.zeros(extra)])
+        self.hit_distance = np.concatenate([self.hit_distance, np.full(extra, np.inf)])
         self.periods = np.concatenate([self.periods, np.zeros(extra, dtype=np.int64)])
         self.run = np.concatenate([self.run, np.zeros(extra, dtype=np.int64)])
         self.flip = np.concatenate([self.flip, np.zeros(extra, dtype=bool)])
