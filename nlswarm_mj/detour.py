@@ -12,14 +12,21 @@ ended by the CML:
 - *hit*: the CML's ungated best motion p is gated (and the robot is farther than ``min_distance``
   from its target). The robot sidesteps to the side whose eq. 5 utility is larger; when the two
   are within ``tie`` of each other, to its right (facing p), so two robots meeting head-on pass
-  each other instead of sidestepping into each other. It remembers its latent distance to the
-  goal, ‖s* − s‖, at the hit.
-- *follow*: each period it tries, in order, to turn toward the side the obstacle is on, to keep
-  its direction, to turn away, to reverse: the first move the gate permits (the right- or
+  each other instead of sidestepping into each other. A robot that hits again no closer than its
+  closest hit keeps that hit's side (Bug2 keeps its side; alternating walks it back and forth).
+  It remembers its closest latent distance to the goal at a hit, ‖s* − s‖.
+- *follow*: each period it tries, in order, to turn toward the side the obstacle is on (only
+  after ``min_run`` periods straight, else it circles on the spot where the gate sees nothing), to
+  keep its direction, to turn away, to reverse: the first move the gate permits (the right- or
   left-hand rule on a 4-neighbour lattice), so it hugs the obstacle at the gate's clearance.
 - *leave*: the CML's best motion is permitted again and its latent distance to the goal is below
-  the hit's (the Bug2 rule, with the CML's own distance instead of a Euclidean one), or the
-  detour has lasted ``max_periods``. Then eq. 5 decides again.
+  the hit's (the Bug2 rule, with the CML's own distance instead of a Euclidean one); or the
+  obstacle is lost (the move toward its side stayed free for a whole run: open space); or the
+  detour has lasted ``max_periods`` (the next one then takes the other side). Then eq. 5 decides
+  again.
+
+Measured (bench/results/gating.md): with a 60° gate cone and 0.35 m clearance, 10 robots among
+four boxes reach 98–99 % of their targets on both simulators, 1–2 % stuck, ~0 contacts.
 
 The follower only narrows the mask the CML plans under to one move; the gate and the planner are
 unchanged, so a robot that never meets a vetoed best action behaves exactly as without it.
