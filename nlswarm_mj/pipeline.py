@@ -24,6 +24,7 @@ out, optionally with one robot driven from outside (player mode, :mod:`nlswarm_m
 
 from __future__ import annotations
 
+import math
 import os
 import time
 from collections.abc import Callable, Sequence
@@ -72,6 +73,13 @@ class RunConfig:
     """The ``nlp.parse`` backend (``nlp.BACKENDS``)."""
     gating: bool = True
     """Lidar gating of the actions (the source paper's winner-take-all with a mask)."""
+    clearance: float = 0.35
+    """Gating: free gap (m) wanted ahead of a robot's hull. Tighter than the env's 0.5 m default,
+    with a wider cone below: with 8 rays, a ±45° cone often covers only two of them and a box
+    corner or a robot 30–40° off the path slips between (contacts); ±60° always covers three, and
+    0.35 m keeps the gaps beside robots parked at their targets open (bench/results/gating.md)."""
+    gate_cone_deg: float = 60.0
+    """Gating: half-angle (degrees) of the rays that cover a direction of motion."""
     steps: int = 600
     """Most control periods per formation (``control_dt`` = 0.1 s each)."""
     seed: int = 0
@@ -123,7 +131,8 @@ class RunConfig:
         """JSON-ready form (in every result file)."""
         return {
             "n_agents": self.n_agents, "agent_type": self.agent_type, "sim": self.sim,
-            "parser": self.parser, "gating": self.gating, "steps": self.steps, "seed": self.seed,
+            "parser": self.parser, "gating": self.gating, "clearance": self.clearance,
+            "gate_cone_deg": self.gate_cone_deg, "steps": self.steps, "seed": self.seed,
             "arena_size": self.arena_size, "spacing": self.spacing, "assignment": self.assignment,
             "obstacles": [[o.x, o.y, o.half_x, o.half_y] for o in self.obstacles],
         }  # fmt: skip
@@ -291,6 +300,7 @@ class Swarm:
         self.env: SwarmParallelEnv = parallel_env(
             agent_types=list(self.agent_types), backend=config.sim, arena_size=config.arena_size,
             obstacles=config.obstacles, gating=config.gating, max_cycles=10**9,
+            clearance=config.clearance, gate_cone=math.radians(config.gate_cone_deg),
             render_mode="rgb_array" if config.render else None,
             render_width=config.render_size[0], render_height=config.render_size[1],
             trails=config.render,
