@@ -10,7 +10,8 @@ trained CML; a row that changes the coding, the observation code or the lattice 
 (from the same exploration where the lattice is the same). Figures are those of
 ``nlswarm_mj.evaluation``: success (final distance <= one 0.5 m cell), path-length ratio (node hops
 until first entering the goal cell / BFS hops on the graph the exploration revealed; successful
-robots), stuck rate, collisions. Writes ``<out>.json`` and ``<out>.md`` (a markdown table).
+robots), stuck rate, collisions. Writes ``<out>.json`` and ``<out>.md`` (a markdown table); rows of
+other types or simulators already in ``<out>.json`` are kept, so simulators can be run one at a time.
 """
 
 from __future__ import annotations
@@ -38,8 +39,10 @@ class Step:
     """One row: what changed, the training settings and the planner options."""
 
     label: str
-    learn: dict = field(default_factory=dict)
-    planner: PlannerOptions = field(default_factory=PlannerOptions)
+    learn: dict | None = field(default_factory=dict)
+    """Training settings over ``TRAIN``; None = the shipped default checkpoint, as it is."""
+    planner: PlannerOptions | None = field(default_factory=PlannerOptions)
+    """Planner options; None = the checkpoint's own."""
 
 
 PAPER = PlannerOptions(goal="paper")
@@ -64,20 +67,29 @@ def steps(agent_type: str) -> list[Step]:
     ]
     if agent_type == "tank":
         aligned = PlannerOptions(goal="nearest", lookahead=3, approach=True, align=True, **HOLD)
-        rows += [
-            Step("+ aligned turns and drives", factored, aligned),
-            Step("+ 4 heading bins, aligned exploration (shipped)", {**factored, "n_headings": 4, "explore_align": True},
-                 aligned),
-        ]
+        rows += [Step("+ aligned turns and drives", factored, aligned),
+                 Step("shipped: + 4 heading bins, aligned exploration", None, None)]
+    else:
+        rows += [Step("shipped checkpoint", None, None)]
     return rows
 
 
-def run(agent_type: str, sim: str, episodes: int, agents: int) -> list[dict]:
-    """Every row of ``steps(agent_type)`` on ``sim``; one dict of figures per row."""
+def run(agent_type: str, sim: str, episodes: int, agents: int, only: list[int] | None = None) -> list[dict]:
+    """The rows of ``steps(agent_type)`` on ``sim`` (those numbered in ``only``, all when None)."""
     rows: list[dict] = []
     explored: dict[tuple, object] = {}
     trained: dict[tuple, training.Trained] = {}
-    for step in steps(agent_type):
+    for number, step in enumerate(steps(agent_type)):
+        if only is not None and number not in only:
+            continue
+        if step.learn is None:
+            shipped = training.load_default(agent_type, sim)
+            result = shipped.evaluate(episodes=episodes, seed=0, n_agents=agents, max_steps=400)
+            rows.append({"agent_type": agent_type, "sim": sim, "step": step.label, "learn": shipped.config.to_dict(),
+                         "planner": vars(shipped.controller.options), "train_s": None, **result.as_dict()})
+            print(f"{agent_type:8s} {sim:9s} {step.label[:60]:60s} success {100 * result.success_rate:5.1f} %  "
+                  f"ratio {_ratio(result.path_length_ratio)}", flush=True)
+            continue
         settings = {**TRAIN, **step.learn}
         config = training.LearnConfig(agent_type=agent_type, sim=sim, seed=0, planner=step.planner, **settings)
         key = tuple(sorted(settings.items()))
@@ -122,11 +134,18 @@ def main() -> None:
     parser.add_argument("--sims", nargs="+", default=["kinematic", "mujoco"], choices=["kinematic", "mujoco"])
     parser.add_argument("--episodes", type=int, default=10)
     parser.add_argument("--agents", type=int, default=10)
+    parser.add_argument("--rows", type=int, nargs="+", help="row numbers to run (default all; 0 = the paper's CML)")
     parser.add_argument("--out", default="bench/results/issue6-table", help="path prefix of the .json and .md written")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    rows = [row for t in args.types for s in args.sims for row in run(t, s, args.episodes, args.agents)]
+    rows = [row for t in args.types for s in args.sims for row in run(t, s, args.episodes, args.agents, args.rows)]
     out = Path(args.out)
+    done = {(r["agent_type"], r["sim"]) for r in rows}
+    if out.with_suffix(".json").is_file():  # keep the other types/simulators of an earlier run
+        rows = [r for r in json.loads(out.with_suffix(".json").read_text())["rows"]
+                if (r["agent_type"], r["sim"]) not in done] + rows
+    order = {(t, s): i for i, (t, s) in enumerate((t, s) for t in ("tank", "bicycle") for s in ("kinematic", "mujoco"))}
+    rows.sort(key=lambda r: order[(r["agent_type"], r["sim"])])  # stable: row order kept
     out.with_suffix(".json").write_text(json.dumps({"rows": rows}, indent=2) + "\n")
     out.with_suffix(".md").write_text(markdown(rows))
     print(markdown(rows))
