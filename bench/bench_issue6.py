@@ -51,6 +51,7 @@ HOLD = dict(hold=True, revisit_memory=8)
 
 def steps(agent_type: str) -> list[Step]:
     """The rows for one robot type, cumulative: each adds one change to the row before it."""
+    k = 3 if agent_type == "tank" else 2  # bicycle: 48 heading codes make 3-step sequences slow, 2 did as well
     onehot = {"coding": "plain", "observation": "onehot", "n_headings": 8, "dim": 512}
     heading = {**onehot, "coding": "heading"}
     factored = {**heading, "observation": "factored", "dim": 256}
@@ -58,19 +59,19 @@ def steps(agent_type: str) -> list[Step]:
         Step("plain CML as the paper built it (plain codes, one-hot, goal 'paper', greedy)", onehot, PAPER),
         Step("+ heading-conditioned codes", heading, PAPER),
         Step("+ goal 'cell' (mean of the target cell's headings)", heading, replace(PAPER, goal="cell")),
-        Step("+ 3-step latent lookahead", heading, PlannerOptions(goal="cell", lookahead=3)),
-        Step("+ goal 'nearest' (goal set, nearest member)", heading, PlannerOptions(goal="nearest", lookahead=3)),
-        Step("+ factored population-coded observation", factored, PlannerOptions(goal="nearest", lookahead=3)),
-        Step("+ hold per node, revisit memory 8", factored, PlannerOptions(goal="nearest", lookahead=3, **HOLD)),
+        Step(f"+ {k}-step latent lookahead", heading, PlannerOptions(goal="cell", lookahead=k)),
+        Step("+ goal 'nearest' (goal set, nearest member)", heading, PlannerOptions(goal="nearest", lookahead=k)),
+        Step("+ factored population-coded observation", factored, PlannerOptions(goal="nearest", lookahead=k)),
+        Step("+ hold per node, revisit memory 8", factored, PlannerOptions(goal="nearest", lookahead=k, **HOLD)),
         Step("+ approach inside the goal cell", factored,
-             PlannerOptions(goal="nearest", lookahead=3, approach=True, **HOLD)),
+             PlannerOptions(goal="nearest", lookahead=k, approach=True, **HOLD)),
     ]
     if agent_type == "tank":
-        aligned = PlannerOptions(goal="nearest", lookahead=3, approach=True, align=True, **HOLD)
+        aligned = PlannerOptions(goal="nearest", lookahead=k, approach=True, align=True, **HOLD)
         rows += [Step("+ aligned turns and drives", factored, aligned),
                  Step("shipped: + 4 heading bins, aligned exploration", None, None)]
     else:
-        rows += [Step("shipped checkpoint", None, None)]
+        rows += [Step("shipped checkpoint (one-hot heading codes, lookahead 2, hold, revisit 8)", None, None)]
     return rows
 
 
