@@ -83,3 +83,33 @@ def test_node_hold_keeps_an_action_until_the_node_changes_and_aligns_turns() -> 
     # a mask that forbids the held action forces a decision
     masked = np.array([[1, 1, 0, 1, 1]])
     assert hold.due(np.array([8]), np.array([[0.0, 0.0, 0.5]]), targets, masked).tolist() == [True]
+
+
+def test_aligned_exploration_records_clean_drives_and_turns() -> None:
+    from nlswarm_mj.action_coding import ActionCoding
+    from nlswarm_mj.env import parallel_env
+    from nlswarm_mj.exploration import explore
+
+    disc = Discretiser("tank", 4.0, 0.5, n_headings=4)
+    env = parallel_env(agent_types="tank", backend="kinematic", arena_size=4.0, n_agents=4, gating=False)
+    data = explore(env, ActionCoding("heading", disc), 600, seed=3, align=True)
+    env.close()
+    assert len(data) == 600 and (data.nodes != data.next_nodes).all()
+    heading = lambda nodes: nodes % disc.n_headings  # noqa: E731
+    cell = lambda nodes: nodes // disc.n_headings  # noqa: E731
+    drive = data.actions <= 1  # forward, backward: started from a bin centre, they keep the heading bin
+    assert (heading(data.nodes[drive]) == heading(data.next_nodes[drive])).all()
+    turn = ~drive  # turns in place keep the cell, unless a neighbour pushed the robot meanwhile
+    assert (cell(data.nodes[turn]) == cell(data.next_nodes[turn])).mean() > 0.95
+
+
+def test_a_robot_entering_its_goal_cell_coasts_while_it_closes_in() -> None:
+    hold = NodeHold(n_headings=4)
+    targets = np.array([[0.3, 0.0]])
+    hold.due(np.array([1]), np.array([[-0.5, 0.0, 0.0]]), targets, None)
+    hold.record(np.array([0]), np.array([1]), np.array([0]), targets)
+    arrived = np.array([True])
+    hold.due(np.array([2]), np.array([[0.0, 0.0, 0.0]]), targets, None)
+    assert hold.coasting(np.array([[0.0, 0.0, 0.0]]), targets, arrived).tolist() == [True]  # 0.5 -> 0.3 m
+    assert hold.coasting(np.array([[0.2, 0.0, 0.0]]), targets, arrived).tolist() == [True]  # 0.3 -> 0.1 m
+    assert hold.coasting(np.array([[0.4, 0.0, 0.0]]), targets, arrived).tolist() == [False]  # passed it
