@@ -33,7 +33,8 @@ import numpy as np
 from nlswarm_mj.agents import AGENT_TYPES
 from nlswarm_mj.backends import BACKENDS
 from nlswarm_mj.figures import check_figure_path, save_figure
-from nlswarm_mj.pipeline import EpisodeResult, RunConfig, run_commands
+from nlswarm_mj import training
+from nlswarm_mj.pipeline import EpisodeResult, RoomNotReached, RunConfig, run_commands
 from nlswarm_mj.sequence import parse_sequence
 
 COMMANDS: tuple[str, ...] = (
@@ -94,23 +95,39 @@ class Row:
     per_episode: list[dict[str, Any]] = field(default_factory=list)
 
 
-def _row(kind: str, sim: str, results: Sequence[EpisodeResult]) -> Row:
-    distances = np.concatenate([r.last.final_distances for r in results])
+@dataclass(frozen=True)
+class FailedEpisode:
+    """An episode that ended before its formation was laid out (the object agent found no room)."""
+
+    text: str
+    seed: int
+    robots: int
+    """Formation robots that therefore did not reach a target."""
+    reason: str
+
+
+def _row(kind: str, sim: str, checkpoint: str, outcomes: Sequence[EpisodeResult | FailedEpisode]) -> Row:
+    results = [r for r in outcomes if isinstance(r, EpisodeResult)]
+    failed = [r for r in outcomes if isinstance(r, FailedEpisode)]
+    distances = np.concatenate([r.last.final_distances for r in results]) if results else np.zeros(0)
     distances = distances[np.isfinite(distances)]
-    arrived = distances <= results[0].last.success_radius
+    arrived = distances <= results[0].last.success_radius if results else np.zeros(0, dtype=bool)
     times = [r.last.reached_at * r.control_dt for r in results if r.last.reached]
+    robots = len(distances) + sum(f.robots for f in failed)
     return Row(
-        agent_type=kind, sim=sim, checkpoint=results[0].checkpoints[kind], episodes=len(results),
-        success_rate=float(arrived.mean()), reached_rate=float(np.mean([r.last.reached
-                                                                           for r in results])),
-        mean_final_distance=float(distances.mean()),
+        agent_type=kind, sim=sim, checkpoint=checkpoint, episodes=len(outcomes),
+        success_rate=float(arrived.sum() / robots) if robots else 0.0,
+        reached_rate=float(sum(r.last.reached for r in results) / len(outcomes)),
+        mean_final_distance=float(distances.mean()) if len(distances) else float("nan"),
         mean_time_to_formation_s=float(np.mean(times)) if times else None,
         collisions_per_episode=float(np.mean([r.collisions for r in results])),
         wall_s_per_episode=float(np.mean([r.wall_s for r in results])),
         per_episode=[{"text": r.text, "seed": r.config.seed, "success_rate": r.last.success_rate,
                       "mean_final_distance": r.last.mean_final_distance, "reached": r.last.reached,
                       "steps": r.steps, "collisions": r.collisions, "wall_s": r.wall_s}
-                     for r in results],
+                     for r in results]
+                    + [{"text": f.text, "seed": f.seed, "success_rate": 0.0, "reached": False,
+                        "error": f.reason} for f in failed],
     )  # fmt: skip
 
 
@@ -141,9 +158,13 @@ def compare(
                 k = e % len(commands)
                 run = RunConfig(n_agents=config.n_agents, agent_type=kind, sim=sim,
                                 gating=config.gating, steps=config.steps, seed=e)  # fmt: skip
-                results.append(run_commands(config.commands[k], commands[k], run,
-                                            [given] if given else ()))  # fmt: skip
-            rows.append(_row(kind, sim, results))
+                try:
+                    results.append(run_commands(config.commands[k], commands[k], run,
+                                                [given] if given else ()))  # fmt: skip
+                except RoomNotReached as failure:  # a controller failure, counted, not a user error
+                    results.append(FailedEpisode(config.commands[k], e, config.n_agents - 1, str(failure)))
+            checkpoint = str(given or training.default_checkpoint(kind, sim))
+            rows.append(_row(kind, sim, checkpoint, results))
             if progress is not None:
                 row = rows[-1]
                 progress(f"{kind} on {sim}: success {100 * row.success_rate:.1f} %, "

@@ -45,6 +45,10 @@ from nlswarm_mj.env import SwarmParallelEnv, parallel_env
 from tasks import Command, Formation, FormationConfig, FormationTracker, formation_targets
 from tasks.formation import check_object_agent
 
+class RoomNotReached(ValueError):
+    """The object agent could not drive to where its formation fits: the episode failed there."""
+
+
 STOPPED_SPEED = 0.05
 """A robot slower than this (m/s) counts as stopped for "the formation is reached"..."""
 STOPPED_TURN_RATE = 0.1
@@ -568,7 +572,7 @@ def _make_room(swarm: Swarm, command: Command, max_steps: int) -> tuple[int, int
     here = swarm.positions()
     if _fit_scale(command, here, config, agent, here[agent]) > 0:
         return collisions, budget
-    raise ValueError(
+    raise RoomNotReached(
         f"{command.shape} {command.preposition.replace('_', ' ')} {command.object}: agent "
         f"{agent} is too close to a wall for it and did not reach ({point[0]:.2f}, "
         f"{point[1]:.2f}) m, where it would fit, in {budget} periods"

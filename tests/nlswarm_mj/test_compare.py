@@ -54,3 +54,12 @@ def test_compare_refuses_unknown_names() -> None:
         CompareConfig(sims=("bullet",))
     with pytest.raises(ValueError, match="unknown agent type 'drone'"):
         CompareConfig(agent_types=("drone",))
+
+
+def test_an_episode_whose_object_found_no_room_counts_as_failed_robots():
+    from nlswarm_mj.compare import FailedEpisode, _row
+
+    row = _row("tank", "mujoco", "ckpt", [FailedEpisode("circle around agent 1", 3, 9, "no room")])
+    assert row.episodes == 1 and row.success_rate == 0.0 and row.reached_rate == 0.0
+    assert row.per_episode == [{"text": "circle around agent 1", "seed": 3, "success_rate": 0.0,
+                                "reached": False, "error": "no room"}]  # fmt: skip
