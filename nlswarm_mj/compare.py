@@ -120,8 +120,8 @@ def _row(kind: str, sim: str, checkpoint: str, outcomes: Sequence[EpisodeResult 
         reached_rate=float(sum(r.last.reached for r in results) / len(outcomes)),
         mean_final_distance=float(distances.mean()) if len(distances) else float("nan"),
         mean_time_to_formation_s=float(np.mean(times)) if times else None,
-        collisions_per_episode=float(np.mean([r.collisions for r in results])),
-        wall_s_per_episode=float(np.mean([r.wall_s for r in results])),
+        collisions_per_episode=float(np.mean([r.collisions for r in results])) if results else 0.0,
+        wall_s_per_episode=float(np.mean([r.wall_s for r in results])) if results else 0.0,
         per_episode=[{"text": r.text, "seed": r.config.seed, "success_rate": r.last.success_rate,
                       "mean_final_distance": r.last.mean_final_distance, "reached": r.last.reached,
                       "steps": r.steps, "collisions": r.collisions, "wall_s": r.wall_s}
