@@ -94,10 +94,7 @@ def _load_trained(args: argparse.Namespace):
         trained = training.load(args.checkpoint)
     else:
         trained = training.load_default(args.agent_type, args.sim)
-    options = _planner_options(args, trained.controller.options)
-    if options != trained.controller.options:
-        trained = training.load(args.checkpoint or training.default_checkpoint(args.agent_type, args.sim), options)
-    return trained
+    return trained.with_options(_planner_options(args, trained.controller.options))
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:

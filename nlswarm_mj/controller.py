@@ -170,8 +170,7 @@ class CMLController:
             cells = nodes // self._per_cell
         else:
             cells, weights = self._cells(padded)[:, None], np.ones((len(targets), 1))
-        sets = cells[:, :, None] * self._per_cell + np.arange(self._per_cell)[None, None, :]  # B × k × per_cell
-        every = self.model.W_q[:, torch.as_tensor(sets.reshape(-1))].T.reshape(*sets.shape, -1)
+        every = self._embeddings(self._cell_nodes(cells))  # B × k × per_cell × dim
         w = torch.as_tensor(weights, dtype=every.dtype)
         if self.options.goal == "nearest":  # a goal set (B, per_cell, dim): any heading, scored by the nearest
             return (every * w[:, :, None, None]).sum(dim=1)
@@ -182,13 +181,20 @@ class CMLController:
         if self.options.readout == "cell":
             return self.model.embed(self.discretiser.nodes(states))
         nodes, weights = self.discretiser.soft_nodes(states)
-        every = self.model.W_q[:, torch.as_tensor(nodes.reshape(-1))].T.reshape(*nodes.shape, -1)
+        every = self._embeddings(nodes)
         return (every * torch.as_tensor(weights, dtype=every.dtype)[:, :, None]).sum(dim=1)
 
     def goal_nodes(self, targets: ArrayLike) -> NDArray[np.int64]:
         """Every node of each target's cell, (B, n_headings * n_steer): the goal sets of the BFS reference."""
-        cells = self._cells(np.atleast_2d(np.asarray(targets, dtype=np.float64)))
-        return cells[:, None] * self._per_cell + np.arange(self._per_cell)[None, :]
+        return self._cell_nodes(self._cells(np.atleast_2d(np.asarray(targets, dtype=np.float64))))
+
+    def _cell_nodes(self, cells: NDArray[np.int64]) -> NDArray[np.int64]:
+        """Every node (all heading and steering bins) of each position cell: shape cells.shape + (per_cell,)."""
+        return cells[..., None] * self._per_cell + np.arange(self._per_cell)
+
+    def _embeddings(self, nodes: NDArray[np.int64]) -> torch.Tensor:
+        """Columns of W_q for an array of nodes: shape nodes.shape + (dim,)."""
+        return self.model.W_q[:, torch.as_tensor(nodes.reshape(-1))].T.reshape(*nodes.shape, -1)
 
     def act(
         self,

@@ -12,7 +12,7 @@ rebuild the same world, discretiser, coding and planner.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -149,6 +149,13 @@ class Trained:
     transitions: int = 0
     explore_steps: int = 0
 
+    def with_options(self, options: PlannerOptions) -> Trained:
+        """The same trained map planning with other options (no file is read again)."""
+        c = self.controller
+        if options == c.options:
+            return self
+        return replace(self, controller=CMLController(c.model, c.coding, options, c.planner_successors))
+
     def evaluate(self, *, episodes: int, seed: int, n_agents: int = 10, max_steps: int = 400,
                  gating: bool = False, obstacles: tuple | None = (), options: PlannerOptions | None = None,
                  world: dict[str, Any] | None = None):
@@ -157,9 +164,7 @@ class Trained:
         ``obstacles=None`` evaluates among the obstacles it was trained with (``LearnConfig.obstacles``);
         ``world`` adds env arguments, e.g. the gate's ``clearance`` and ``gate_cone``.
         """
-        controller = self.controller
-        if options is not None and options != controller.options:
-            controller = CMLController(controller.model, controller.coding, options, controller.planner_successors)
+        controller = self.controller if options is None else self.with_options(options).controller
         cfg = self.config
         extra, world = world, cfg.env_kwargs()
         if obstacles is not None:
