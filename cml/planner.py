@@ -30,24 +30,33 @@ from cml.model import CognitiveMapLearner, GoalLike, winner_take_all
 
 
 def action_successors(
-    nodes: ArrayLike, actions: ArrayLike, next_nodes: ArrayLike, n_actions: int
+    nodes: ArrayLike, actions: ArrayLike, next_nodes: ArrayLike, n_actions: int, min_fraction: float = 0.0
 ) -> NDArray[np.bool_]:
     """Which action codes were seen to be usable right after which, learned from transitions.
 
-    ``follows[a, b]`` is True when some transition with action a ended at a node from which action
-    b was taken in the data. For heading-conditioned codes this recovers "after a turn, the next
-    heading's codes", so lookahead does not imagine impossible sequences.
+    ``follows[a, b]`` is True when at least ``min_fraction`` of the transitions with action a
+    (and at least one) ended at a node from which action b was taken in the data. For
+    heading-conditioned codes this recovers "after a turn, the next heading's codes", so lookahead
+    does not imagine impossible sequences. Physics makes rare outcomes (a drive that slips into the
+    next heading bin); with ``min_fraction`` = 0 each of them lets lookahead imagine a free turn,
+    so noisy data needs a threshold (e.g. 0.05).
 
     Returns:
         bool array (n_actions, n_actions).
+
+    Raises:
+        ValueError: min_fraction outside [0, 1).
     """
+    if not 0.0 <= min_fraction < 1.0:
+        raise ValueError(f"min_fraction must be in [0, 1), got {min_fraction!r}")
     n, a, m = (np.asarray(v, dtype=np.int64).ravel() for v in (nodes, actions, next_nodes))
     n_nodes = int(max(n.max(initial=0), m.max(initial=0))) + 1
     used_at = np.zeros((n_nodes, n_actions), dtype=bool)
     used_at[n, a] = True
-    follows = np.zeros((n_actions, n_actions), dtype=bool)
-    np.logical_or.at(follows, a, used_at[m])
-    return follows
+    counts = np.zeros((n_actions, n_actions), dtype=np.int64)
+    np.add.at(counts, a, used_at[m].astype(np.int64))
+    taken = np.bincount(a, minlength=n_actions)[:, None]
+    return (counts > 0) & (counts >= min_fraction * taken)
 
 
 class Planner:

@@ -52,7 +52,7 @@ def _planner_options(args: argparse.Namespace, base):
         from nlswarm_mj.controller import PlannerOptions
 
         base = PlannerOptions()  # every option at its default: the source paper's planner
-    keys = ("lookahead", "revisit_memory", "goal", "readout", "arrive_radius", "unstick", "hold", "align", "detour", "approach")
+    keys = ("lookahead", "revisit_memory", "goal", "readout", "arrive_radius", "unstick", "hold", "align", "detour", "approach", "commit")
     changes = {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
     return replace(base, **changes)
 
@@ -65,7 +65,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
     config = training.LearnConfig(agent_type=args.agent_type, sim=args.sim, seed=args.seed, coding=args.coding,
                                   n_transitions=args.transitions, n_minibatches=args.minibatches,
                                   n_headings=args.headings, planner=planner,
-                                  **{k: getattr(args, k) for k in ("observation", "batch_size", "lr", "dim", "eval_every", "explore_align")
+                                  **{k: getattr(args, k) for k in ("observation", "batch_size", "lr", "dim", "eval_every", "explore_align", "warm_start")
                                      if getattr(args, k, None) is not None},
                                   obstacles=OBSTACLE_LAYOUT if args.obstacles else ())
     out = Path(args.out) if args.out else training.default_checkpoint(args.agent_type, args.sim)
@@ -271,6 +271,8 @@ def _add_planner_flags(p: argparse.ArgumentParser) -> None:
                    help="with --hold: hold a turn in place until the heading reaches a bin centre")
     p.add_argument("--approach", action=argparse.BooleanOptionalAction, default=None,
                    help="with --hold: a robot entering its goal cell keeps driving while it closes in")
+    p.add_argument("--commit", action=argparse.BooleanOptionalAction, default=None,
+                   help="with --hold: keep a drive at the next node while it still closes in on the goal (no zig-zag)")
     p.add_argument("--readout", choices=("cell", "interpolated"), help="observation code: one-hot cell (the paper) or bilinear population code")
     p.add_argument("--paper-planner", dest="paper_planner", action="store_true",
                    help="plan as the source paper did (greedy, one-hot cell read-out, no unsticking), whatever the checkpoint says")
@@ -311,6 +313,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--eval-every", dest="eval_every", type=int, help="minibatches between training-time evaluations")
     p.add_argument("--explore-align", dest="explore_align", action="store_true", default=None,
                    help="explore with aligned turns and drives (tank), as an aligned controller acts")
+    p.add_argument("--warm-start", dest="warm_start", metavar="PATH",
+                   help="start from this checkpoint's weights (same type, lattice, coding, observation, dim), e.g. fine-tune a kinematic map on mujoco")
     p.add_argument("--obstacles", action="store_true",
                    help="explore and learn among the box obstacles of OBSTACLE_LAYOUT (the map bends around them)")
     _add_planner_flags(p)

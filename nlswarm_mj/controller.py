@@ -54,7 +54,7 @@ STALL_MOVE = 0.02
 STALL_TURN = 0.05
 """Heading change (rad) in one period below which a commanded motion counts as blocked."""
 
-GOALS: tuple[str, ...] = ("cell", "paper", "nearest")
+GOALS: tuple[str, ...] = ("cell", "paper", "nearest", "bearing")
 READOUTS: tuple[str, ...] = ("cell", "interpolated")
 
 
@@ -79,6 +79,11 @@ class PlannerOptions:
     """With ``hold``: a turn in place is held until the heading reaches a bin centre."""
     approach: bool = False
     """With ``hold``: a robot entering its goal cell keeps driving while it closes in on the target."""
+    commit: bool = False
+    """With ``hold``: at a new node a robot keeps the drive it holds while that drive still closes
+    in on the goal in latent space (−‖s* − (s + W_v a)‖ > −‖s* − s‖, eq. 2); it turns only where
+    driving on stops paying. Euclidean latent distance alone makes a tank zig-zag: turning to the
+    axis with the larger offset always looks better, and every turn costs a step."""
     unstick: int = 0
     """Periods for which a motion that left the robot where it was stays ruled out at that node (0 = off)."""
     detour: bool = False
@@ -159,9 +164,13 @@ class CMLController:
 
     def goal_states(self, states: NDArray[np.float64], targets: NDArray[np.float64]) -> torch.Tensor:
         """s* of each robot (B, dim) for its target (x, y)."""
-        if self.options.goal == "paper":
+        if self.options.goal in ("paper", "bearing"):
             masked = np.array(states, dtype=np.float64, copy=True)
-            masked[:, :2] = targets
+            masked[:, :2] = targets[:, :2]
+            if self.options.goal == "bearing":
+                far = self._cells(states) != self._cells(targets)
+                dx, dy = (targets[:, :2] - states[:, :2]).T
+                masked[far, 2] = np.arctan2(dy, dx)[far]
             return self.latent_states(masked)
         padded = np.zeros((len(targets), 4))
         padded[:, :2] = targets[:, :2]
@@ -229,6 +238,8 @@ class CMLController:
             coast = self.hold.coasting(s, t, arrived) if self.options.approach else np.zeros(len(s), dtype=bool)
             self.hold.release(~active & ~coast)
             actions[coast] = self.hold.held()[coast]
+        if self.hold is not None and self.options.commit and active.any():
+            due &= ~self._committed(active & due, nodes, s, t, action_mask)
         if not active.any():
             return actions
         stuck = self._stalled(s, nodes)
@@ -273,6 +284,29 @@ class CMLController:
         if self.options.unstick:
             self._previous = (s.copy(), nodes, actions.copy())
         return actions
+
+    def _committed(self, asking: NDArray[np.bool_], nodes: NDArray[np.int64], states: NDArray[np.float64],
+                   targets: NDArray[np.float64], action_mask: ArrayLike | None) -> NDArray[np.bool_]:
+        """Robots (of ``asking``) that keep their held drive at their new node (``options.commit``)."""
+        held = self.hold.held()
+        keep = asking & np.isin(held, self.hold.drives) & (nodes != self.hold.node()) & (self.hold.node() >= 0)
+        if action_mask is not None:
+            keep &= np.asarray(action_mask)[np.arange(len(held)), held] != 0
+        rows = np.flatnonzero(keep)
+        if len(rows) == 0:
+            return keep
+        goals = self.goal_states(states[rows], targets[rows])
+        if goals.ndim == 2:
+            goals = goals[:, None, :]
+        r = goals - self.latent_states(states[rows])[:, None, :]  # (k, G, dim)
+        v = self.model.W_v[:, torch.as_tensor(self.coding.codes(nodes[rows], held[rows]))].T  # (k, dim)
+        before = (r * r).sum(dim=2).amin(dim=1)
+        after = ((r - v[:, None, :]) ** 2).sum(dim=2).amin(dim=1)
+        closes_in = (after < before).numpy()
+        keep[rows[~closes_in]] = False
+        kept = rows[closes_in]
+        self.hold.record(kept, nodes[kept], held[kept], targets[kept], states[kept], age=False)
+        return keep
 
     def _stalled(self, states: NDArray[np.float64], nodes: NDArray[np.int64]) -> NDArray[np.bool_] | None:
         """Per robot, the motions ruled out at its node by the unsticking memory (None when off)."""

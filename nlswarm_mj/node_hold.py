@@ -122,9 +122,15 @@ class NodeHold:
         """The action each robot holds (B,)."""
         return self._action.copy()
 
+    def node(self) -> NDArray[np.int64]:
+        """The node at which each robot's hold began (−1 = none)."""
+        return self._node.copy()
+
     def record(self, rows: NDArray[np.int64], nodes: NDArray[np.int64], actions: NDArray[np.int64],
-               targets: NDArray[np.float64], states: NDArray[np.float64] | None = None) -> NDArray[np.int64]:
-        """Start holding ``actions`` for robots ``rows`` at ``nodes``; every robot's hold ages one period.
+               targets: NDArray[np.float64], states: NDArray[np.float64] | None = None,
+               age: bool = True) -> NDArray[np.int64]:
+        """Start holding ``actions`` for robots ``rows`` at ``nodes``; every robot's hold ages one period
+        (``age=False``: only restart these holds, e.g. a drive kept on at a new node).
 
         Returns:
             the actions to send now: ``actions``, except a drive from an off-centre heading
@@ -140,7 +146,8 @@ class NodeHold:
         self._action[rows] = actions
         self._periods[rows] = 0
         self._target[rows] = targets[:, :2]
-        self._periods += 1
+        if age:
+            self._periods += 1
         return actions
 
     def _offset(self, states: NDArray[np.float64]) -> NDArray[np.float64]:

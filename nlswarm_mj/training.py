@@ -99,6 +99,16 @@ class LearnConfig:
     (empty = the paper's open arena). Exploration then reveals no edges through them, so the
     learned map bends around them; the checkpoint's own evaluations use the same world."""
 
+    successor_fraction: float = 0.05
+    """Share of a code's transitions that must end where another code was used for lookahead to let
+    that code follow it (``cml.action_successors``): rare physical slips (a drive that ends one
+    heading bin over) otherwise let lookahead imagine free turns (MuJoCo tanks: 97 % / ratio 1.74
+    with every seen successor, 100 % / 1.29 with this threshold)."""
+    warm_start: str | None = None
+    """A controller checkpoint whose weights the CML starts from instead of random ones (same
+    agent type, lattice, coding, observation code and dim), e.g. a map learned on the kinematic
+    baseline fine-tuned on MuJoCo experience. None = the paper's random initialisation."""
+
     def __post_init__(self) -> None:
         if self.agent_type not in AGENT_TYPES:
             raise ValueError(f"unknown agent type {self.agent_type!r}; allowed: {', '.join(AGENT_TYPES)}")
@@ -200,11 +210,12 @@ def learn(config: LearnConfig, progress: bool = True, transitions: Transitions |
     """
     disc = config.discretiser()
     coding = ActionCoding(config.coding, disc)
+    start_weights = _warm_start_weights(config) if config.warm_start else None  # refused before exploring
     data = explore_for(config, progress) if transitions is None else transitions
     codes = coding.codes(data.nodes, data.actions)
     buffer = ReplayBuffer(len(data), seed=config.seed)
     buffer.add(data.nodes, codes, data.next_nodes)
-    successors = action_successors(data.nodes, codes, data.next_nodes, coding.n_codes)
+    successors = action_successors(data.nodes, codes, data.next_nodes, coding.n_codes, config.successor_fraction)
     train_cfg = TrainConfig(batch_size=config.batch_size, n_minibatches=config.n_minibatches,
                             eval_every=config.eval_every, patience=config.patience,
                             tie_tolerance=config.tie_tolerance, dim=config.dim,
@@ -214,6 +225,8 @@ def learn(config: LearnConfig, progress: bool = True, transitions: Transitions |
                               seed=config.seed, normalise_actions=train_cfg.normalise_actions)
     else:
         model = train_cfg.new_model(disc.n_nodes, coding.n_codes)
+    if start_weights is not None:
+        model.load_state_dict(start_weights)
     controller = CMLController(model, coding, config.planner, successors)
     eval_env = parallel_env(**config.env_kwargs(), n_agents=config.eval_agents, gating=False,
                             max_cycles=config.eval_steps)
@@ -229,6 +242,41 @@ def learn(config: LearnConfig, progress: bool = True, transitions: Transitions |
         eval_env.close()
     graph = graph_from_transitions(data.nodes, data.actions, data.next_nodes, disc.n_nodes, coding.n_motion)
     return Trained(controller, config, graph, log, len(data), data.control_steps)
+
+
+WARM_START_MATCH = ("agent_type", "arena_size", "cell_size", "n_headings", "n_steer", "coding", "observation", "dim")
+"""Settings a warm-start checkpoint must share with the run it starts (they fix the weights' shapes and meaning)."""
+
+
+def _warm_start_weights(config: LearnConfig) -> dict[str, torch.Tensor]:
+    """The weights of ``config.warm_start`` (see ``LearnConfig.warm_start``), checked against ``config``.
+
+    Raises:
+        FileNotFoundError: no such file.
+        CheckpointError: not a controller checkpoint, or one learned with other settings.
+    """
+    path = config.warm_start
+    ckpt = load_checkpoint(path)
+    learned = ckpt.metadata.get("learn")
+    if ckpt.metadata.get("kind") != "nlswarm-controller" or not isinstance(learned, dict):
+        raise CheckpointError(f"warm start {path}: not an nlswarm controller checkpoint")
+    differ = {k: (learned.get(k), getattr(config, k)) for k in WARM_START_MATCH if learned.get(k) != getattr(config, k)}
+    if differ:
+        raise CheckpointError(f"warm start {path} was learned with other settings (checkpoint, this run): {differ}")
+    weights = {**ckpt.tensors, **ckpt.model.state_dict()}
+    if config.observation == "factored" and "W_f" not in weights:
+        raise CheckpointError(f"warm start {path} holds no W_f, which a factored observation needs")
+    return weights
+
+
+def set_planner(path: str | Path, options: PlannerOptions) -> Path:
+    """Rewrite a controller checkpoint's default planner options, weights and log untouched (atomically)."""
+    ckpt = load_checkpoint(path)
+    if ckpt.metadata.get("kind") != "nlswarm-controller" or "learn" not in ckpt.metadata:
+        raise CheckpointError(f"{path} is not an nlswarm controller checkpoint")
+    metadata = dict(ckpt.metadata)
+    metadata["learn"] = {**metadata["learn"], "planner": asdict(options)}
+    return save_checkpoint(path, ckpt.model, metadata, ckpt.tensors)
 
 
 def save(trained: Trained, path: str | Path) -> Path:

@@ -71,6 +71,18 @@ def test_action_successors_recovers_the_heading_structure_of_the_codes():
     assert follows.sum() >= 0.9 * expected.sum()  # nearly all possible ones seen
 
 
+def test_action_successors_with_a_threshold_ignore_rare_outcomes():
+    # action 0 leads to node 1 (where only action 1 is used) 19 times and once to node 2 (action 2)
+    nodes = np.array([0] * 20 + [1, 2])
+    actions = np.array([0] * 20 + [1, 2])
+    next_nodes = np.array([1] * 19 + [2] + [0, 0])
+    every = action_successors(nodes, actions, next_nodes, 3)
+    assert every[0].tolist() == [False, True, True]
+    assert action_successors(nodes, actions, next_nodes, 3, min_fraction=0.1)[0].tolist() == [False, True, False]
+    with pytest.raises(ValueError, match="min_fraction"):
+        action_successors(nodes, actions, next_nodes, 3, min_fraction=1.0)
+
+
 @pytest.fixture(scope="module")
 def lattice_run():
     lattice = HeadingLattice(6, 6, 4, heading_conditioned=True)

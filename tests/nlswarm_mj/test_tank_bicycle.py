@@ -18,8 +18,8 @@ from nlswarm_mj.node_hold import ALIGN_TOLERANCE, NodeHold
 def test_shipped_kinematic_tank_controller_reaches_targets_on_short_paths() -> None:
     trained = training.load_default("tank", "kinematic")
     result = trained.evaluate(episodes=2, seed=11, n_agents=5, max_steps=400)
-    assert result.success_rate >= 0.8  # 100 pairs with `nlswarm evaluate`: 96 %
-    assert result.path_length_ratio is not None and result.path_length_ratio < 2.0  # 100 pairs: 1.42
+    assert result.success_rate >= 0.8  # 100 pairs with `nlswarm evaluate`: 100 %
+    assert result.path_length_ratio is not None and result.path_length_ratio < 1.6  # 100 pairs: 1.22
 
 
 def test_shipped_kinematic_bicycle_controller_gets_some_robots_to_their_targets() -> None:
@@ -32,8 +32,8 @@ def test_shipped_kinematic_bicycle_controller_gets_some_robots_to_their_targets(
 def test_shipped_tank_controller_drives_mujoco_tanks_to_their_targets() -> None:
     trained = training.load_default("tank", "mujoco")
     result = trained.evaluate(episodes=1, seed=5, n_agents=5, max_steps=400)
-    assert result.success_rate >= 0.6
-    assert result.mean_final_distance < 1.5
+    assert result.success_rate >= 0.8  # 100 pairs with `nlswarm evaluate`: 100 %
+    assert result.path_length_ratio is not None and result.path_length_ratio < 1.8  # 100 pairs: 1.34
 
 
 def test_goal_set_scores_the_nearest_member_not_the_mean() -> None:
@@ -113,3 +113,38 @@ def test_a_robot_entering_its_goal_cell_coasts_while_it_closes_in() -> None:
     assert hold.coasting(np.array([[0.0, 0.0, 0.0]]), targets, arrived).tolist() == [True]  # 0.5 -> 0.3 m
     assert hold.coasting(np.array([[0.2, 0.0, 0.0]]), targets, arrived).tolist() == [True]  # 0.3 -> 0.1 m
     assert hold.coasting(np.array([[0.4, 0.0, 0.0]]), targets, arrived).tolist() == [False]  # passed it
+
+
+@pytest.mark.parametrize("commit", [False, True])
+def test_a_committed_tank_drives_each_axis_once_instead_of_zig_zagging(commit) -> None:
+    # Euclidean latent distance favours the axis with the larger offset, so without ``commit`` a
+    # tank turns whenever that changes; committed, it drives on while the drive still closes in.
+    from dataclasses import replace
+
+    from nlswarm_mj.env import parallel_env
+    from nlswarm_mj.evaluation import _masks
+
+    trained = training.load_default("tank", "kinematic")
+    controller = trained.with_options(replace(trained.controller.options, commit=commit)).controller
+    env = parallel_env(agent_types="tank", n_agents=1, backend="kinematic", gating=False, max_cycles=400)
+    turns = []
+    for start, target in (((-3.75, -3.75, 0.0), (1.25, 3.25)), ((-2.75, 3.75, 0.0), (3.25, -1.25))):
+        obs, infos = env.reset(seed=0, options={"poses": np.array([start])})
+        env.set_targets(np.array([target]))
+        controller.reset()
+        state, count, previous = np.stack(list(obs.values())), 0, None
+        for _ in range(400):
+            action = int(controller.act(state, np.array([target]), _masks(infos, env.possible_agents))[0])
+            count += action in (2, 3) and previous not in (2, 3)  # a new turn manoeuvre
+            previous = action
+            obs, _, _, _, infos = env.step({env.possible_agents[0]: action})
+            state = np.stack(list(obs.values()))
+            if action == 4:  # stop: arrived
+                break
+        assert np.hypot(*(state[0, :2] - target)) <= 0.5
+        turns.append(count)
+    env.close()
+    if commit:
+        assert max(turns) <= 2  # face the first axis (if needed), turn once onto the second
+    else:
+        assert min(turns) >= 4  # the zig-zag that commit removes (5 and 8 turns measured)

@@ -118,3 +118,28 @@ def test_mismatched_model_and_discretiser_are_refused(trained):
         CMLController(trained.controller.model, coding, PlannerOptions())
     with pytest.raises(ValueError, match="unknown goal mode"):
         PlannerOptions(goal="anywhere")
+
+
+def test_warm_start_begins_from_the_checkpoint_and_refuses_other_settings(trained, tmp_path):
+    path = training.save(trained, tmp_path / "holo.safetensors")
+    # a vanishing λ keeps the starting weights: what comes out is what the checkpoint held
+    cfg = training.LearnConfig(**{**SMALL, "n_minibatches": 20, "eval_every": 20}, seed=4, lr=1e-9,
+                               warm_start=str(path))
+    started = training.learn(cfg, progress=False).controller.model
+    torch.testing.assert_close(started.W_q, trained.controller.model.W_q)
+    torch.testing.assert_close(started.W_v, trained.controller.model.W_v)
+    cold = training.learn(training.LearnConfig(**{**SMALL, "n_minibatches": 20, "eval_every": 20}, seed=4, lr=1e-9),
+                          progress=False).controller.model
+    assert not torch.allclose(cold.W_q, trained.controller.model.W_q)
+    other = training.LearnConfig(**{**SMALL, "dim": 64}, seed=4, warm_start=str(path))
+    with pytest.raises(CheckpointError, match="other settings.*'dim': \\(512, 64\\)"):
+        training.learn(other, progress=False)
+
+
+def test_set_planner_rewrites_only_the_planner_options(trained, tmp_path):
+    path = training.save(trained, tmp_path / "holo.safetensors")
+    training.set_planner(path, PlannerOptions(lookahead=2, revisit_memory=4))
+    again = training.load(path)
+    assert again.controller.options == PlannerOptions(lookahead=2, revisit_memory=4)
+    assert torch.equal(again.controller.model.W_q, trained.controller.model.W_q)
+    np.testing.assert_array_equal(again.graph, trained.graph)
