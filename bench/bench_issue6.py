@@ -69,9 +69,14 @@ def steps(agent_type: str) -> list[Step]:
     if agent_type == "tank":
         aligned = PlannerOptions(goal="nearest", lookahead=k, approach=True, align=True, **HOLD)
         rows += [Step("+ aligned turns and drives", factored, aligned),
-                 Step("shipped: + 4 heading bins, aligned exploration", None, None)]
+                 Step("+ commit: a drive is kept while it closes in", factored, replace(aligned, commit=True)),
+                 Step("shipped: + 4 heading bins, aligned exploration (MuJoCo: kinematic map fine-tuned)", None, None)]
     else:
-        rows += [Step("shipped checkpoint (one-hot heading codes, lookahead 2, hold, revisit 8)", None, None)]
+        bearing = PlannerOptions(goal="bearing", lookahead=k, **HOLD)
+        pose = {**heading, "observation": "pose", "heading_weight": 2.0, "dim": 256}
+        rows += [Step("goal 'bearing' (heading towards the target) instead of 'nearest', approach off", factored, bearing),
+                 Step("+ pose code, fixed encoding, only W_v learned (heading weight 2)", pose, bearing),
+                 Step("shipped checkpoint (pose code, goal 'bearing', lookahead 2, hold, revisit 8)", None, None)]
     return rows
 
 

@@ -134,16 +134,7 @@ class CognitiveMapLearner:
         Returns:
             The mean prediction error ‖s' − ŝ'‖ over the batch, before the update.
         """
-        o, a, o_next = (
-            self.node_indices(nodes),
-            self.action_indices(actions),
-            self.node_indices(next_nodes),
-        )
-        if not (len(o) == len(a) == len(o_next)) or len(o) == 0:
-            raise ValueError(
-                f"nodes, actions and next_nodes must have the same length >= 1, "
-                f"got {len(o)}, {len(a)}, {len(o_next)}"
-            )
+        o, a, o_next = self.batch_indices(nodes, actions, next_nodes)
         s_next = self.W_q[:, o_next].T
         s_next_predicted = self.W_q[:, o].T + self.W_v[:, a].T
         error = s_next - s_next_predicted  # (B, dim)
@@ -156,6 +147,20 @@ class CognitiveMapLearner:
         self.W_q[:, columns_q] += self.lr_q * mean_q
         self._normalise(columns)
         return float(error.norm(dim=1).mean())
+
+    def batch_indices(
+        self,
+        nodes: ArrayLike | torch.Tensor,
+        actions: ArrayLike | torch.Tensor,
+        next_nodes: ArrayLike | torch.Tensor,
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """A minibatch's (nodes, actions, next_nodes) as checked index tensors of one length >= 1."""
+        o, a, o_next = self.node_indices(nodes), self.action_indices(actions), self.node_indices(next_nodes)
+        if not (len(o) == len(a) == len(o_next)) or len(o) == 0:
+            raise ValueError(
+                f"nodes, actions and next_nodes must have the same length >= 1, got {len(o)}, {len(a)}, {len(o_next)}"
+            )
+        return o, a, o_next
 
     # ---- eq. 5: u = W_vᵀ (s* − s) ----------------------------------------------------------------
     def utilities(self, nodes: ArrayLike | torch.Tensor, goals: GoalLike) -> torch.Tensor:

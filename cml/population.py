@@ -93,11 +93,7 @@ class PopulationCML(CognitiveMapLearner):
         next_nodes: ArrayLike | torch.Tensor,
     ) -> float:
         """Eqs. 3 and 4 on population-coded observations (see the module docstring)."""
-        o, a, o_next = self.node_indices(nodes), self.action_indices(actions), self.node_indices(next_nodes)
-        if not (len(o) == len(a) == len(o_next)) or len(o) == 0:
-            raise ValueError(
-                f"nodes, actions and next_nodes must have the same length >= 1, got {len(o)}, {len(a)}, {len(o_next)}"
-            )
+        o, a, o_next = self.batch_indices(nodes, actions, next_nodes)
         f_now, f_next = self.features[:, o], self.features[:, o_next]  # (n_features, B)
         s_next = (self.W_f @ f_next).T
         error = s_next - ((self.W_f @ f_now).T + self.W_v[:, a].T)  # s' − ŝ', (B, dim)

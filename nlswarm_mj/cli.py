@@ -65,7 +65,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
     config = training.LearnConfig(agent_type=args.agent_type, sim=args.sim, seed=args.seed, coding=args.coding,
                                   n_transitions=args.transitions, n_minibatches=args.minibatches,
                                   n_headings=args.headings, planner=planner,
-                                  **{k: getattr(args, k) for k in ("observation", "batch_size", "lr", "dim", "eval_every", "explore_align", "warm_start")
+                                  **{k: getattr(args, k) for k in ("observation", "batch_size", "lr", "dim", "eval_every", "explore_align", "warm_start", "heading_weight")
                                      if getattr(args, k, None) is not None},
                                   obstacles=OBSTACLE_LAYOUT if args.obstacles else ())
     out = Path(args.out) if args.out else training.default_checkpoint(args.agent_type, args.sim)
@@ -263,8 +263,9 @@ OBSTACLE_LAYOUT: tuple[tuple[float, float], ...] = ((-2.0, 1.5), (2.0, -1.5), (0
 def _add_planner_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--lookahead", type=int, help="action sequences imagined in latent space (1 = the paper)")
     p.add_argument("--revisit-memory", dest="revisit_memory", type=int, help="decisions remembered to break loops")
-    p.add_argument("--goal", choices=("cell", "paper", "nearest"),
-                   help="goal: any heading at the target cell (mean, or nearest member), or the paper's masked observation")
+    p.add_argument("--goal", choices=("cell", "paper", "nearest", "bearing"),
+                   help="goal: any heading at the target cell (mean, or nearest member), the paper's masked observation, "
+                        "or that with the heading towards the target")
     p.add_argument("--hold", action=argparse.BooleanOptionalAction, default=None,
                    help="decide once per node: hold each action until the node changes")
     p.add_argument("--align", action=argparse.BooleanOptionalAction, default=None,
@@ -306,7 +307,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--headings", type=int, default=8, help="heading bins of the graph (tank, bicycle)")
     p.add_argument("--transitions", type=int, default=30000, help="graph edges to explore")
     p.add_argument("--minibatches", type=int, default=6000, help="most minibatches")
-    p.add_argument("--observation", choices=("onehot", "factored"), help="node code while learning (default onehot, the paper)")
+    p.add_argument("--observation", choices=("onehot", "factored", "pose"),
+                   help="node code while learning (default onehot, the paper; pose: fixed encoding, only W_v learned)")
+    p.add_argument("--heading-weight", dest="heading_weight", type=float,
+                   help="with --observation pose: latent distance (cells) between adjacent heading bins (default 1)")
     p.add_argument("--batch-size", dest="batch_size", type=int, help="transitions per minibatch")
     p.add_argument("--lr", type=float, help="λ_q = λ_v of the delta rules")
     p.add_argument("--dim", type=int, help="latent dimension of the CML")

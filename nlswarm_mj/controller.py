@@ -12,6 +12,11 @@ cell *and* keep its current heading bin). ``goal="cell"`` accepts every node of 
 ``goal="nearest"`` accepts the same nodes but keeps them as a goal set: the planner scores an
 action by its imagined distance to the *nearest* of them (``cml.Planner`` with goal sets), so a
 turn near the target is not mistaken for progress towards the mean of all headings.
+``goal="bearing"`` is the paper's masked target observation with the heading set to the bearing
+from the robot to its target instead of the robot's own heading (in the target's cell: its own):
+"be at the target, facing the way there". A robot that cannot turn in place (the bicycle) must
+turn while it is still far; with any heading accepted, a U-turn only pays once it is almost done,
+beyond any short lookahead, and bicycles wandered off (30 % success).
 
 Read-out. ``readout="cell"`` is the paper's: the observation is the one-hot node of the robot's
 cell, s = W_q o. Inside the goal cell s = s*, so the CML cannot say where in the cell the target
@@ -67,7 +72,8 @@ class PlannerOptions:
     revisit_memory: int = 0
     """Decisions each robot remembers to break loops (0 = off, the paper)."""
     goal: str = "cell"
-    """``cell`` (any heading at the target cell) or ``paper`` (target obs masked to current values)."""
+    """``cell`` (any heading at the target cell, mean embedding), ``nearest`` (the same as a goal set),
+    ``paper`` (target obs masked to current values) or ``bearing`` (masked, heading towards the target)."""
     readout: str = "cell"
     """Observation code: ``cell`` (one-hot node, the paper) or ``interpolated`` (bilinear population code)."""
     arrive_radius: float | None = None

@@ -17,8 +17,9 @@ from numpy.typing import NDArray
 
 from nlswarm_mj.discretise import Discretiser
 
-OBSERVATIONS: tuple[str, ...] = ("onehot", "factored")
-"""How nodes are observed by the CML during training: one-hot (the paper) or this factored code."""
+OBSERVATIONS: tuple[str, ...] = ("onehot", "factored", "pose")
+"""How nodes are observed by the CML during training: one-hot (the paper), this factored code, or
+the pose code of ``nlswarm_mj.pose_observation`` under a fixed encoding (``cml.EncodedCML``)."""
 
 
 def factored_features(disc: Discretiser) -> NDArray[np.float32]:

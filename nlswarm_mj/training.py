@@ -21,6 +21,7 @@ import torch
 
 from cml import ReplayBuffer, action_successors
 from cml.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
+from cml.encoded import EncodedCML
 from cml.population import PopulationCML
 from cml.reference import graph_from_transitions
 from cml.train import TrainConfig, TrainLog, train
@@ -34,6 +35,7 @@ from nlswarm_mj.env import parallel_env
 from nlswarm_mj.evaluation import evaluate
 from nlswarm_mj.exploration import Transitions, explore
 from nlswarm_mj.factored_observation import OBSERVATIONS, factored_features
+from nlswarm_mj.pose_observation import pose_features
 
 CHECKPOINT_DIR = Path(__file__).resolve().parent / "checkpoints"
 """Where the shipped default checkpoints live (package data)."""
@@ -89,9 +91,12 @@ class LearnConfig:
     planner: PlannerOptions = field(default_factory=PlannerOptions)
     """How the controller plans (used for the evaluations and saved as its default)."""
     observation: str = "onehot"
-    """The CML's observation of a node while it learns: ``onehot`` (the paper) or ``factored``
-    (x column, y row and heading units, ``nlswarm_mj.factored_observation``; the checkpoint holds
-    the resulting W_q, so planning is unchanged)."""
+    """The CML's observation of a node while it learns: ``onehot`` (the paper), ``factored``
+    (x column, y row and heading units, ``nlswarm_mj.factored_observation``) or ``pose`` (the
+    node's pose under a fixed random encoding, only W_v learned: ``cml.encoded``, for robots that
+    cannot turn in place). The checkpoint holds the resulting W_q, so planning is unchanged."""
+    heading_weight: float = 1.0
+    """With ``observation="pose"``: latent distance (cells) between adjacent heading bins."""
     explore_align: bool = False
     """Explore with aligned turns and drives (``explore(align=True)``), as an aligned controller acts."""
     obstacles: tuple[tuple[float, ...], ...] = ()
@@ -220,7 +225,11 @@ def learn(config: LearnConfig, progress: bool = True, transitions: Transitions |
                             eval_every=config.eval_every, patience=config.patience,
                             tie_tolerance=config.tie_tolerance, dim=config.dim,
                             lr_q=config.lr, lr_v=config.lr, seed=config.seed)
-    if config.observation == "factored":
+    if config.observation == "pose":  # fixed encoding, eq. 3 only, action steps keep their length
+        train_cfg = replace(train_cfg, normalise_actions=False)
+        model = EncodedCML(pose_features(disc, config.heading_weight), coding.n_codes, config.dim, config.lr,
+                           config.lr, seed=config.seed, normalise_actions=False)
+    elif config.observation == "factored":
         model = PopulationCML(factored_features(disc), coding.n_codes, config.dim, config.lr, config.lr,
                               seed=config.seed, normalise_actions=train_cfg.normalise_actions)
     else:

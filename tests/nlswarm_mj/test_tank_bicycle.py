@@ -22,11 +22,11 @@ def test_shipped_kinematic_tank_controller_reaches_targets_on_short_paths() -> N
     assert result.path_length_ratio is not None and result.path_length_ratio < 1.6  # 100 pairs: 1.22
 
 
-def test_shipped_kinematic_bicycle_controller_gets_some_robots_to_their_targets() -> None:
-    # a regression guard, not the issue's target: the bicycle CML reaches ~30 % (bench/results/issue6.md)
+def test_shipped_kinematic_bicycle_controller_reaches_targets() -> None:
     trained = training.load_default("bicycle", "kinematic")
     result = trained.evaluate(episodes=2, seed=11, n_agents=5, max_steps=400)
-    assert result.success_rate >= 0.2
+    assert result.success_rate >= 0.8  # 100 pairs with `nlswarm evaluate`: 99 %
+    assert result.path_length_ratio is not None and result.path_length_ratio < 3.0  # 100 pairs: 1.56
 
 
 def test_shipped_tank_controller_drives_mujoco_tanks_to_their_targets() -> None:
@@ -148,3 +148,46 @@ def test_a_committed_tank_drives_each_axis_once_instead_of_zig_zagging(commit) -
         assert max(turns) <= 2  # face the first axis (if needed), turn once onto the second
     else:
         assert min(turns) >= 4  # the zig-zag that commit removes (5 and 8 turns measured)
+
+
+def test_encoded_cml_learns_the_mean_step_of_each_action_and_keeps_its_encoding() -> None:
+    from cml.encoded import EncodedCML
+    from nlswarm_mj.pose_observation import pose_features
+
+    disc = Discretiser("bicycle", 4.0, 0.5, n_headings=8)
+    features = pose_features(disc, heading_weight=2.0)
+    east = disc.node([0.25, 0.25, 0.0])
+    assert features[:2, east].tolist() == [0.5, 0.5]  # the centre, in cells
+    north_east = disc.node([0.25, 0.25, np.pi / 4])
+    assert np.linalg.norm(features[2:, east] - features[2:, north_east]) == pytest.approx(2.0)
+    model = EncodedCML(features, 2, dim=32, lr_v=0.3, seed=0)
+    encoding = model.W_q.clone()
+    # action 0 from east: 3 times one cell east, once one cell north-east (noise); action 1 unseen
+    start = np.full(4, east)
+    ends = np.array([disc.node([0.75, 0.25, 0.0])] * 3 + [disc.node([0.75, 0.75, 0.0])])
+    for _ in range(200):
+        model.update(start, np.zeros(4, dtype=np.int64), ends)
+    assert torch.equal(model.W_q, encoding)  # eq. 4 is not applied
+    mean_step = (model.W_q[:, ends] - model.W_q[:, start]).mean(dim=1)
+    torch.testing.assert_close(model.W_v[:, 0], mean_step, atol=1e-4, rtol=1e-4)
+    assert float(model.W_v[:, 1].norm()) == 0.0  # never seen: predicted to do nothing
+    # the encoding is an isometry of the pose code: latent distances are distances in cells
+    assert float((model.W_q[:, ends[0]] - model.W_q[:, east]).norm()) == pytest.approx(1.0, abs=1e-5)
+    with pytest.raises(ValueError, match="heading_weight"):
+        pose_features(disc, heading_weight=0.0)
+
+
+def test_bearing_goal_faces_the_target_until_the_robot_is_in_its_cell() -> None:
+    from nlswarm_mj.action_coding import ActionCoding
+    from nlswarm_mj.controller import CMLController, PlannerOptions
+
+    disc = Discretiser("bicycle", 4.0, 0.5, n_headings=8)
+    model = CognitiveMapLearner(disc.n_nodes, 6 * 8, dim=16, seed=0)
+    controller = CMLController(model, ActionCoding("heading", disc), PlannerOptions(goal="bearing"))
+    states = np.array([[-1.25, -1.25, 0.0, 0.0], [1.1, 1.1, 3.0, 0.0]])
+    targets = np.array([[-1.25, 1.25], [1.2, 1.2]])  # due north of robot 0; robot 1 is in its target's cell
+    goals = controller.goal_states(states, targets)
+    facing_north = model.embed(disc.nodes([[-1.25, 1.25, np.pi / 2]]))[0]
+    own_heading = model.embed(disc.nodes([[1.2, 1.2, 3.0]]))[0]
+    torch.testing.assert_close(goals[0], facing_north)
+    torch.testing.assert_close(goals[1], own_heading)
