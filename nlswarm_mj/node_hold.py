@@ -8,7 +8,7 @@ rule out the action it is still executing. Holding keeps the decisions on the le
 makes revisit suppression mean what it says (do not repeat at a node what was already tried there).
 
 A robot re-decides when its node changed, when its held action becomes masked (lidar gating), when
-its target changed, when the last period left it where it was (``STALL_MOVE``, ``STALL_TURN``:
+its target moved (by ``TARGET_MOVE`` or more), when the last period left it where it was (``STALL_MOVE``, ``STALL_TURN``:
 pressed against a wall or a robot), or after ``max_hold`` periods without a new node.
 
 Alignment (``align``, robots that turn in place): a rotation enters the next heading bin at its
@@ -29,6 +29,11 @@ ALIGN_TOLERANCE = 0.12
 """Heading error (rad) from a bin centre at which an aligning rotation ends (a tank turns
 ``tank_turn_rate * control_dt`` = 0.2 rad per period, so a window of ±0.12 rad is never skipped)."""
 
+
+TARGET_MOVE = 0.1
+"""A target that moved less than this (m) since the hold began is the same target. Formation
+targets follow their object robot, which MuJoCo jiggles by millimetres every period; re-deciding
+on every such move broke every hold (tanks turned back and forth on the spot in mixed swarms)."""
 
 STALL_MOVE = 0.02
 """Displacement (m) in one period below which a held motion counts as blocked."""
@@ -91,7 +96,7 @@ class NodeHold:
         moved |= np.abs(np.remainder(pose[:, 2] - self._pose[:, 2] + np.pi, 2 * np.pi) - np.pi) >= STALL_TURN
         stalled = ~moved & (self._periods >= 2) & (self._node >= 0)  # ~np.isnan: compare is False
         self._pose = pose
-        same_target = (targets[:, :2] == self._target).all(axis=1)
+        same_target = np.hypot(*(targets[:, :2] - self._target).T) < TARGET_MOVE  # NaN: not the same
         due = (nodes != self._node) | (self._periods >= self.max_hold) | ~same_target | stalled
         if self.align:
             offset = np.abs(self._offset(states))

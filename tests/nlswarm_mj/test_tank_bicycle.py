@@ -85,6 +85,17 @@ def test_node_hold_keeps_an_action_until_the_node_changes_and_aligns_turns() -> 
     assert hold.due(np.array([8]), np.array([[0.0, 0.0, 0.5]]), targets, masked).tolist() == [True]
 
 
+def test_node_hold_ignores_a_target_that_jiggles_and_redecides_when_it_moves() -> None:
+    # formation targets follow their object robot, which the physics moves by millimetres
+    hold = NodeHold(n_headings=4)
+    state = np.array([[0.0, 0.0, 0.0]])
+    hold.due(np.array([3]), state, np.array([[2.0, 2.0]]), None)
+    hold.record(np.array([0]), np.array([3]), np.array([0]), np.array([[2.0, 2.0]]))
+    moved = state + [[0.05, 0.0, 0.0]]  # driving on within the node
+    assert hold.due(np.array([3]), moved, np.array([[2.003, 1.998]]), None).tolist() == [False]
+    assert hold.due(np.array([3]), moved + [[0.05, 0, 0]], np.array([[2.3, 2.0]]), None).tolist() == [True]
+
+
 def test_aligned_exploration_records_clean_drives_and_turns() -> None:
     from nlswarm_mj.action_coding import ActionCoding
     from nlswarm_mj.env import parallel_env
