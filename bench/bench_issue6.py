@@ -70,6 +70,8 @@ def steps(agent_type: str) -> list[Step]:
         aligned = PlannerOptions(goal="nearest", lookahead=k, approach=True, align=True, **HOLD)
         rows += [Step("+ aligned turns and drives", factored, aligned),
                  Step("+ commit: a drive is kept while it closes in", factored, replace(aligned, commit=True)),
+                 Step("+ 4 heading bins, aligned exploration, trained here from scratch",
+                      {**factored, "n_headings": 4, "explore_align": True}, replace(aligned, commit=True)),
                  Step("shipped: + 4 heading bins, aligned exploration (MuJoCo: kinematic map fine-tuned)", None, None)]
     else:
         bearing = PlannerOptions(goal="bearing", lookahead=k, **HOLD)
