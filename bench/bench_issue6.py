@@ -10,8 +10,8 @@ trained CML; a row that changes the coding, the observation code or the lattice 
 (from the same exploration where the lattice is the same). Figures are those of
 ``nlswarm_mj.evaluation``: success (final distance <= one 0.5 m cell), path-length ratio (node hops
 until first entering the goal cell / BFS hops on the graph the exploration revealed; successful
-robots), stuck rate, collisions. Writes ``<out>.json`` and ``<out>.md`` (a markdown table); rows of
-other types or simulators already in ``<out>.json`` are kept, so simulators can be run one at a time.
+robots), stuck rate, collisions. Writes ``<out>.json`` and ``<out>.md`` (a markdown table); rows already in
+``<out>.json`` that this run does not redo are kept, so simulators and rows can be run one at a time.
 """
 
 from __future__ import annotations
@@ -132,6 +132,17 @@ def markdown(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _merge(earlier: list[dict], new: list[dict]) -> list[dict]:
+    """Earlier rows overwritten by the new ones of the same robot, simulator and step; rows whose step
+    is no longer in ``steps()`` dropped; in table order (robot, simulator, step number)."""
+    sims = ("kinematic", "mujoco")
+    numbers = {(t, label): i for t in PAPER_OUTCOME for i, label in enumerate(s.label for s in steps(t))}
+    by_key = {(r["agent_type"], r["sim"], r["step"]): r for r in earlier + new
+              if (r["agent_type"], r["step"]) in numbers}
+    return sorted(by_key.values(), key=lambda r: (list(PAPER_OUTCOME).index(r["agent_type"]),
+                                                 sims.index(r["sim"]), numbers[(r["agent_type"], r["step"])]))
+
+
 def _ratio(value: float | None) -> str:
     return "n/a" if value is None else f"{value:.2f}"
 
@@ -148,12 +159,8 @@ def main() -> None:
     torch.set_num_threads(1)
     rows = [row for t in args.types for s in args.sims for row in run(t, s, args.episodes, args.agents, args.rows)]
     out = Path(args.out)
-    done = {(r["agent_type"], r["sim"]) for r in rows}
-    if out.with_suffix(".json").is_file():  # keep the other types/simulators of an earlier run
-        rows = [r for r in json.loads(out.with_suffix(".json").read_text())["rows"]
-                if (r["agent_type"], r["sim"]) not in done] + rows
-    order = {(t, s): i for i, (t, s) in enumerate((t, s) for t in ("tank", "bicycle") for s in ("kinematic", "mujoco"))}
-    rows.sort(key=lambda r: order[(r["agent_type"], r["sim"])])  # stable: row order kept
+    if out.with_suffix(".json").is_file():  # keep the rows of an earlier run that this run did not redo
+        rows = _merge(json.loads(out.with_suffix(".json").read_text())["rows"], rows)
     out.with_suffix(".json").write_text(json.dumps({"rows": rows}, indent=2) + "\n")
     out.with_suffix(".md").write_text(markdown(rows))
     print(markdown(rows))

@@ -92,8 +92,11 @@ def _load_trained(args: argparse.Namespace):
 
     if args.checkpoint:
         trained = training.load(args.checkpoint)
+        if args.agent_type is not None and args.agent_type != trained.config.agent_type:
+            raise UserError(f"--checkpoint {args.checkpoint!r} is for {trained.config.agent_type} robots, "
+                            f"not --agent-type {args.agent_type}")
     else:
-        trained = training.load_default(args.agent_type, args.sim)
+        trained = training.load_default(args.agent_type or "holonomic", args.sim or "mujoco")
     return trained.with_options(_planner_options(args, trained.controller.options))
 
 
@@ -101,20 +104,23 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from nlswarm_mj.config import Obstacle
 
     trained = _load_trained(args)
+    # without --sim: the simulator the checkpoint was trained on; with it, e.g. a kinematic map on MuJoCo
+    sim = args.sim or trained.config.sim
     # without --obstacles: the world the checkpoint was trained in (open for the shipped ones)
     obstacles = tuple(Obstacle(x, y) for x, y in OBSTACLE_LAYOUT) if args.obstacles else None
     gate = {"clearance": args.clearance, "gate_cone": None if args.gate_cone is None else math.radians(args.gate_cone)}
     result = trained.evaluate(episodes=args.episodes, seed=args.seed, n_agents=args.agents,
                               max_steps=args.steps, gating=args.gating, obstacles=obstacles,
-                              world={k: v for k, v in gate.items() if v is not None})
+                              world={"backend": sim, **{k: v for k, v in gate.items() if v is not None}})
     payload = {
-        "agent_type": trained.config.agent_type, "sim": trained.config.sim, "gating": args.gating,
+        "agent_type": trained.config.agent_type, "sim": sim, "trained_on": trained.config.sim, "gating": args.gating,
         "obstacles": bool(args.obstacles or trained.config.obstacles), "clearance": args.clearance,
         "gate_cone_deg": args.gate_cone, "coding": trained.config.coding,
         "planner": vars(trained.controller.options), "seed": args.seed, **result.as_dict(),
     }
     ratio = "n/a" if result.path_length_ratio is None else f"{result.path_length_ratio:.3f}"
-    print(f"{payload['agent_type']} on {payload['sim']} ({result.robots} robots, gating {'on' if args.gating else 'off'}): "
+    trained_on = "" if sim == trained.config.sim else f", map trained on {trained.config.sim}"
+    print(f"{payload['agent_type']} on {sim} ({result.robots} robots, gating {'on' if args.gating else 'off'}{trained_on}): "
           f"success {100 * result.success_rate:.1f} %, mean final distance {result.mean_final_distance:.3f} m, "
           f"path-length ratio {ratio}, stuck {100 * result.stuck_rate:.1f} %, collisions {result.collisions}")
     if args.json:
@@ -331,6 +337,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("evaluate", help="measure a controller toward random targets")
     p.add_argument("--checkpoint", metavar="PATH", help="checkpoint (default: the shipped one for --agent-type/--sim)")
     _add_world_flags(p)
+    p.set_defaults(agent_type=None, sim=None)  # None: holonomic/mujoco, or the checkpoint's own
+    p.epilog = ("With --checkpoint, --sim picks the simulator to evaluate on (default: the one it was "
+                "trained on), and --agent-type, if given, must be the checkpoint's.")
     p.add_argument("--episodes", type=int, default=10, help="episodes (each with --agents robots)")
     p.add_argument("--agents", type=int, default=10, help="robots per episode")
     p.add_argument("--steps", type=int, default=400, help="control periods per episode (0.1 s each)")

@@ -143,3 +143,21 @@ def test_set_planner_rewrites_only_the_planner_options(trained, tmp_path):
     assert again.controller.options == PlannerOptions(lookahead=2, revisit_memory=4)
     assert torch.equal(again.controller.model.W_q, trained.controller.model.W_q)
     np.testing.assert_array_equal(again.graph, trained.graph)
+
+
+def test_evaluate_drives_a_kinematic_map_on_mujoco_when_asked(trained, tmp_path, capsys):
+    import json
+
+    from nlswarm_mj import cli
+
+    path = str(training.save(trained, tmp_path / "holo.safetensors"))
+    out = tmp_path / "eval.json"
+    assert cli.main(["evaluate", "--checkpoint", path, "--sim", "mujoco", "--episodes", "2", "--agents", "4",
+                     "--steps", "150", "--seed", "11", "--json", str(out)]) == 0
+    figures = json.loads(out.read_text())
+    assert (figures["sim"], figures["trained_on"]) == ("mujoco", "kinematic")
+    assert figures["success_rate"] >= 0.75  # the kinematic map carries over to wheel-ground physics
+    assert "holonomic on mujoco" in capsys.readouterr().out
+    # the robot type is the checkpoint's: asking for another is a user error, not a silent switch
+    assert cli.main(["evaluate", "--checkpoint", path, "--agent-type", "tank", "--episodes", "1"]) == 2
+    assert "is for holonomic robots, not --agent-type tank" in capsys.readouterr().err
