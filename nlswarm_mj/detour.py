@@ -16,12 +16,14 @@ ended by the CML:
   closest hit keeps that hit's side (Bug2 keeps its side; alternating walks it back and forth).
   It remembers its closest latent distance to the goal at a hit, ‖s* − s‖.
 - *follow*: each period it tries, in order, to turn toward the side the obstacle is on (only
-  after ``min_run`` periods straight, else it circles on the spot where the gate sees nothing), to
+  after ``min_run`` periods straight, else it circles on the spot where the gate sees nothing;
+  at once where the way ahead is gated, else between two robots it reverses back and forth), to
   keep its direction, to turn away, to reverse: the first move the gate permits (the right- or
   left-hand rule on a 4-neighbour lattice), so it hugs the obstacle at the gate's clearance.
 - *leave*: the CML's best motion is permitted again and its latent distance to the goal is below
   the hit's (the Bug2 rule, with the CML's own distance instead of a Euclidean one); or the
-  obstacle is lost (the move toward its side stayed free for a whole run: open space); or the
+  obstacle is lost (the move toward its side stayed free for a whole run: open space), except
+  after a hit no closer than an earlier one (leaving there led straight back to it); or the
   detour has lasted ``max_periods`` (the next one then takes the other side). Then eq. 5 decides
   again.
 
@@ -89,6 +91,8 @@ class Detour:
         """The robot's last detour timed out: its next one sidesteps the other way."""
         self.seen = np.zeros(0, dtype=bool)
         """The gate vetoed the move toward the obstacle's side since the last turn (it is still there)."""
+        self.again = np.zeros(0, dtype=bool)
+        """This detour began at a hit no closer than an earlier one: the obstacle did not go away."""
         self.target = np.zeros((0, 2))
 
     @property
@@ -159,6 +163,7 @@ class Detour:
             self.periods[ids[h]] = 0
             self.run[ids[h]] = 0
             self.seen[ids[h]] = True  # the vetoed best move is the obstacle's side
+            self.again[ids[h]] = again
             on |= hit
         if not on.any():
             return out
@@ -167,12 +172,14 @@ class Detour:
         toward = np.where(side > 0, CCW[heading], CW[heading])
         away = np.where(side > 0, CW[heading], CCW[heading])
         # turning toward the obstacle only after a straight run: where the gate sees nothing on
-        # that side (a corner, or the obstacle out of range) it would otherwise circle on the spot
-        may_turn = self.run[ids[r]] >= self.min_run
+        # that side (a corner, or the obstacle out of range) it would otherwise circle on the spot;
+        # or where the way ahead is gated too (else, between two obstacles, it reverses for ever)
+        may_turn = (self.run[ids[r]] >= self.min_run) | ~free[r, heading]
         self.seen[ids[r]] |= ~free[r, toward]
         # free toward the obstacle's side after a whole run without seeing it there: it is lost
-        # (open space), so the follower would only circle; eq. 5 decides again
-        lost = may_turn & free[r, toward] & ~self.seen[ids[r]]
+        # (open space), so the follower would only circle; eq. 5 decides again. Not after a hit
+        # no closer than an earlier one: leaving there led straight back (Bug2: follow until closer)
+        lost = may_turn & free[r, toward] & ~self.seen[ids[r]] & ~self.again[ids[r]]
         if lost.any():
             self.heading[ids[r[lost]]] = -1
             r, heading, toward, away, may_turn = (v[~lost] for v in (r, heading, toward, away, may_turn))
@@ -201,4 +208,5 @@ class Detour:
         self.run = np.concatenate([self.run, np.zeros(extra, dtype=np.int64)])
         self.flip = np.concatenate([self.flip, np.zeros(extra, dtype=bool)])
         self.seen = np.concatenate([self.seen, np.zeros(extra, dtype=bool)])
+        self.again = np.concatenate([self.again, np.zeros(extra, dtype=bool)])
         self.target = np.concatenate([self.target, np.full((extra, 2), np.nan)])

@@ -269,7 +269,8 @@ def _warm_start_weights(config: LearnConfig) -> dict[str, torch.Tensor]:
     learned = ckpt.metadata.get("learn")
     if ckpt.metadata.get("kind") != "nlswarm-controller" or not isinstance(learned, dict):
         raise CheckpointError(f"warm start {path}: not an nlswarm controller checkpoint")
-    differ = {k: (learned.get(k), getattr(config, k)) for k in WARM_START_MATCH if learned.get(k) != getattr(config, k)}
+    match = WARM_START_MATCH + (("heading_weight",) if config.observation == "pose" else ())  # it fixes W_q
+    differ = {k: (learned.get(k), getattr(config, k)) for k in match if learned.get(k) != getattr(config, k)}
     if differ:
         raise CheckpointError(f"warm start {path} was learned with other settings (checkpoint, this run): {differ}")
     weights = {**ckpt.tensors, **ckpt.model.state_dict()}

@@ -66,9 +66,9 @@ def test_gated_swarm_of_ten_reaches_targets_among_obstacles(trained: training.Tr
     options = dataclasses.replace(trained.controller.options, detour=True)
     result = trained.evaluate(episodes=4, seed=1, n_agents=10, max_steps=400, gating=True,
                               obstacles=OBSTACLE_LAYOUT, options=options, world=GATE)
-    # measured 97.5 % success, 2.5 % stuck, 0 contacts on these 4 episodes (10 episodes, seeds 1-3: 97-99 %)
-    assert result.success_rate >= 0.9
-    assert result.stuck_rate <= 0.1
+    # measured 100 % success, 0 % stuck, 0 contacts on these 4 episodes (10 episodes, seeds 1-3: 99-100 %)
+    assert result.success_rate >= 0.95
+    assert result.stuck_rate <= 0.05
     assert result.collisions <= 5
 
 
@@ -78,3 +78,35 @@ def test_detour_refuses_what_it_cannot_steer(trained: training.Trained) -> None:
     c = trained.controller
     with pytest.raises(ValueError, match="one goal state"):
         CMLController(c.model, c.coding, PlannerOptions(detour=True, goal="nearest"), c.planner_successors)
+
+
+def _step(detour: Detour, utilities, mask, latent_distance: float = 5.0) -> np.ndarray:
+    """One period of one robot 3 m from its target: the moves (up, down, left, right) the detour permits."""
+    out = detour.restrict(np.array([0]), np.array([utilities], dtype=float), np.array([latent_distance]),
+                          np.array([3.0]), np.array([[0.0, 3.0]]), np.array([mask], dtype=np.int8))
+    return out[0, :4]
+
+
+UP_BEST_LEFT_NEXT = [5.0, -5.0, 0.5, 0.0]
+"""Eq. 5 utilities: up is best, left is the better sidestep."""
+
+
+def test_detour_turns_toward_its_obstacle_when_the_way_ahead_closes() -> None:
+    detour = Detour()
+    assert _step(detour, UP_BEST_LEFT_NEXT, [0, 1, 1, 1, 1]).tolist() == [0, 0, 1, 0]  # hit: sidestep left
+    # ahead (left) and away (down) gated, the obstacle's side (up) free: squeezed between two
+    # robots it used to reverse, and reverse back at the other one, for ever
+    assert _step(detour, UP_BEST_LEFT_NEXT, [1, 0, 0, 1, 1]).tolist() == [1, 0, 0, 0]
+
+
+def test_a_repeated_hit_follows_the_obstacle_instead_of_leaving_where_it_seems_gone() -> None:
+    detour, free, gated = Detour(min_run=1), [1, 1, 1, 1, 1], [0, 1, 1, 1, 1]
+
+    def after_hit() -> list[list[int]]:
+        return [_step(detour, UP_BEST_LEFT_NEXT, m).tolist() for m in (gated, free, free, free)]
+
+    # sidestep left, turn up round the obstacle, a run, the obstacle's side (right) free: lost,
+    # eq. 5 decides again (all moves)
+    assert after_hit() == [[0, 0, 1, 0], [1, 0, 0, 0], [1, 0, 0, 0], [1, 1, 1, 1]]
+    # eq. 5 leads back to the same obstacle, no closer in latent space: this time it goes round it
+    assert after_hit() == [[0, 0, 1, 0], [1, 0, 0, 0], [1, 0, 0, 0], [0, 0, 0, 1]]
