@@ -136,6 +136,18 @@ def test_warm_start_begins_from_the_checkpoint_and_refuses_other_settings(traine
         training.learn(other, progress=False)
 
 
+def test_a_pose_code_warm_start_must_share_the_heading_weight(tmp_path):
+    # the heading weight fixes a pose code's W_q: starting from another one would plan on a map
+    # whose encoding the checkpoint's metadata no longer describes
+    pose = dict(SMALL, agent_type="bicycle", coding="heading", observation="pose", n_transitions=400,
+                n_minibatches=20, eval_every=20, eval_steps=20, dim=64)
+    path = training.save(training.learn(training.LearnConfig(**pose, heading_weight=2.0), progress=False),
+                         tmp_path / "bicycle.safetensors")
+    other = training.LearnConfig(**pose, heading_weight=2.5, warm_start=str(path))
+    with pytest.raises(CheckpointError, match="'heading_weight': \\(2.0, 2.5\\)"):
+        training.learn(other, progress=False)
+
+
 def test_set_planner_rewrites_only_the_planner_options(trained, tmp_path):
     path = training.save(trained, tmp_path / "holo.safetensors")
     training.set_planner(path, PlannerOptions(lookahead=2, revisit_memory=4))
