@@ -52,6 +52,17 @@ def test_circle_around_agent_1_is_reached_and_filmed(tmp_path: Path, sim: str) -
             "wall_s"} <= set(result)  # fmt: skip
 
 
+@pytest.mark.parametrize(("sim", "seed"), [("kinematic", 0), ("mujoco", 2)])
+def test_a_mixed_swarm_forms_a_circle_around_agent_1(sim: str, seed: int) -> None:
+    # holonomic, tank and bicycle robots in turn, each with its shipped controller, gating on
+    # (issue 6); measured 9/9 robots placed on both (bench/results/mixed-circle-*.json)
+    result = run("form a circle around agent 1", RunConfig(agent_type="mixed", sim=sim, seed=seed, steps=600))
+    segment = result.last
+    placed = np.isfinite(segment.final_distances) & (segment.final_distances <= 0.5)
+    assert placed.sum() >= 8, segment.final_distances
+    assert {"tank", "bicycle"} <= {t for t, ok in zip(result.agent_types, placed) if ok}
+
+
 def test_same_seed_same_episode() -> None:
     config = RunConfig(sim="kinematic", steps=60)
     first, second = run("form a square in the center", config), run("square in the centre", config)
