@@ -87,14 +87,20 @@ def _cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _refuse_other_agent_type(checkpoint: str | Path, trained, agent_type: str) -> None:
+    """A checkpoint drives the robot type it was trained for: asking for another is a user error."""
+    if trained.config.agent_type != agent_type:
+        raise UserError(f"--checkpoint {str(checkpoint)!r} is for {trained.config.agent_type} robots, "
+                        f"not --agent-type {agent_type}")
+
+
 def _load_trained(args: argparse.Namespace):
     from nlswarm_mj import training
 
     if args.checkpoint:
         trained = training.load(args.checkpoint)
-        if args.agent_type is not None and args.agent_type != trained.config.agent_type:
-            raise UserError(f"--checkpoint {args.checkpoint!r} is for {trained.config.agent_type} robots, "
-                            f"not --agent-type {args.agent_type}")
+        if args.agent_type is not None:
+            _refuse_other_agent_type(args.checkpoint, trained, args.agent_type)
     else:
         trained = training.load_default(args.agent_type or "holonomic", args.sim or "mujoco")
     return trained.with_options(_planner_options(args, trained.controller.options))
@@ -231,9 +237,7 @@ def _cmd_figures(args: argparse.Namespace) -> int:
 
     checkpoint = Path(args.checkpoint) if args.checkpoint else training.default_checkpoint(args.agent_type, args.sim)
     trained = training.load(checkpoint) if args.checkpoint else training.load_default(args.agent_type, args.sim)
-    if trained.config.agent_type != args.agent_type:
-        raise UserError(f"--checkpoint {str(checkpoint)!r} is for {trained.config.agent_type} robots, "
-                        f"not --agent-type {args.agent_type}")
+    _refuse_other_agent_type(checkpoint, trained, args.agent_type)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {args.out!r} is a file; give a folder")

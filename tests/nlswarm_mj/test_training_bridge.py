@@ -5,13 +5,15 @@ A 4 m arena (8 × 8 cells) keeps training to seconds, so these tests learn for r
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 import torch
 
 import nlswarm_mj
 from cml.checkpoint import CheckpointError
-from nlswarm_mj import training
+from nlswarm_mj import cli, training
 from nlswarm_mj.action_coding import ActionCoding
 from nlswarm_mj.controller import CMLController, PlannerOptions
 from nlswarm_mj.discretise import Discretiser
@@ -158,10 +160,6 @@ def test_set_planner_rewrites_only_the_planner_options(trained, tmp_path):
 
 
 def test_evaluate_drives_a_kinematic_map_on_mujoco_when_asked(trained, tmp_path, capsys):
-    import json
-
-    from nlswarm_mj import cli
-
     path = str(training.save(trained, tmp_path / "holo.safetensors"))
     out = tmp_path / "eval.json"
     assert cli.main(["evaluate", "--checkpoint", path, "--sim", "mujoco", "--episodes", "2", "--agents", "4",
