@@ -15,8 +15,8 @@ demo: setup
 test: setup
 	$(VENV)/bin/python -m pytest -q
 
-# The speed and quality benches of BENCHMARKS.md, each printing its table (about 10 min; the issue-6
-# tables, bench_issue6.py and bench_gating.py, take about an hour more and are run on their own).
+# The speed and quality benches of BENCHMARKS.md, each printing its table (about 10 min; the controller
+# tables, bench_controllers.py and bench_gating.py, take about an hour more and are run on their own).
 bench: setup
 	$(VENV)/bin/python bench/bench_env.py
 	$(VENV)/bin/python bench/bench_cml.py

@@ -50,7 +50,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import mujoco
 import numpy as np
 
-from nlswarm_mj.env import SwarmParallelEnv
+from nlswarm_mj.sim.env import SwarmParallelEnv
 
 TYPES = ("holonomic", "tank", "bicycle")
 SIZES = (3, 10, 30)

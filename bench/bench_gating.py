@@ -1,4 +1,4 @@
-"""Issue 6: gated holonomic robots among obstacles, from the paper's planner to the detour, seeds side by side.
+"""gated holonomic robots among obstacles, from the paper's planner to the detour, seeds side by side.
 
 Run:  MUJOCO_GL=egl .venv/bin/python bench/bench_gating.py [--sims kinematic mujoco] [--seeds 1 2 3]
       [--rows N ...] [--out bench/results/gating-table]
@@ -17,7 +17,7 @@ import json
 import tempfile
 from pathlib import Path
 
-from nlswarm_mj import cli
+from nlswarm_mj.app import cli
 
 ROWS: list[tuple[str, list[str]]] = [
     ("plain CML as the paper built it (greedy, one-hot cells, no unsticking)", ["--paper-planner"]),

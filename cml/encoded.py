@@ -11,7 +11,7 @@ keeps them, the heading part shrinks to nothing (a steer moves the robot as far 
 can only be one unit long if turning adds no latent distance).
 
 Here eq. 1 is kept with a fixed W_q: s = W_q o = P F[:, n], where F (n_features × n_nodes) encodes
-each node's observation (``nlswarm_mj.pose_observation``: the centre's x, y and heading) and P is
+each node's observation (``nlswarm_mj.control.pose_observation``: the centre's x, y and heading) and P is
 a random projection with orthonormal columns drawn from ``seed``, i.e. a hyperdimensional encoding
 of the observation. Eq. 3 then learns each action code's latent step, unnormalised, so every code
 keeps its real length: W_v a converges to the mean displacement that code caused (W_v starts at

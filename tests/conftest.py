@@ -2,7 +2,7 @@
 
 torch runs the CML's small matrix products on one thread: on this 2-core machine, shared with
 other processes, a second intra-op thread makes an update ~20× slower (5 ms → 116 ms measured),
-and it never helps at these sizes. The CLI does the same (``nlswarm_mj.cli``).
+and it never helps at these sizes. The CLI does the same (``nlswarm_mj.app.cli``).
 """
 
 import os

@@ -1,0 +1,458 @@
+"""The ``nlswarm`` command line: one program, thin subcommands over the library.
+
+Every user mistake (bad text, unknown agent type, missing checkpoint, no EGL) ends as one line
+on stderr and exit code 2; set ``NLSWARM_DEBUG=1`` to see the traceback instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+EXIT_USER_ERROR = 2
+
+
+class UserError(ValueError):
+    """A mistake the user can fix; printed as one line, never as a traceback."""
+
+
+def write_json(path: str | os.PathLike[str], payload: dict[str, Any]) -> None:
+    """Write ``payload`` as JSON atomically (temp file, then rename), so no half-written file is left."""
+    target = Path(path)
+    if target.exists() and target.is_dir():
+        raise UserError(f"--json {str(path)!r} is a folder; give a file path")
+    if not target.parent.exists():
+        raise UserError(f"--json {str(path)!r}: folder {str(target.parent)!r} does not exist")
+    tmp = target.with_name(f".{target.name}.tmp")
+    tmp.write_text(json.dumps(payload, indent=2, sort_keys=True) + "\n")
+    os.replace(tmp, target)
+
+
+def _cmd_parse(args: argparse.Namespace) -> int:
+    import nlp
+
+    command = nlp.parse(args.text, backend=args.backend)
+    print(json.dumps(command.as_dict()))
+    if args.json:
+        write_json(args.json, {"text": args.text, "backend": args.backend, "command": command.as_dict()})
+    return 0
+
+
+def _planner_options(args: argparse.Namespace, base):
+    """Planner options from the command line, on top of a checkpoint's own."""
+    from dataclasses import replace
+
+    if getattr(args, "paper_planner", False):
+        from nlswarm_mj.control.controller import PlannerOptions
+
+        base = PlannerOptions()  # every option at its default: the source paper's planner
+    keys = ("lookahead", "revisit_memory", "goal", "readout", "arrive_radius", "unstick", "hold", "align", "detour", "approach", "commit")
+    changes = {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
+    return replace(base, **changes)
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
+    from nlswarm_mj.app import training
+    from nlswarm_mj.control.controller import PlannerOptions
+
+    planner = _planner_options(args, PlannerOptions())
+    config = training.LearnConfig(agent_type=args.agent_type, sim=args.sim, seed=args.seed, coding=args.coding,
+                                  n_transitions=args.transitions, n_minibatches=args.minibatches,
+                                  n_headings=args.headings, planner=planner,
+                                  **{k: getattr(args, k) for k in ("observation", "batch_size", "lr", "dim", "eval_every", "explore_align", "warm_start", "heading_weight")
+                                     if getattr(args, k, None) is not None},
+                                  obstacles=OBSTACLE_LAYOUT if args.obstacles else ())
+    out = Path(args.out) if args.out else training.default_checkpoint(args.agent_type, args.sim)
+    if not out.parent.is_dir():
+        raise UserError(f"--out {str(out)!r}: folder {str(out.parent)!r} does not exist")
+    trained = training.learn(config, progress=not args.quiet)
+    training.save(trained, out)
+    log = trained.log
+    print(f"saved {out}  (best mean final distance {log.best_distance:.3f} m at minibatch {log.best_minibatch}, "
+          f"{trained.transitions} transitions, {log.wall_time_s:.1f} s)")
+    if args.log:
+        log.save(args.log)
+    if args.plot:
+        from nlswarm_mj.app.figures import training_figure
+
+        training_figure(log, args.plot, title=f"CML training: {args.agent_type} on {args.sim}")
+    if args.json:
+        write_json(args.json, {"checkpoint": str(out), "config": config.to_dict(), "log": log.to_dict()})
+    return 0
+
+
+def _refuse_other_agent_type(checkpoint: str | Path, trained, agent_type: str) -> None:
+    """A checkpoint drives the robot type it was trained for: asking for another is a user error."""
+    if trained.config.agent_type != agent_type:
+        raise UserError(f"--checkpoint {str(checkpoint)!r} is for {trained.config.agent_type} robots, "
+                        f"not --agent-type {agent_type}")
+
+
+def _load_trained(args: argparse.Namespace):
+    from nlswarm_mj.app import training
+
+    if args.checkpoint:
+        trained = training.load(args.checkpoint)
+        if args.agent_type is not None:
+            _refuse_other_agent_type(args.checkpoint, trained, args.agent_type)
+    else:
+        trained = training.load_default(args.agent_type or "holonomic", args.sim or "mujoco")
+    return trained.with_options(_planner_options(args, trained.controller.options))
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from nlswarm_mj.sim.world import Obstacle
+
+    trained = _load_trained(args)
+    # without --sim: the simulator the checkpoint was trained on; with it, e.g. a kinematic map on MuJoCo
+    sim = args.sim or trained.config.sim
+    # without --obstacles: the world the checkpoint was trained in (open for the shipped ones)
+    obstacles = tuple(Obstacle(x, y) for x, y in OBSTACLE_LAYOUT) if args.obstacles else None
+    gate = {"clearance": args.clearance, "gate_cone": None if args.gate_cone is None else math.radians(args.gate_cone)}
+    result = trained.evaluate(episodes=args.episodes, seed=args.seed, n_agents=args.agents,
+                              max_steps=args.steps, gating=args.gating, obstacles=obstacles,
+                              world={"backend": sim, **{k: v for k, v in gate.items() if v is not None}})
+    payload = {
+        "agent_type": trained.config.agent_type, "sim": sim, "trained_on": trained.config.sim, "gating": args.gating,
+        "obstacles": bool(args.obstacles or trained.config.obstacles), "clearance": args.clearance,
+        "gate_cone_deg": args.gate_cone, "coding": trained.config.coding,
+        "planner": vars(trained.controller.options), "seed": args.seed, **result.as_dict(),
+    }
+    ratio = "n/a" if result.path_length_ratio is None else f"{result.path_length_ratio:.3f}"
+    trained_on = "" if sim == trained.config.sim else f", map trained on {trained.config.sim}"
+    print(f"{payload['agent_type']} on {sim} ({result.robots} robots, gating {'on' if args.gating else 'off'}{trained_on}): "
+          f"success {100 * result.success_rate:.1f} %, mean final distance {result.mean_final_distance:.3f} m, "
+          f"path-length ratio {ratio}, stuck {100 * result.stuck_rate:.1f} %, collisions {result.collisions}")
+    if args.json:
+        write_json(args.json, payload)
+    return 0
+
+
+def _run_config(args: argparse.Namespace, render: bool, steps: int | None = None):
+    """The pipeline's RunConfig from the world flags of run/play."""
+    from nlswarm_mj.app.pipeline import RunConfig
+
+    return RunConfig(n_agents=args.agents, agent_type=args.agent_type, sim=args.sim,
+                     parser=args.backend, gating=args.gating, steps=steps or args.steps, seed=args.seed,
+                     render=render)
+
+
+def _episode_files(args: argparse.Namespace):
+    """Output files of run/play: the named ones, else all three in the default run folder."""
+    from nlswarm_mj.app.episode_files import EpisodeFiles
+    from nlswarm_mj.app.pipeline import default_output_dir
+
+    folder = args.out or default_output_dir(args.text)
+    return EpisodeFiles.resolve(args.video, args.plot, args.json, folder, want_video=not args.no_video)
+
+
+def _finish_episode(result, files) -> int:
+    """Print the parsed commands and the result table, write the files."""
+    from nlswarm_mj.app.episode_files import summary_lines, write_episode
+
+    for line in summary_lines(result):
+        print(line)
+    written = write_episode(result, files)
+    if written:
+        print("wrote " + ", ".join(written.values()))
+    return 0
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from nlswarm_mj.app.sequence import run_sequence
+
+    files = _episode_files(args)
+    result = run_sequence(args.text, _run_config(args, render=files.video is not None), args.checkpoint,
+                          train_missing=args.train_missing)
+    return _finish_episode(result, files)
+
+
+def _cmd_play(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from nlswarm_mj.app import player
+
+    files = _episode_files(args)
+    config = _run_config(args, render=files.video is not None, steps=args.steps or 3000)
+    kind = config.agent_types()[player.check_player_command(args.text, args.backend, args.agents).agent]
+    if args.path:
+        driver = player.load_script(args.path, kind)
+        config = replace(config, steps=args.steps or player.scripted_steps(driver, 0.1))
+        return _finish_episode(player.play(args.text, config, driver, args.checkpoint), files)
+    if args.viewer:
+        return _finish_episode(player.play(args.text, config, player.ViewerDriver(kind), args.checkpoint), files)
+    with player.KeyboardDriver(kind) as driver:
+        result = player.play(args.text, config, driver, args.checkpoint)
+    return _finish_episode(result, files)
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from nlswarm_mj.app import compare, training
+    from nlswarm_mj.app.figures import check_figure_path
+
+    config = compare.CompareConfig(agent_types=tuple(args.agent_types), sims=tuple(args.sims),
+                                   episodes=args.episodes, n_agents=args.agents, steps=args.steps,
+                                   gating=args.gating)
+    from nlswarm_mj.app.pipeline import default_output_dir
+
+    outputs = {"json": args.json, "markdown": args.markdown, "plot": args.plot}
+    folder = None
+    if not any(outputs.values()):
+        folder = default_output_dir("compare")
+        outputs = {"json": folder / "compare.json", "markdown": folder / "compare.md",
+                   "plot": folder / "compare.png"}
+    for flag, path in outputs.items():
+        if folder is None and path is not None and not Path(path).parent.is_dir():
+            raise UserError(f"--{flag} {str(path)!r}: folder {str(Path(path).parent)!r} does not exist")
+    if outputs["plot"] and folder is None:
+        check_figure_path(outputs["plot"])
+    given = {}
+    for path in args.checkpoint:
+        trained = training.load(path)
+        given[(trained.config.agent_type, trained.config.sim)] = path
+    rows = compare.compare(config, given, progress=lambda line: print(line, file=sys.stderr))
+    table = compare.markdown_table(rows)
+    print(table, end="")
+    if folder is not None:
+        folder.mkdir(parents=True, exist_ok=True)
+    if outputs["json"]:
+        write_json(outputs["json"], compare.as_json(rows, config))
+    if outputs["markdown"]:
+        Path(outputs["markdown"]).write_text(table)
+    if outputs["plot"]:
+        compare.compare_figure(rows, outputs["plot"])
+    print("wrote " + ", ".join(str(p) for p in outputs.values() if p))
+    return 0
+
+
+def _cmd_figures(args: argparse.Namespace) -> int:
+    from nlswarm_mj.app import figures, training
+    from nlswarm_mj.app.pipeline import RunConfig, run
+
+    checkpoint = Path(args.checkpoint) if args.checkpoint else training.default_checkpoint(args.agent_type, args.sim)
+    trained = training.load(checkpoint) if args.checkpoint else training.load_default(args.agent_type, args.sim)
+    _refuse_other_agent_type(checkpoint, trained, args.agent_type)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {args.out!r} is a file; give a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    log_path = Path(args.log) if args.log else figures.training_log_path(checkpoint)
+    try:
+        log, source = figures.load_training_log(log_path), str(log_path)
+    except FileNotFoundError as missing:
+        log, source = None, str(missing)
+        print(f"nlswarm figures: Fig. 3 skipped: {missing}", file=sys.stderr)
+
+    def episode(text: str, gating: bool, obstacles: tuple):
+        config = RunConfig(agent_type=args.agent_type, sim=args.sim, gating=gating, steps=args.steps,
+                           seed=args.seed, obstacles=obstacles)
+        return run(text, config, [checkpoint] if args.checkpoint else ())
+
+    summary = figures.reproduce(out, episode, log, source,
+                                f"CML training: {args.agent_type} on {trained.config.sim}")
+    write_json(out / "figures.json", summary)
+    for name in ("fig2", "fig3", "fig4"):
+        entry = summary[name]
+        if entry.get("path"):
+            extra = "" if "success_rate" not in entry else f" (success {100 * entry['success_rate']:.1f} %)"
+            print(f"{name}: {entry['path']}{extra}")
+    print(f"wrote {out / 'figures.json'}")
+    return 0
+
+
+OBSTACLE_LAYOUT: tuple[tuple[float, float], ...] = ((-2.0, 1.5), (2.0, -1.5), (0.0, 3.0), (1.5, 2.0))
+"""Box obstacles (centres, m) of the ``--obstacles`` evaluation world."""
+
+
+def _add_planner_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--lookahead", type=int, help="action sequences imagined in latent space (1 = the paper)")
+    p.add_argument("--revisit-memory", dest="revisit_memory", type=int, help="decisions remembered to break loops")
+    p.add_argument("--goal", choices=("cell", "paper", "nearest", "bearing"),
+                   help="goal: any heading at the target cell (mean, or nearest member), the paper's masked observation, "
+                        "or that with the heading towards the target")
+    p.add_argument("--hold", action=argparse.BooleanOptionalAction, default=None,
+                   help="decide once per node: hold each action until the node changes")
+    p.add_argument("--align", action=argparse.BooleanOptionalAction, default=None,
+                   help="with --hold: hold a turn in place until the heading reaches a bin centre")
+    p.add_argument("--approach", action=argparse.BooleanOptionalAction, default=None,
+                   help="with --hold: a robot entering its goal cell keeps driving while it closes in")
+    p.add_argument("--commit", action=argparse.BooleanOptionalAction, default=None,
+                   help="with --hold: keep a drive at the next node while it still closes in on the goal (no zig-zag)")
+    p.add_argument("--readout", choices=("cell", "interpolated"), help="observation code: one-hot cell (the paper) or bilinear population code")
+    p.add_argument("--paper-planner", dest="paper_planner", action="store_true",
+                   help="plan as the source paper did (greedy, one-hot cell read-out, no unsticking), whatever the checkpoint says")
+    p.add_argument("--unstick", type=int, help="periods a motion that did not move the robot stays ruled out (0 = off)")
+    p.add_argument("--detour", action=argparse.BooleanOptionalAction, default=None,
+                   help="holonomic, gated: follow what vetoes the CML's best move until the CML is closer to the goal")
+    p.add_argument("--arrive-radius", dest="arrive_radius", type=float, help="stop within this distance (m) of the target (default: on entering its cell)")
+
+
+def _add_world_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--agent-type", default="holonomic", choices=("holonomic", "tank", "bicycle"))
+    p.add_argument("--sim", default="mujoco", choices=("mujoco", "kinematic"))
+    p.add_argument("--seed", type=int, default=0)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with all subcommands (exposed for the docs and tests)."""
+    parser = argparse.ArgumentParser(prog="nlswarm", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="subcommand", required=True, metavar="SUBCOMMAND")
+
+    p = sub.add_parser("parse", help="text -> Command JSON")
+    p.add_argument("text")
+    p.add_argument("--backend", default="hdc", help="parser backend: hdc (default, embedded) or llm")
+    p.add_argument("--json", metavar="PATH", help="also write the result as JSON")
+    p.set_defaults(func=_cmd_parse)
+
+    p = sub.add_parser("train", help="train a CML controller on a simulator")
+    _add_world_flags(p)
+    p.add_argument("--out", metavar="PATH", help="checkpoint to write (default: the shipped one for this type/sim)")
+    p.add_argument("--coding", default="plain", choices=("plain", "heading"), help="CML action coding")
+    p.add_argument("--headings", type=int, default=8, help="heading bins of the graph (tank, bicycle)")
+    p.add_argument("--transitions", type=int, default=30000, help="graph edges to explore")
+    p.add_argument("--minibatches", type=int, default=6000, help="most minibatches")
+    p.add_argument("--observation", choices=("onehot", "factored", "pose"),
+                   help="node code while learning (default onehot, the paper; pose: fixed encoding, only W_v learned)")
+    p.add_argument("--heading-weight", dest="heading_weight", type=float,
+                   help="with --observation pose: latent distance (cells) between adjacent heading bins (default 1)")
+    p.add_argument("--batch-size", dest="batch_size", type=int, help="transitions per minibatch")
+    p.add_argument("--lr", type=float, help="λ_q = λ_v of the delta rules")
+    p.add_argument("--dim", type=int, help="latent dimension of the CML")
+    p.add_argument("--eval-every", dest="eval_every", type=int, help="minibatches between training-time evaluations")
+    p.add_argument("--explore-align", dest="explore_align", action="store_true", default=None,
+                   help="explore with aligned turns and drives (tank), as an aligned controller acts")
+    p.add_argument("--warm-start", dest="warm_start", metavar="PATH",
+                   help="start from this checkpoint's weights (same type, lattice, coding, observation, dim), e.g. fine-tune a kinematic map on mujoco")
+    p.add_argument("--obstacles", action="store_true",
+                   help="explore and learn among the box obstacles of OBSTACLE_LAYOUT (the map bends around them)")
+    _add_planner_flags(p)
+    p.add_argument("--log", metavar="PATH", help="write the training log (JSON)")
+    p.add_argument("--plot", metavar="PATH", help="write the training curves (PNG)")
+    p.add_argument("--json", metavar="PATH", help="write the run's settings and log as JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=_cmd_train)
+
+    p = sub.add_parser("evaluate", help="measure a controller toward random targets")
+    p.add_argument("--checkpoint", metavar="PATH", help="checkpoint (default: the shipped one for --agent-type/--sim)")
+    _add_world_flags(p)
+    p.set_defaults(agent_type=None, sim=None)  # None: holonomic/mujoco, or the checkpoint's own
+    p.epilog = ("With --checkpoint, --sim picks the simulator to evaluate on (default: the one it was "
+                "trained on), and --agent-type, if given, must be the checkpoint's.")
+    p.add_argument("--episodes", type=int, default=10, help="episodes (each with --agents robots)")
+    p.add_argument("--agents", type=int, default=10, help="robots per episode")
+    p.add_argument("--steps", type=int, default=400, help="control periods per episode (0.1 s each)")
+    p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=False, help="lidar gating")
+    p.add_argument("--obstacles", action="store_true", help="add the box obstacles of OBSTACLE_LAYOUT")
+    p.add_argument("--clearance", type=float, help="gating: free gap (m) wanted ahead of a robot's hull (default 0.5)")
+    p.add_argument("--gate-cone", dest="gate_cone", type=float,
+                   help="gating: half-angle (degrees) of the lidar rays that cover a direction of motion (default 45)")
+    _add_planner_flags(p)
+    p.add_argument("--json", metavar="PATH", help="write the figures as JSON")
+    p.set_defaults(func=_cmd_evaluate)
+
+    p = _one_line_errors(sub.add_parser("run", help="text -> formation: one episode, with video, paths plot and JSON"))
+    p.add_argument("text", help='e.g. "form a circle around agent 1"; several: "..., then ..."')
+    _add_episode_flags(p)
+    p.add_argument("--train-missing", dest="train_missing", action="store_true",
+                   help="train and save the default checkpoint of an agent type that has none (minutes)")
+    p.set_defaults(func=_cmd_run)
+
+    p = _one_line_errors(sub.add_parser("play", help="player mode: you drive one robot, the formation follows it"))
+    p.add_argument("text", help='a formation around or beside the player, e.g. "form a circle around agent 0"')
+    _add_episode_flags(p)
+    how = p.add_mutually_exclusive_group()
+    how.add_argument("--path", metavar="FILE", help="scripted drive: JSON [[t, x, y], ...] waypoints or [actions]")
+    how.add_argument("--keyboard", action="store_true", help="keys in this terminal (the default without --path)")
+    how.add_argument("--viewer", action="store_true", help="keys in a mujoco.viewer window (needs a display)")
+    p.set_defaults(func=_cmd_play, steps=None)
+
+    p = _one_line_errors(sub.add_parser("compare", help="MuJoCo vs kinematic baseline: same commands and seeds, side by side"))
+    p.add_argument("--agent-types", nargs="+", default=["holonomic"], choices=("holonomic", "tank", "bicycle"))
+    p.add_argument("--sims", nargs="+", default=["mujoco", "kinematic"], choices=("mujoco", "kinematic"))
+    p.add_argument("--episodes", type=int, default=4, help="episodes per agent type and simulator (seeds 0..K-1)")
+    p.add_argument("--agents", type=int, default=10, help="robots per episode")
+    p.add_argument("--steps", type=int, default=600, help="most control periods per episode")
+    p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=True, help="lidar gating")
+    p.add_argument("--checkpoint", action="append", default=[], metavar="PATH",
+                   help="a controller instead of the shipped one for its type and simulator (repeatable)")
+    p.add_argument("--json", metavar="PATH", help="figures as JSON")
+    p.add_argument("--markdown", metavar="PATH", help="the table as markdown")
+    p.add_argument("--plot", metavar="PATH", help="the figure (.png, .pdf, .svg)")
+    p.set_defaults(func=_cmd_compare)
+
+    p = _one_line_errors(sub.add_parser("figures", help="reproduce the paper's Fig. 2 (paths), 3 (training), 4 (gating)"))
+    p.add_argument("--out", required=True, metavar="DIR", help="folder for fig2_paths.png, fig3_training.png, fig4_gated.png")
+    p.add_argument("--agent-type", default="holonomic", choices=("holonomic", "tank", "bicycle"))
+    p.add_argument("--sim", default="mujoco", choices=("mujoco", "kinematic"))
+    p.add_argument("--seed", type=int, default=0, help="seeds the start poses")
+    p.add_argument("--steps", type=int, default=600, help="most control periods per episode")
+    p.add_argument("--checkpoint", metavar="PATH", help="controller (default: the shipped one)")
+    p.add_argument("--log", metavar="PATH", help="training log for Fig. 3 (default: <checkpoint>.log.json)")
+    p.set_defaults(func=_cmd_figures)
+
+    return parser
+
+
+def _one_line_errors(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Bad flags of ``p`` (an unknown agent type, a missing value) end as one line and exit 2."""
+
+    def error(message: str) -> None:
+        p.exit(EXIT_USER_ERROR, f"{p.prog}: error: {message} (see {p.prog} --help)\n")
+
+    p.error = error  # type: ignore[method-assign]
+    return p
+
+
+def _add_episode_flags(p: argparse.ArgumentParser) -> None:
+    """World, controller and output flags of run and play."""
+    from nlswarm_mj.app.pipeline import AGENT_TYPE_CHOICES
+
+    p.add_argument("--agents", type=int, default=10, help="robots in the swarm (default 10)")
+    p.add_argument("--agent-type", default="holonomic", choices=AGENT_TYPE_CHOICES)
+    p.add_argument("--sim", default="mujoco", choices=("mujoco", "kinematic"))
+    p.add_argument("--backend", default="hdc", help="parser backend: hdc (default, embedded) or llm")
+    p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=True, help="lidar gating")
+    p.add_argument("--steps", type=int, default=600, help="most control periods per command (0.1 s each)")
+    p.add_argument("--seed", type=int, default=0, help="seeds the start poses")
+    p.add_argument("--checkpoint", action="append", default=[], metavar="PATH",
+                   help="controller checkpoint (repeat for several agent types; default: the shipped ones)")
+    p.add_argument("--out", metavar="DIR", help="folder for the default outputs (default runs/<time>-<text>/)")
+    p.add_argument("--video", metavar="PATH", help="episode video (.mp4 or .gif)")
+    p.add_argument("--no-video", dest="no_video", action="store_true", help="do not render a video")
+    p.add_argument("--plot", metavar="PATH", help="paths plot (.png, .pdf, .svg)")
+    p.add_argument("--json", metavar="PATH", help="figures as JSON")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``nlswarm`` program."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.subcommand != "parse":
+        # The CML's matrices are small: a second torch thread only contends for the CPU (20× slower
+        # updates measured on a loaded 2-core machine), so the CLI plans and trains on one.
+        import torch
+
+        torch.set_num_threads(1)
+    try:
+        return int(args.func(args) or 0)
+    except (ValueError, FileNotFoundError, RuntimeError) as exc:  # user-facing errors are these
+        if os.environ.get("NLSWARM_DEBUG"):
+            raise
+        print(f"nlswarm {args.subcommand}: error: {exc}", file=sys.stderr)
+        return EXIT_USER_ERROR
+    except KeyboardInterrupt:
+        print(f"nlswarm {args.subcommand}: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # e.g. `nlswarm run ... | head`: the reader left, nothing to report
+        sys.stderr.close()
+        return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

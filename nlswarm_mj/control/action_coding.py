@@ -1,0 +1,85 @@
+"""How the env's discrete actions become the CML's action codes (columns of W_v).
+
+``plain`` is the source paper's coding: one code per env motion action. It cannot express a
+heading-dependent "forward" or a turn as one fixed latent vector (RESEARCH.md), which is why the
+paper's tank agents spun and its bicycles oscillated. ``heading`` conditions the code on the
+heading bin of the node the action is taken from: code = heading_bin * n_motion + action, so
+"forward while facing east" and "forward while facing north" learn their own vectors. A node
+permits only the codes of its own heading bin, so the CML still plans with eq. 5 on W_v alone.
+
+The last env action of every type, ``stop``, is never a code: the CML plans motion; the controller
+stops a robot that has reached its goal cell.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from nlswarm_mj.agents import SPECS
+from nlswarm_mj.control.discretise import Discretiser
+
+CODINGS: tuple[str, ...] = ("plain", "heading")
+
+
+@dataclass(frozen=True)
+class ActionCoding:
+    """Maps (node, env action) to a CML action code and back, for one agent type."""
+
+    kind: str
+    """``plain`` (the paper) or ``heading`` (heading-conditioned codes)."""
+    discretiser: Discretiser
+    """The node layout the codes are conditioned on."""
+
+    def __post_init__(self) -> None:
+        if self.kind not in CODINGS:
+            raise ValueError(f"unknown action coding {self.kind!r}; allowed: {', '.join(CODINGS)}")
+
+    @property
+    def n_motion(self) -> int:
+        """Env actions the CML plans with: all but the trailing ``stop``."""
+        return len(SPECS[self.discretiser.agent_type].actions) - 1
+
+    @property
+    def n_groups(self) -> int:
+        """How many blocks of codes there are (heading bins for ``heading``, else 1)."""
+        return self.discretiser.n_headings if self.kind == "heading" else 1
+
+    @property
+    def n_codes(self) -> int:
+        """Number of CML action codes (columns of W_v)."""
+        return self.n_groups * self.n_motion
+
+    def group(self, nodes: ArrayLike) -> NDArray[np.int64]:
+        """The code block of each node: its heading bin for ``heading``, else 0."""
+        nodes = np.asarray(nodes, dtype=np.int64)
+        if self.kind == "plain":
+            return np.zeros_like(nodes)
+        d = self.discretiser
+        return (nodes // d.n_steer) % d.n_headings
+
+    def codes(self, nodes: ArrayLike, actions: ArrayLike) -> NDArray[np.int64]:
+        """Code of env motion action ``actions`` taken at ``nodes``."""
+        return self.group(nodes) * self.n_motion + np.asarray(actions, dtype=np.int64)
+
+    def actions(self, codes: ArrayLike) -> NDArray[np.int64]:
+        """Env action of each code."""
+        return np.asarray(codes, dtype=np.int64) % self.n_motion
+
+    def code_mask(self, nodes: ArrayLike, action_mask: ArrayLike | None = None) -> NDArray[np.bool_]:
+        """Permitted codes (B, n_codes): the node's own block, and within it the env's action mask.
+
+        Args:
+            nodes: current node per agent, shape (B,).
+            action_mask: the env's ``action_mask`` per agent, (B, n_env_actions) with the trailing
+                ``stop``; None permits every motion action.
+        """
+        nodes = np.asarray(nodes, dtype=np.int64)
+        motion = np.ones((len(nodes), self.n_motion), dtype=bool)
+        if action_mask is not None:
+            motion = np.asarray(action_mask)[:, : self.n_motion].astype(bool)
+        mask = np.zeros((len(nodes), self.n_groups, self.n_motion), dtype=bool)
+        mask[np.arange(len(nodes)), self.group(nodes)] = motion
+        return mask.reshape(len(nodes), self.n_codes)

@@ -1,0 +1,165 @@
+"""Decide once per node, as exploration does: hold each robot's action until its node changes.
+
+Exploration (``nlswarm_mj.app.exploration``) holds a random action until the node changes, so every
+edge the CML learns is "this action, held, leads from this node to that one". A controller that
+re-plans every control period asks the CML again at the same node (the answer cannot change) and
+makes the planner's revisit memory count periods instead of decisions: after one period it would
+rule out the action it is still executing. Holding keeps the decisions on the learned edges and
+makes revisit suppression mean what it says (do not repeat at a node what was already tried there).
+
+A robot re-decides when its node changed, when its held action becomes masked (lidar gating), when
+its target moved (by ``TARGET_MOVE`` or more), when the last period left it where it was (``STALL_MOVE``, ``STALL_TURN``:
+pressed against a wall or a robot), or after ``max_hold`` periods without a new node.
+
+Alignment (``align``, robots that turn in place): a rotation enters the next heading bin at its
+edge, half a bin (22.5° for 8 bins) off the bin's centre, so the "forward" that follows drives
+diagonally across cells and lands in a neighbour the map did not predict. With ``align`` a rotation
+is held on, past the node change, until the heading is within ``ALIGN_TOLERANCE`` of the new bin's
+centre; the node does not change meanwhile, so the learned edges are the same. For the same reason
+a drive (``drives``) chosen while the heading is off its bin centre (at the start of an episode, or
+after a push) first turns, within the bin, to the centre and then drives: no extra node, no drift.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+ALIGN_TOLERANCE = 0.12
+"""Heading error (rad) from a bin centre at which an aligning rotation ends (a tank turns
+``tank_turn_rate * control_dt`` = 0.2 rad per period, so a window of ±0.12 rad is never skipped)."""
+
+
+TARGET_MOVE = 0.1
+"""A target that moved less than this (m) since the hold began is the same target. Formation
+targets follow their object robot, which MuJoCo jiggles by millimetres every period; re-deciding
+on every such move broke every hold (tanks turned back and forth on the spot in mixed swarms)."""
+
+STALL_MOVE = 0.02
+"""Displacement (m) in one period below which a held motion counts as blocked."""
+STALL_TURN = 0.05
+"""Heading change (rad) in one period below which a held motion counts as blocked."""
+
+
+class NodeHold:
+    """Per-robot held actions for a swarm (rows = robots of one controller call).
+
+    Args:
+        n_headings: heading bins of the discretiser (for alignment).
+        rotations: env actions that turn in place, (left, right) (aligned when ``align``); empty = none.
+        drives: env actions that drive straight (started from a bin centre when ``align``).
+        align: hold rotations until the heading reaches a bin centre.
+        max_hold: periods an action is held without a new node before deciding again.
+    """
+
+    def __init__(self, n_headings: int, rotations: tuple[int, ...] = (), align: bool = False, max_hold: int = 30,
+                 drives: tuple[int, ...] = ()) -> None:
+        if max_hold < 1:
+            raise ValueError(f"max_hold must be >= 1 period, got {max_hold}")
+        self.bin_width = 2.0 * np.pi / n_headings
+        self.rotations = np.asarray(rotations, dtype=np.int64)
+        self.align = bool(align) and len(self.rotations) > 0
+        self.drives = np.asarray(drives, dtype=np.int64)
+        self.max_hold = int(max_hold)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every held action (a new episode)."""
+        self._node = np.empty(0, dtype=np.int64)
+        self._action = np.empty(0, dtype=np.int64)
+        self._periods = np.empty(0, dtype=np.int64)
+        self._target = np.empty((0, 2))
+        self._pose = np.empty((0, 3))
+        self._after = np.empty(0, dtype=np.int64)  # drive to start once squared up, −1 = none
+        self._distance = np.empty(0)  # distance to the target at the last call
+
+    def due(
+        self,
+        nodes: NDArray[np.int64],
+        states: NDArray[np.float64],
+        targets: NDArray[np.float64],
+        action_mask: NDArray[np.integer] | None,
+    ) -> NDArray[np.bool_]:
+        """Which robots must ask the planner now (B,); the others keep :meth:`held`."""
+        n = len(nodes)
+        if len(self._node) != n:
+            self._node = np.full(n, -1, dtype=np.int64)
+            self._action = np.zeros(n, dtype=np.int64)
+            self._periods = np.zeros(n, dtype=np.int64)
+            self._target = np.full((n, 2), np.nan)
+            self._pose = np.full((n, 3), np.nan)
+            self._after = np.full(n, -1, dtype=np.int64)
+            self._distance = np.full(n, np.inf)
+        pose = np.zeros((n, 3))
+        pose[:, : min(3, states.shape[1])] = states[:, :3]
+        moved = np.hypot(*(pose[:, :2] - self._pose[:, :2]).T) >= STALL_MOVE
+        moved |= np.abs(np.remainder(pose[:, 2] - self._pose[:, 2] + np.pi, 2 * np.pi) - np.pi) >= STALL_TURN
+        stalled = ~moved & (self._periods >= 2) & (self._node >= 0)  # ~np.isnan: compare is False
+        self._pose = pose
+        same_target = np.hypot(*(targets[:, :2] - self._target).T) < TARGET_MOVE  # NaN: not the same
+        due = (nodes != self._node) | (self._periods >= self.max_hold) | ~same_target | stalled
+        if self.align:
+            offset = np.abs(self._offset(states))
+            turning = np.isin(self._action, self.rotations) & (self._node >= 0) & (self._periods < self.max_hold)
+            due &= ~(turning & same_target & (offset > ALIGN_TOLERANCE))
+            squared = (self._after >= 0) & (offset <= ALIGN_TOLERANCE) & ~due
+            self._action[squared], self._after[squared] = self._after[squared], -1
+            self._after[due] = -1
+        if action_mask is not None:
+            due |= np.asarray(action_mask)[np.arange(n), self._action] == 0
+        return due
+
+    def coasting(self, states: NDArray[np.float64], targets: NDArray[np.float64],
+                 arrived: NDArray[np.bool_]) -> NDArray[np.bool_]:
+        """Robots that entered their goal cell and keep their held motion while it still closes in.
+
+        Entering the target's cell is not being at the target: the target may lie anywhere in the
+        cell, up to a cell diagonal away. A robot that arrived this way keeps driving as it was
+        while its distance to the target falls, and stops at the closest approach. Call after
+        :meth:`due` every period; it remembers each robot's distance.
+        """
+        distance = np.hypot(*(states[:, :2] - targets[:, :2]).T)
+        closing = distance < self._distance - 1e-3
+        self._distance = np.where(np.isfinite(distance), distance, np.inf)
+        return arrived & closing & (self._node >= 0) & (self._after < 0)
+
+    def held(self) -> NDArray[np.int64]:
+        """The action each robot holds (B,)."""
+        return self._action.copy()
+
+    def node(self) -> NDArray[np.int64]:
+        """The node at which each robot's hold began (−1 = none)."""
+        return self._node.copy()
+
+    def record(self, rows: NDArray[np.int64], nodes: NDArray[np.int64], actions: NDArray[np.int64],
+               targets: NDArray[np.float64], states: NDArray[np.float64] | None = None,
+               age: bool = True) -> NDArray[np.int64]:
+        """Start holding ``actions`` for robots ``rows`` at ``nodes``; every robot's hold ages one period
+        (``age=False``: only restart these holds, e.g. a drive kept on at a new node).
+
+        Returns:
+            the actions to send now: ``actions``, except a drive from an off-centre heading
+            (``align``, ``states`` given), which becomes the turn towards the bin centre first.
+        """
+        actions = np.asarray(actions, dtype=np.int64).copy()
+        self._node[rows] = nodes
+        if self.align and states is not None and len(rows):
+            offset = self._offset(states)
+            square = np.isin(actions, self.drives) & (np.abs(offset) > ALIGN_TOLERANCE)
+            self._after[rows[square]] = actions[square]
+            actions[square] = np.where(offset[square] > 0, self.rotations[-1], self.rotations[0])
+        self._action[rows] = actions
+        self._periods[rows] = 0
+        self._target[rows] = targets[:, :2]
+        if age:
+            self._periods += 1
+        return actions
+
+    def _offset(self, states: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Signed heading error (rad) of each state from its bin centre, in [−w/2, w/2)."""
+        return np.remainder(states[:, 2] + 0.5 * self.bin_width, self.bin_width) - 0.5 * self.bin_width
+
+    def release(self, rows: NDArray[np.bool_]) -> None:
+        """Drop the holds of ``rows`` (robots that arrived or have no target): they decide afresh."""
+        self._node[rows] = -1
+        self._target[rows] = np.nan
