@@ -16,7 +16,7 @@ success radius of ``nlswarm evaluate``) of its target and stopped (:data:`STOPPE
 :data:`STOPPED_TURN_RATE`).
 The object agent of "around agent K" has no target (a NaN row): its controller stops it.
 
-The pieces are reusable: :class:`Swarm` is a live episode (env, controllers, the record of paths,
+The pieces are reusable: :class:`LiveEpisode` is a live episode (env, controllers, the record of paths,
 targets and frames); :func:`hold_formation` drives it toward one Command until reached or timed
 out, optionally with one robot driven from outside (player mode, :mod:`nlswarm_mj.app.player`);
 :mod:`nlswarm_mj.app.sequence` calls it once per command of a sequence.
@@ -44,6 +44,7 @@ from nlswarm_mj.control.controller import CMLController
 from nlswarm_mj.sim.env import SwarmParallelEnv, parallel_env
 from tasks import Command, Formation, FormationConfig, FormationTracker, formation_targets
 from tasks.formation import check_object_agent
+from tasks.room import fit_scale, room_for
 
 class RoomNotReached(ValueError):
     """The object agent could not drive to where its formation fits: the episode failed there."""
@@ -267,7 +268,7 @@ class Segment:
         }  # fmt: skip
 
 
-class Swarm:
+class LiveEpisode:
     """A live episode: the env, one controller per agent type, and the record of what happened.
 
     Args:
@@ -314,6 +315,8 @@ class Swarm:
         self.steps = 0
         self.paths: list[NDArray[np.float64]] = []
         """Positions (N × 2, m) at every period, the start included."""
+        self.targets = np.full((config.n_agents, 2), np.nan)
+        """The targets in force (N × 2, m; NaN = none): only :meth:`set_targets` changes them."""
         self.target_history: list[NDArray[np.float64]] = []
         """Targets (N × 2, m; NaN = none) in force at every period, the start included."""
         self.frames: list[NDArray[np.uint8]] = []
@@ -336,7 +339,8 @@ class Swarm:
             controller.reset()
         self.steps = 0
         self.paths = [self.positions()]
-        self.target_history = [np.full((self.config.n_agents, 2), np.nan)]
+        self.targets = np.full((self.config.n_agents, 2), np.nan)
+        self.target_history = [self.targets.copy()]
         self.frames = []
         self.wall_s = time.perf_counter() - started
         return self.positions()
@@ -361,14 +365,17 @@ class Swarm:
         return out
 
     def set_targets(self, targets: NDArray[np.float64]) -> None:
-        """Targets for the planner, the reward and the render (N × 2, NaN = no target)."""
-        self.env.set_targets(targets)
-        self.target_history[-1] = np.array(targets, dtype=np.float64)
+        """The one route for targets (N × 2, NaN = no target): the planner of the next
+        :meth:`step`, the env's reward and render, and the record all read them from here."""
+        self.targets = np.array(targets, dtype=np.float64)
+        self.env.set_targets(self.targets)
+        self.target_history[-1] = self.targets.copy()
         if self.config.render and not self.frames:
             self.frames.append(self._render())
 
-    def step(self, targets: NDArray[np.float64], overrides: dict[int, int] | None = None) -> int:
-        """One control period toward ``targets``; robots in ``overrides`` take the given action.
+    def step(self, overrides: dict[int, int] | None = None) -> int:
+        """One control period toward the targets in force (:meth:`set_targets`); robots in
+        ``overrides`` take the given action.
 
         Returns:
             Robot-periods in contact during this period.
@@ -378,7 +385,7 @@ class Swarm:
         for kind, rows in self._rows.items():
             states = np.stack([self._obs[self.names[i]] for i in rows]).astype(np.float64)
             masks = np.stack([self._infos[self.names[i]]["action_mask"] for i in rows])
-            actions[rows] = self.controllers[kind].act(states, targets[rows], masks)
+            actions[rows] = self.controllers[kind].act(states, self.targets[rows], masks)
         for i, action in (overrides or {}).items():
             actions[i] = action
         self._obs, _, _, _, self._infos = self.env.step(dict(zip(self.names, actions.tolist())))
@@ -388,7 +395,7 @@ class Swarm:
             raise RuntimeError(f"the {self.config.sim} simulation diverged at period {self.steps}")
         self.steps += 1
         self.paths.append(self.positions())
-        self.target_history.append(np.array(targets, dtype=np.float64))
+        self.target_history.append(self.targets.copy())
         if self.config.render:
             self.frames.append(self._render())
         self.wall_s += time.perf_counter() - started
@@ -419,7 +426,7 @@ def _columns(kind: str, names: tuple[str, ...]) -> list[int]:
 
 
 def hold_formation(
-    swarm: Swarm,
+    swarm: LiveEpisode,
     command: Command,
     max_steps: int,
     driver: Driver | None = None,
@@ -456,10 +463,10 @@ def hold_formation(
                 overrides = {driven: int(driver(swarm.steps, swarm.observation(driven)))}
             except StopIteration:  # the person quit
                 break
-        collisions += swarm.step(formation.targets, overrides)
+        collisions += swarm.step(overrides)
         formation = tracker.update(swarm.positions())
         refusals += tracker.refusal is not None
-        swarm.env.set_targets(formation.targets)
+        swarm.set_targets(formation.targets)
         distances = _distances(swarm.positions(), formation.targets)
         active = np.isfinite(distances)
         tracking.append(float(distances[active].mean()) if active.any() else 0.0)
@@ -479,66 +486,12 @@ def hold_formation(
     )  # fmt: skip
 
 
-def room_for(
-    command: Command, positions: NDArray[np.float64], config: FormationConfig
-) -> NDArray[np.float64] | None:
-    """Where the object agent must go for ``command``'s formation to fit, or None if it fits.
-
-    A formation centred on or beside an agent stays tied to it (``tasks``); where the agent is
-    too close to a wall for the shape even at its minimum lengths, it is sent toward the arena's
-    centre: to the nearest point on that way where the shape fits at its preferred size (or, if
-    it never does, at all), found by bisection, plus half a metre so that it is well inside.
-
-    Raises:
-        ValueError: the shape does not fit even with the object agent at the centre (the task
-            controller's message: the shape, its size and the room).
-    """
-    agent = command.agent
-    if agent is None:
-        formation_targets(command, positions, config)  # a place: fits, or the reason why not
-        return None
-    if _fit_scale(command, positions, config, agent, positions[agent]) > 0:
-        return None
-    centre = np.zeros(2)
-    at_centre = _fit_scale(command, positions, config, agent, centre)
-    if at_centre == 0:
-        centred = positions.copy()
-        centred[agent] = centre
-        formation_targets(command, centred, config)  # raises the task controller's reason
-    wanted = 1.0 if at_centre >= 1.0 else 1e-9
-    low, high = 0.0, 1.0
-    for _ in range(20):
-        mid = 0.5 * (low + high)
-        at = (1.0 - mid) * positions[agent]
-        low, high = (low, mid) if _fit_scale(command, positions, config, agent, at) >= wanted else (
-            mid, high
-        )
-    t = min(1.0, high + 0.5 / max(float(np.linalg.norm(positions[agent])), 1e-9))
-    return (1.0 - t) * positions[agent]
-
-
-def _fit_scale(
-    command: Command,
-    positions: NDArray[np.float64],
-    config: FormationConfig,
-    agent: int,
-    at: NDArray[np.float64],
-) -> float:
-    """The formation's scale with the object agent at ``at`` (1 = preferred size; 0 = no fit)."""
-    moved = positions.copy()
-    moved[agent] = at
-    try:
-        return formation_targets(command, moved, config).scale
-    except ValueError:
-        return 0.0
-
-
 ROOM_STALL_STEPS = 20
 """Periods without 0.1 m of progress after which the object agent's walk to room ends, if the
 shape fits where it is by then (gating may hold it behind a neighbour)."""
 
 
-def _make_room(swarm: Swarm, command: Command, max_steps: int) -> tuple[int, int]:
+def _make_room(swarm: LiveEpisode, command: Command, max_steps: int) -> tuple[int, int]:
     """Drive the object agent to where its formation fits (see :func:`room_for`), the others
     stopped; returns (collisions, periods taken). Nothing happens when it fits already.
 
@@ -560,17 +513,17 @@ def _make_room(swarm: Swarm, command: Command, max_steps: int) -> tuple[int, int
     budget = max(1, max_steps // 2)
     best, best_at = np.inf, 0
     for k in range(1, budget + 1):
-        collisions += swarm.step(targets)
+        collisions += swarm.step()
         here = swarm.positions()
         distance = float(np.linalg.norm(here[agent] - point))
         if distance < best - 0.1:
             best, best_at = distance, k
-        scale = _fit_scale(command, here, config, agent, here[agent])
+        scale = fit_scale(command, here, config, agent, here[agent])
         done = distance <= swarm.success_radius or k - best_at >= ROOM_STALL_STEPS
         if scale > 0 and done:
             return collisions, k
     here = swarm.positions()
-    if _fit_scale(command, here, config, agent, here[agent]) > 0:
+    if fit_scale(command, here, config, agent, here[agent]) > 0:
         return collisions, budget
     raise RoomNotReached(
         f"{command.shape} {command.preposition.replace('_', ' ')} {command.object}: agent "
@@ -688,7 +641,7 @@ def run_commands(
     """
     for command in commands:
         check_command(command, config)
-    swarm = Swarm(config, checkpoints, train_missing)
+    swarm = LiveEpisode(config, checkpoints, train_missing)
     try:
         swarm.reset()
         if hasattr(driver, "bind"):  # e.g. a viewer window on this swarm's model

@@ -152,7 +152,7 @@ def _obstacles(items: Sequence[Obstacle | Sequence[float]]) -> tuple[Obstacle, .
     return tuple(out)
 
 
-class _Swarm:
+class _EnvCore:
     """What both PettingZoo envs share: config, backend, spaces, gating, targets, trails.
 
     Each full control step it computes every agent's observation, reward and info at once.
@@ -336,15 +336,15 @@ class _Swarm:
         ]
 
 
-class _SwarmFacade:
-    """Members both PettingZoo forms share; they only forward to the ``_Swarm`` core."""
+class _EnvFacade:
+    """Members both PettingZoo forms share; they only forward to the ``_EnvCore``."""
 
-    _swarm: _Swarm
+    _core: _EnvCore
 
     def _build(self, kwargs: dict[str, Any]) -> None:
-        self._swarm = _Swarm(kwargs)
-        self.render_mode = self._swarm.render_mode
-        self.possible_agents = list(self._swarm.agent_names)
+        self._core = _EnvCore(kwargs)
+        self.render_mode = self._core.render_mode
+        self.possible_agents = list(self._core.agent_names)
         self.agents: list[str] = []
         self._index = {name: i for i, name in enumerate(self.possible_agents)}
         self.num_cycles = 0
@@ -352,42 +352,42 @@ class _SwarmFacade:
     @property
     def max_cycles(self) -> int:
         """Cycles after which every agent is truncated."""
-        return self._swarm.max_cycles
+        return self._core.max_cycles
 
     @max_cycles.setter
     def max_cycles(self, value: int) -> None:
-        self._swarm.max_cycles = value
+        self._core.max_cycles = value
 
     @property
     def backend(self) -> Backend:
         """The simulator backend (MuJoCo or kinematic)."""
-        return self._swarm.backend
+        return self._core.backend
 
     @property
     def config(self) -> WorldConfig:
         """The world the backend simulates."""
-        return self._swarm.config
+        return self._core.config
 
     def observation_space(self, agent: str) -> Box:
-        return self._swarm.observation_spaces[agent]
+        return self._core.observation_spaces[agent]
 
     def action_space(self, agent: str) -> Discrete:
-        return self._swarm.action_spaces[agent]
+        return self._core.action_spaces[agent]
 
     def set_targets(self, targets: ArrayLike | None) -> None:
         """Target (x, y) per robot for the rewards, N×2 metres; NaN rows or None = no target."""
-        self._swarm.set_targets(targets)
+        self._core.set_targets(targets)
 
     def render(self) -> NDArray[np.uint8] | None:
         """The top-down frame (H×W×3 uint8) with targets and, if enabled, trails; None without render_mode."""
-        return self._swarm.render()
+        return self._core.render()
 
     def close(self) -> None:
         """Free the backend's renderer and simulator."""
-        self._swarm.backend.close()
+        self._core.backend.close()
 
 
-class SwarmEnv(_SwarmFacade, AECEnv):
+class SwarmEnv(_EnvFacade, AECEnv):
     """The AEC form of nlswarm_v0 (see the module docstring)."""
 
     metadata = METADATA
@@ -398,32 +398,32 @@ class SwarmEnv(_SwarmFacade, AECEnv):
         self._actions = np.zeros(len(self.possible_agents), dtype=np.int64)
 
     def reset(self, seed: int | None = None, options: dict | None = None) -> None:
-        self._swarm.reset(seed, options)
+        self._core.reset(seed, options)
         self.agents = list(self.possible_agents)
         self.rewards = dict.fromkeys(self.agents, 0.0)
         self._cumulative_rewards = dict.fromkeys(self.agents, 0.0)
         self.terminations = dict.fromkeys(self.agents, False)
         self.truncations = dict.fromkeys(self.agents, False)
-        self.infos = dict(zip(self.agents, self._swarm.infos))
+        self.infos = dict(zip(self.agents, self._core.infos))
         self.num_cycles = 0
         self._agent_selector = AgentSelector(self.agents)
         self.agent_selection = self._agent_selector.next()
 
     def observe(self, agent: str) -> NDArray[np.float32]:
-        return self._swarm.observations[self._index[agent]]
+        return self._core.observations[self._index[agent]]
 
     def step(self, action: Any) -> None:
         agent = self.agent_selection
         if self.terminations[agent] or self.truncations[agent]:
             self._was_dead_step(action)
             return
-        self._actions[self._index[agent]] = self._swarm.check_action(agent, action)
+        self._actions[self._index[agent]] = self._core.check_action(agent, action)
         if self._agent_selector.is_last():
-            diverged = self._swarm.step(self._actions)
+            diverged = self._core.step(self._actions)
             self.num_cycles += 1
-            self.rewards = dict(zip(self.agents, self._swarm.rewards))
-            self.infos = dict(zip(self.agents, self._swarm.infos))
-            truncate = self.num_cycles >= self._swarm.max_cycles
+            self.rewards = dict(zip(self.agents, self._core.rewards))
+            self.infos = dict(zip(self.agents, self._core.infos))
+            truncate = self.num_cycles >= self._core.max_cycles
             self.terminations = dict.fromkeys(self.agents, diverged)
             self.truncations = dict.fromkeys(self.agents, truncate)
         else:
@@ -433,7 +433,7 @@ class SwarmEnv(_SwarmFacade, AECEnv):
         self._accumulate_rewards()
 
 
-class SwarmParallelEnv(_SwarmFacade, ParallelEnv):
+class SwarmParallelEnv(_EnvFacade, ParallelEnv):
     """The parallel form of nlswarm_v0: all agents act at once (see the module docstring)."""
 
     metadata = METADATA
@@ -442,11 +442,11 @@ class SwarmParallelEnv(_SwarmFacade, ParallelEnv):
         self._build(kwargs)
 
     def reset(self, seed: int | None = None, options: dict | None = None):
-        self._swarm.reset(seed, options)
+        self._core.reset(seed, options)
         self.agents = list(self.possible_agents)
         self.num_cycles = 0
-        return dict(zip(self.agents, self._swarm.observations)), dict(
-            zip(self.agents, self._swarm.infos)
+        return dict(zip(self.agents, self._core.observations)), dict(
+            zip(self.agents, self._core.infos)
         )
 
     def step(self, actions: dict[str, Any]):
@@ -462,19 +462,19 @@ class SwarmParallelEnv(_SwarmFacade, ParallelEnv):
             ) from None
         # int64 seen as uint64 puts negatives above every count: one comparison for both bounds
         if arr.dtype != np.int64 or np.count_nonzero(
-            arr.view(np.uint64) >= self._swarm.n_actions_u
+            arr.view(np.uint64) >= self._core.n_actions_u
         ):
             for agent in self.agents:
-                self._swarm.check_action(agent, actions[agent])
-        diverged = self._swarm.step(arr.astype(np.int64, copy=False))
+                self._core.check_action(agent, actions[agent])
+        diverged = self._core.step(arr.astype(np.int64, copy=False))
         self.num_cycles += 1
-        truncate = self.num_cycles >= self._swarm.max_cycles
+        truncate = self.num_cycles >= self._core.max_cycles
         agents = self.agents
-        obs = dict(zip(agents, self._swarm.observations))
-        rewards = dict(zip(agents, self._swarm.rewards))
+        obs = dict(zip(agents, self._core.observations))
+        rewards = dict(zip(agents, self._core.rewards))
         terminations = dict.fromkeys(agents, diverged)
         truncations = dict.fromkeys(agents, truncate)
-        infos = dict(zip(agents, self._swarm.infos))
+        infos = dict(zip(agents, self._core.infos))
         if diverged or truncate:
             self.agents = []
         return obs, rewards, terminations, truncations, infos

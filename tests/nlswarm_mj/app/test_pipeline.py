@@ -19,7 +19,8 @@ import numpy as np
 import pytest
 
 from nlswarm_mj.app import cli, training
-from nlswarm_mj.app.pipeline import RunConfig, room_for, run
+from nlswarm_mj.app.pipeline import RunConfig, run
+from tasks.room import room_for
 from nlswarm_mj.app.sequence import parse_sequence, run_sequence, split_commands
 from tasks import Command, FormationConfig, formation_targets
 
