@@ -16,7 +16,7 @@ so ``W_q o`` is the column ``W_q[:, node]`` and eq. 4 changes only the next node
 The model knows nothing of robots: it has ``n_actions`` columns, and a mask restricts which columns
 each agent may use. A caller may use a larger action code than its environment's, e.g.
 heading-conditioned codes ``heading_bin * n_env_actions + env_action``, so that "forward" facing
-north and "forward" facing east get their own vectors (RESEARCH.md: a single fixed vector cannot
+north and "forward" facing east get their own vectors (docs/cml.md, pitfalls: a single fixed vector cannot
 encode a heading-dependent forward or a turn).
 
 Choices the paper leaves open, made here:

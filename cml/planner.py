@@ -2,7 +2,7 @@
 
 The paper's planner is greedy: the action with the largest utility u = W_vᵀ (s* − s) wins. It loops
 where the learned map is locally wrong, and it cannot plan "turn, then drive" for robots whose
-forward depends on the heading (RESEARCH.md). Two options, both off by default so that
+forward depends on the heading (docs/cml.md, pitfalls). Two options, both off by default so that
 ``Planner(model)`` is exactly :meth:`CognitiveMapLearner.act`:
 
 * **Lookahead** (``lookahead=k > 1``): imagine every action sequence of length k in latent space,

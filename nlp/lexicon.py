@@ -2,7 +2,7 @@
 
 The canonical values come from ``tasks.command`` (SHAPES, PREPOSITIONS, PLACES); these tables
 only map English words onto them, so adding a shape is one edit in ``tasks/`` plus its words
-here (DESIGN.md). Each kind is its own small vocabulary, and the stop-words are part of the
+here (docs/architecture.md). Each kind is its own small vocabulary, and the stop-words are part of the
 table on purpose: a word that is *exactly* a stop-word ("for", "from", "round") is never
 fuzzily read as a nearby concept ("four", "form", "around" → circle).
 

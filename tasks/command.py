@@ -1,7 +1,7 @@
 """The Command: what the user asked for, in the schema that every stage shares.
 
 The vocabulary lives here, once, because the task controller defines what it can build;
-the parser imports these tuples rather than keeping its own copy (DESIGN.md).
+the parser imports these tuples rather than keeping its own copy (docs/architecture.md).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ SHAPES: tuple[str, ...] = (
 """Shapes the task controller can lay out."""
 
 PREPOSITIONS: tuple[str, ...] = ("around", "at", "left_of", "right_of", "above", "below")
-"""How the shape relates to its object (DESIGN.md, "The command schema")."""
+"""How the shape relates to its object (docs/architecture.md, "The command schema")."""
 
 PLACES: tuple[str, ...] = (
     "center", "top_left", "top_right", "bottom_left", "bottom_right", "top", "bottom", "left", "right",

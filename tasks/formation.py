@@ -3,7 +3,7 @@
 ``formation_targets(command, positions, config)`` sizes the shape (:mod:`tasks.shapes`), places it
 (:mod:`tasks.placement`), and matches agents to its points (:mod:`tasks.assignment`).
 
-The object agent: when the Command's object is ``agent K`` (DESIGN.md: ``agent_K``, row K of
+The object agent: when the Command's object is ``agent K`` (docs/architecture.md: ``agent_K``, row K of
 ``positions``), agent K is the reference the formation is laid out against, for every
 preposition (``around``, ``at``, and the four sides); it gets no target (a NaN row) — it stays, or
 in player mode it is moved by the person — and the other N - 1 agents are the formation. With a
@@ -306,7 +306,7 @@ def formation_targets(
     """One target (x, y) per agent for ``command``.
 
     Args:
-        command: what to form (DESIGN.md's schema).
+        command: what to form (the schema of docs/architecture.md).
         positions: ``N × 2`` current (x, y) of agents 0..N-1 (m), arena coordinates.
         config: preferred and minimum lengths, arena and assignment method.
 

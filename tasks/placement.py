@@ -1,4 +1,4 @@
-"""Where a shape goes: prepositions and objects of DESIGN.md in arena coordinates.
+"""Where a shape goes: prepositions and objects of the command schema (docs/architecture.md) in arena coordinates.
 
 The arena is a square of side ``arena_size`` centred on the origin, +x right, +y up. A shape is
 described here by its outline relative to its centre; placing it means choosing that centre.

@@ -1,4 +1,4 @@
-"""The shapes of DESIGN.md as outlines, and N points evenly spaced by arc length along them.
+"""The shapes of the command schema (docs/architecture.md) as outlines, and N points evenly spaced by arc length along them.
 
 Every shape is centred on the origin and has one size parameter, ``size`` (m): the
 circumradius (centre to the farthest point) of the closed shapes, the half-length of the line.

@@ -1,7 +1,7 @@
 """How the env's discrete actions become the CML's action codes (columns of W_v).
 
 ``plain`` is the source paper's coding: one code per env motion action. It cannot express a
-heading-dependent "forward" or a turn as one fixed latent vector (RESEARCH.md), which is why the
+heading-dependent "forward" or a turn as one fixed latent vector (docs/cml.md, pitfalls), which is why the
 paper's tank agents spun and its bicycles oscillated. ``heading`` conditions the code on the
 heading bin of the node the action is taken from: code = heading_bin * n_motion + action, so
 "forward while facing east" and "forward while facing north" learn their own vectors. A node

@@ -1,6 +1,6 @@
 """The CML as the swarm's controller: observations and targets in, one env action per agent out.
 
-This is where the layers meet (STYLE.md §3): the discretiser turns each robot's observation into
+This is where the layers meet (docs/architecture.md): the discretiser turns each robot's observation into
 a graph node, the task controller's target becomes a goal in the CML's latent space, the lidar's
 action mask gates the codes, and the CML (``cml.Planner``) decides for all robots of one type in
 one call.
@@ -31,7 +31,7 @@ Unsticking. Robots that drive into each other without gating push forever: each 
 choice is the same at the same node. With ``unstick=k`` a robot that commanded a motion but
 moved less than ``STALL_MOVE`` (and turned less than ``STALL_TURN``) rules that action out at
 its node for k periods, so the CML's next-best action takes it around the obstacle — the
-"suppress repeated actions" remedy for greedy loops (RESEARCH.md), fed by odometry rather than
+"suppress repeated actions" remedy for greedy loops (docs/cml.md, pitfalls), fed by odometry rather than
 lidar. The memory of a robot is cleared when its node changes.
 
 Arrival. With ``arrive_radius=None`` a robot whose position cell is its target's cell is arrived;

@@ -10,7 +10,7 @@ import nlp
 from tasks.command import Command
 
 GOLDEN: list[tuple[str, tuple[str, str, str]]] = [
-    # the schema's own examples (DESIGN.md)
+    # the schema's own examples (docs/architecture.md)
     ("form a circle around agent 1", ("circle", "around", "agent 1")),
     ("surround agent 4", ("circle", "around", "agent 4")),
     ("encircle robot #1", ("circle", "around", "agent 1")),
