@@ -1,10 +1,12 @@
 """Compose the MuJoCo model of a swarm from the single-agent MJCF files and a WorldConfig.
 
 The arena file gives floor, light and camera; walls (at ±arena_size/2) and obstacle boxes come
-from the config, so they are added here. Each agent K is loaded from its type's file, given a
-ring of ``config.lidar_rays`` rangefinders, its hull radius and (bicycle) its wheelbase, and
-attached under the prefix ``agent_K/`` with ``mujoco.MjSpec.attach``. Nothing is ever written as
-one XML per N.
+from the config, so they are added here. Each agent K is loaded from its type's file, which
+carries the default lidar ring (8 rangefinders); the ring is kept when ``config.lidar_rays`` is
+its size and rebuilt through the spec with the file's site class, height and sensor data
+otherwise, and every ray gets the cutoff ``config.lidar_range``. The agent gets its hull radius
+and (bicycle) its wheelbase, and is attached under the prefix ``agent_K/`` with
+``mujoco.MjSpec.attach``. Nothing is ever written as one XML per N.
 """
 
 from __future__ import annotations
@@ -25,13 +27,57 @@ MIN_AGENT_RADIUS = 0.18
 """Smallest hull radius (m) that still covers the wheels (tank wheels reach 0.175 m sideways)."""
 
 
-def _ray_quat(angle: float) -> np.ndarray:
-    """Quaternion of a site whose +z axis (the rangefinder's ray) points along body angle ``angle``."""
+def ray_quat(angle: float) -> np.ndarray:
+    """Quaternion of a site whose +z axis (the rangefinder's ray) points along body angle ``angle``.
+
+    The agent files' lidar sites carry exactly these values, for ``angle = 2*pi*r/8``.
+    """
     down_to_x = np.array([math.cos(math.pi / 4), 0.0, math.sin(math.pi / 4), 0.0])  # z -> +x
     about_z = np.array([math.cos(angle / 2), 0.0, 0.0, math.sin(angle / 2)])
     quat = np.zeros(4)
     mujoco.mju_mulQuat(quat, about_z, down_to_x)
     return quat
+
+
+def _set_lidar(spec: mujoco.MjSpec, agent_type: str, rays: int, cutoff: float) -> None:
+    """Give the robot ``rays`` rangefinders with ``cutoff``, keeping the file's ring if it fits.
+
+    A ring of another size replaces the file's: same body, class, height and sensor data, only
+    the count (and so the angles) differ, so it sees the world the way the file's ring does.
+    """
+    ring: list[mujoco.MjsSensor] = []
+    while (sensor := spec.sensor(mp.LIDAR_SENSOR.format(r=len(ring)))) is not None:
+        ring.append(sensor)
+    if not ring:
+        first = mp.LIDAR_SENSOR.format(r=0)
+        raise ValueError(f"{mp.AGENT_XML[agent_type]} has no lidar ring (no sensor {first!r})")
+    if len(ring) != rays:
+        template = spec.site(ring[0].objname)
+        body, default, z = template.parent, template.classname, float(template.pos[2])
+        intprm = list(ring[0].intprm)
+        for sensor in ring:
+            site = spec.site(sensor.objname)
+            spec.delete(sensor)
+            spec.delete(site)
+        ring = []
+        for r in range(rays):
+            site = body.add_site(
+                default=default,
+                name=mp.LIDAR_SITE.format(r=r),
+                pos=[0.0, 0.0, z],
+                quat=ray_quat(2.0 * math.pi * r / rays),
+            )
+            ring.append(
+                spec.add_sensor(
+                    name=mp.LIDAR_SENSOR.format(r=r),
+                    type=mujoco.mjtSensor.mjSENS_RANGEFINDER,
+                    objtype=mujoco.mjtObj.mjOBJ_SITE,
+                    objname=site.name,
+                    intprm=intprm,
+                )
+            )
+    for sensor in ring:
+        sensor.cutoff = cutoff
 
 
 def agent_spec(agent_type: str, config: WorldConfig) -> mujoco.MjSpec:
@@ -55,31 +101,13 @@ def agent_spec(agent_type: str, config: WorldConfig) -> mujoco.MjSpec:
             "that covers the MuJoCo robots' wheels"
         )
     spec = mujoco.MjSpec.from_file(str(mp.AGENT_XML[agent_type]))
-    chassis = spec.body(mp.ROOT_BODY)
     hull = spec.geom(mp.HULL_GEOM)
     hull.size = [config.agent_radius, hull.size[1], hull.size[2]]
     if agent_type == "bicycle":
         half = config.bicycle_wheelbase / 2.0
         spec.body(mp.BICYCLE_FRONT_BODY).pos = [half, 0.0, 0.0]
         spec.body(mp.BICYCLE_REAR_BODY).pos = [-half, 0.0, 0.0]
-    lidar_body = spec.body(mp.LIDAR_BODY)
-    z_site = mp.LIDAR_HEIGHT - float(chassis.pos[2])
-    for r in range(config.lidar_rays):
-        site = lidar_body.add_site(
-            name=mp.LIDAR_SITE.format(r=r),
-            pos=[0.0, 0.0, z_site],
-            quat=_ray_quat(2.0 * math.pi * r / config.lidar_rays),
-            size=[0.005, 0.005, 0.005],
-            group=4,
-        )
-        spec.add_sensor(
-            name=mp.LIDAR_SENSOR.format(r=r),
-            type=mujoco.mjtSensor.mjSENS_RANGEFINDER,
-            objtype=mujoco.mjtObj.mjOBJ_SITE,
-            objname=site.name,
-            cutoff=config.lidar_range,
-            intprm=[1, 0, 0],  # data spec: distance only (mjtRayDataField bit 0)
-        )
+    _set_lidar(spec, agent_type, config.lidar_rays, config.lidar_range)
     return spec
 
 

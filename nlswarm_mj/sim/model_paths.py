@@ -36,12 +36,16 @@ HULL_GEOM = "hull"
 """The chassis collision cylinder that spans the lidar plane, so other robots' rays hit it."""
 LIDAR_BODY = "chassis"
 """Body that carries the lidar sites (rays exclude only this body's own geoms)."""
+LIDAR_CLASS = "{agent_type}/lidar"
+"""Name pattern of the default class of the lidar sites in each agent file."""
 LIDAR_SITE = "lidar_{r}"
-"""Name pattern of rangefinder site r (added in code: the ray count is config)."""
+"""Name pattern of rangefinder site r; each agent file has r = 0..7, the composer rebuilds the
+ring when the config asks for another count."""
 LIDAR_SENSOR = "lidar_{r}"
 """Name pattern of rangefinder sensor r."""
 LIDAR_HEIGHT = 0.15
-"""Height of the lidar plane above the floor (m): above every wheel, inside every hull."""
+"""Height of the lidar plane above the floor (m), as in the agent files: above every wheel,
+inside every hull."""
 
 HOLONOMIC_JOINTS = ("slide_x", "slide_y", "yaw")
 """Planar base: world-frame slides and a yaw hinge."""

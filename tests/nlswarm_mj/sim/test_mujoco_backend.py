@@ -120,6 +120,25 @@ def test_rangefinder_reads_the_distance_to_a_wall_it_faces(agent_type: str) -> N
     assert backend.lidar()[0][0] == pytest.approx(0.8, abs=0.03)
 
 
+@pytest.mark.parametrize("rays", [6, 12])
+@pytest.mark.parametrize("agent_type", ["holonomic", "tank", "bicycle"])
+def test_another_ray_count_gives_that_many_rays_reading_the_walls_of_a_corner(
+    agent_type: str, rays: int
+) -> None:
+    backend = _backend(agent_type, lidar_rays=rays)
+    half, cutoff = backend.config.arena_size / 2, backend.config.lidar_range
+    east, north = 1.3, 0.9  # gaps from the robot's centre to the east and north walls
+    backend.reset(np.random.default_rng(0), poses=np.array([[half - east, half - north, 0.0]]))
+    ranges = backend.lidar()
+    assert backend.model.nsensor == rays and ranges.shape == (1, rays)
+    angles = 2 * math.pi * np.arange(rays) / rays
+    with np.errstate(divide="ignore"):
+        to_east = np.where(np.cos(angles) > 1e-9, east / np.cos(angles), np.inf)
+        to_north = np.where(np.sin(angles) > 1e-9, north / np.sin(angles), np.inf)
+    expected = np.minimum(np.minimum(to_east, to_north), cutoff)
+    np.testing.assert_allclose(ranges[0], expected, atol=0.005)
+
+
 def test_rangefinder_sees_other_robots_but_not_itself() -> None:
     backend = _backend("tank", "bicycle", "holonomic")
     r = backend.config.agent_radius
