@@ -16,8 +16,9 @@ steps of about 5 ms. Actions map onto actuator set-points as follows:
 
 Observations (``agents.SPECS``) come from the physics state: x, y and heading theta of the
 chassis, v the forward speed in the body frame, omega the yaw rate, steer the steering hinge's
-actual angle, vx, vy world-frame velocity. The lidar is the rangefinders' sensordata, measured
-from the robot's centre; a ray that hits nothing (-1) reads ``lidar_range``. The rangefinders
+actual angle, vx, vy world-frame velocity. The lidar is the sensordata of the rangefinder ring
+each robot's MJCF carries (rebuilt by the composer for another ``lidar_rays``), measured from the
+robot's centre; a ray that hits nothing (-1) reads ``lidar_range``. The rangefinders
 are computed in the last substep of each period only (MuJoCo computes sensors at the start of a
 step, so a reading is one substep, ~5 ms, old); the other substeps skip them, which is most of
 the cost of a step with many rays.
