@@ -53,6 +53,7 @@ def test_training_log_lives_beside_its_checkpoint(tmp_path: Path) -> None:
         load_training_log(tmp_path / "bad.log.json")
 
 
+@pytest.mark.slow
 def test_figures_command_writes_fig_2_3_and_4(tmp_path: Path) -> None:
     log = TrainLog(config={}, prediction_error=[1.0, 0.5, 0.25], eval_minibatch=[3],
                    eval_distance=[0.4], best_minibatch=3, best_distance=0.4)  # fmt: skip

@@ -15,6 +15,7 @@ from nlswarm_mj.control.factored_observation import factored_features
 from nlswarm_mj.control.node_hold import ALIGN_TOLERANCE, NodeHold
 
 
+@pytest.mark.slow
 def test_shipped_kinematic_tank_controller_reaches_targets_on_short_paths() -> None:
     trained = training.load_default("tank", "kinematic")
     result = trained.evaluate(episodes=2, seed=11, n_agents=5, max_steps=400)
@@ -22,6 +23,7 @@ def test_shipped_kinematic_tank_controller_reaches_targets_on_short_paths() -> N
     assert result.path_length_ratio is not None and result.path_length_ratio < 1.6  # 100 pairs: 1.22
 
 
+@pytest.mark.slow
 def test_shipped_kinematic_bicycle_controller_reaches_targets() -> None:
     trained = training.load_default("bicycle", "kinematic")
     result = trained.evaluate(episodes=2, seed=11, n_agents=5, max_steps=400)
@@ -29,6 +31,7 @@ def test_shipped_kinematic_bicycle_controller_reaches_targets() -> None:
     assert result.path_length_ratio is not None and result.path_length_ratio < 3.0  # 100 pairs: 1.56
 
 
+@pytest.mark.slow
 def test_shipped_tank_controller_drives_mujoco_tanks_to_their_targets() -> None:
     trained = training.load_default("tank", "mujoco")
     result = trained.evaluate(episodes=1, seed=5, n_agents=5, max_steps=400)
