@@ -2,9 +2,10 @@
 
 The sets live in ``nlp/data/`` as JSONL, one example a line: ``{"text": ..., "expected":
 {"shape", "preposition", "object"}}`` for a command, ``{"text": ..., "refuse": true}`` for text
-that must raise ParseError, each with a ``group`` ("plain", "typos", "refusal", ...).
-``dev.jsonl`` is the set the parser was tuned on; ``eval.jsonl`` the one it is reported on;
-``holdout.jsonl`` was written last (docs/nlp.md says how the three were kept apart).
+that must raise ParseError (``"expected": null`` says the same), each with a ``group``
+("plain", "typos", "refusal", ...). ``dev.jsonl`` is the set the parser was tuned on;
+``eval.jsonl`` the one it is reported on; ``holdout.jsonl`` was written last; ``blind_r1.jsonl``
+by someone who never saw the lexicon (docs/nlp.md says how the sets were kept apart).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ import numpy as np
 from nlp.errors import ParseError
 from tasks.command import KEYS, Command
 
-SETS: tuple[str, ...] = ("dev", "eval", "holdout")
+SETS: tuple[str, ...] = ("dev", "eval", "holdout", "blind_r1")
 """The labelled sets shipped in ``nlp/data``."""
 
 
@@ -36,7 +37,7 @@ class Example:
 
 
 def load_examples(name_or_path: str | Path) -> list[Example]:
-    """Load a labelled set by name ("dev", "eval") or from a JSONL path.
+    """Load a labelled set by name (one of ``SETS``) or from a JSONL path.
 
     Raises:
         ValueError: a line that is not a valid example (the message gives its number).
@@ -51,7 +52,8 @@ def load_examples(name_or_path: str | Path) -> list[Example]:
             continue
         try:
             row = json.loads(line)
-            expected = None if row.get("refuse") else Command.from_dict(row["expected"])
+            refuse = row.get("refuse") or row["expected"] is None
+            expected = None if refuse else Command.from_dict(row["expected"])
             examples.append(Example(row["text"], expected, row.get("group", "")))
         except (KeyError, ValueError, TypeError) as error:
             raise ValueError(f"{name_or_path}: line {number} is not an example: {error}") from None
