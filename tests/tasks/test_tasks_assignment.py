@@ -26,7 +26,7 @@ def _largest(cost: np.ndarray, order: np.ndarray) -> float:
 coordinates = st.floats(-5.0, 5.0, allow_nan=False, allow_infinity=False)
 
 
-@settings(max_examples=80, deadline=None, derandomize=True)
+@settings(max_examples=80, derandomize=True)
 @given(
     st.integers(1, 12).flatmap(
         lambda n: st.tuples(

@@ -53,7 +53,7 @@ def test_at_center_centres_the_shape_on_the_origin() -> None:
     np.testing.assert_allclose(formation.points.mean(axis=0), 0.0, atol=1e-9)
 
 
-@settings(max_examples=60, deadline=None, derandomize=True)
+@settings(max_examples=60, derandomize=True)
 @given(
     shape=st.sampled_from([s for s in SHAPES if s not in ("line", "star")]),
     n=st.integers(7, 12),
@@ -210,7 +210,7 @@ def test_same_input_same_targets() -> None:
 objects = st.one_of(st.sampled_from(PLACES), st.integers(0, 14).map(lambda k: f"agent {k}"))
 
 
-@settings(max_examples=150, deadline=None, derandomize=True)
+@settings(max_examples=150, derandomize=True)
 @given(
     shape=st.sampled_from(SHAPES),
     preposition=st.sampled_from(PREPOSITIONS),
