@@ -5,7 +5,7 @@ import torch
 
 from cml.graphs import grid_world, random_graph_world, rollout
 from cml.planner import Planner
-from cml.reference import ShortestPathPolicy
+from cml.reference import RandomPolicy, ShortestPathPolicy
 from cml.replay import ReplayBuffer
 from cml.train import TrainConfig, random_pairs, random_walks, train
 
@@ -37,6 +37,7 @@ def grid_model():
     return world, trained(world, seed=0)
 
 
+@pytest.mark.slow
 def test_cml_reaches_every_goal_on_an_8x8_grid_with_near_shortest_paths(grid_model):
     world, model = grid_model
     success, ratio = measure(
@@ -46,17 +47,19 @@ def test_cml_reaches_every_goal_on_an_8x8_grid_with_near_shortest_paths(grid_mod
     assert ratio <= 1.10
 
 
-def test_shortest_path_policy_scores_ratio_one_and_random_policy_does_far_worse(grid_model):
-    world, _ = grid_model
+@pytest.mark.slow
+def test_shortest_path_policy_scores_ratio_one_and_the_cml_beats_a_random_walk(grid_model):
+    world, model = grid_model
     bfs = ShortestPathPolicy(world.table)
     success, ratio = measure(world, bfs.act, 200, seed=1, max_steps=40)
     assert success == 1.0 and ratio == 1.0
-    from cml.reference import RandomPolicy
+    # the same 200 pairs: the learned map must do far better than wandering (measured 1.0 vs 0.275)
+    cml, _ = measure(world, lambda n, g, m: model.act(n, g[:, 0], m), 200, seed=1, max_steps=40)
+    wander, _ = measure(world, RandomPolicy(seed=0).act, 200, seed=1, max_steps=40)
+    assert cml >= wander + 0.5, (cml, wander)
 
-    success, _ = measure(world, RandomPolicy(seed=0).act, 200, seed=1, max_steps=40)
-    assert success < 0.8
 
-
+@pytest.mark.slow
 @pytest.mark.parametrize(("graph_seed", "revisit_memory"), [(0, 0), (2, 8)])
 def test_cml_on_random_32_node_graphs_like_the_paper(graph_seed, revisit_memory):
     world = random_graph_world(32, 3.0, seed=graph_seed)

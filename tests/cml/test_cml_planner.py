@@ -112,10 +112,12 @@ def success_rate(lattice_run, lookahead: int) -> float:
     return float(ok.mean())
 
 
+@pytest.mark.slow
 def test_two_step_lookahead_beats_greedy_on_a_heading_lattice(lattice_run):
     # Measured (6x6x4 lattice, 200 walks of 31 steps, 10 epochs, seed 0): greedy 0.964, k=2 0.997.
+    # The same starts and goals both ways: lookahead must win by more than a couple of pairs.
     greedy, lookahead = success_rate(lattice_run, 1), success_rate(lattice_run, 2)
-    assert lookahead >= greedy
+    assert lookahead >= greedy + 0.02, (greedy, lookahead)
     assert lookahead >= 0.98
 
 

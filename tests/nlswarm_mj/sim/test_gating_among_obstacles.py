@@ -54,14 +54,20 @@ def _wall_episode(controller: CMLController) -> tuple[np.ndarray, int]:
     return np.hypot(*(states[:, :2] - targets).T), contacts
 
 
-def test_detour_takes_gated_robots_around_a_wall(trained: training.Trained) -> None:
+def test_detour_takes_gated_robots_around_a_wall_that_pins_greedy_planning(
+    trained: training.Trained,
+) -> None:
+    # the same episode planned both ways: with the detour every robot ends in its target's cell,
+    # without contact, and at least a cell closer than the paper's greedy plan leaves it
     greedy, _ = _wall_episode(_controller(trained, detour=False))
-    assert (greedy > 1.0).all()  # the paper's failure: pinned in front of the wall
     detoured, contacts = _wall_episode(_controller(trained, detour=True))
-    assert (detoured <= trained.config.cell_size).all()
+    cell = trained.config.cell_size
+    assert (detoured <= cell).all(), detoured
+    assert (detoured + cell <= greedy).all(), (detoured, greedy)
     assert contacts == 0
 
 
+@pytest.mark.slow
 def test_gated_swarm_of_ten_reaches_targets_among_obstacles(trained: training.Trained) -> None:
     options = dataclasses.replace(trained.controller.options, detour=True)
     result = trained.evaluate(episodes=4, seed=1, n_agents=10, max_steps=400, gating=True,
