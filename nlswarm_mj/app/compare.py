@@ -201,6 +201,11 @@ def compare_figure(rows: Sequence[Row], path: str | os.PathLike[str]) -> Path:
         ValueError: as ``figures.check_figure_path``.
     """
     check_figure_path(path)
+    return save_figure(draw_compare(rows), path)
+
+
+def draw_compare(rows: Sequence[Row]) -> plt.Figure:
+    """The figure :func:`compare_figure` saves, left open so its bars can be read back."""
     kinds = list(dict.fromkeys(r.agent_type for r in rows))
     sims = list(dict.fromkeys(r.sim for r in rows))
     panels = (("success_rate", "success rate (%)", 100.0),
@@ -222,4 +227,4 @@ def compare_figure(rows: Sequence[Row], path: str | os.PathLike[str]) -> Path:
         ax.set_ylabel(label)
     axes[0].legend(loc="lower right")
     fig.suptitle("MuJoCo physics vs kinematic baseline (same commands and seeds)")
-    return save_figure(fig, path)
+    return fig

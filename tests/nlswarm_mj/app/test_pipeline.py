@@ -15,10 +15,12 @@ import sys
 from pathlib import Path
 
 import imageio.v2 as imageio
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
 from nlswarm_mj.app import cli, training
+from nlswarm_mj.app.figures import draw_paths
 from nlswarm_mj.app.pipeline import RunConfig, run
 from tasks.room import room_for
 from nlswarm_mj.app.sequence import parse_sequence, run_sequence, split_commands
@@ -35,6 +37,7 @@ def _run_cli(tmp_path: Path, sim: str) -> tuple[dict, Path]:
     return json.loads(out.read_text()), video
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sim", ["mujoco", "kinematic"])
 def test_circle_around_agent_1_is_reached_and_filmed(tmp_path: Path, sim: str) -> None:
     result, video = _run_cli(tmp_path, sim)
@@ -48,11 +51,12 @@ def test_circle_around_agent_1_is_reached_and_filmed(tmp_path: Path, sim: str) -
     assert len(frames) == result["steps"] + 1 == result["frames"]
     assert frames[0].shape == (480, 480, 3)
     assert frames[0].std() > 5  # a picture, not a blank frame
-    assert (tmp_path / "paths.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert imageio.imread(tmp_path / "paths.png").std() > 5  # a drawn PNG (its content: below)
     assert {"command", "success_rate", "mean_final_distance", "steps", "collisions",
             "wall_s"} <= set(result)  # fmt: skip
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("sim", "seed"), [("kinematic", 0), ("mujoco", 2)])
 def test_a_mixed_swarm_forms_a_circle_around_agent_1(sim: str, seed: int) -> None:
     # holonomic, tank and bicycle robots in turn, each with its shipped controller, gating on
@@ -62,6 +66,26 @@ def test_a_mixed_swarm_forms_a_circle_around_agent_1(sim: str, seed: int) -> Non
     placed = np.isfinite(segment.final_distances) & (segment.final_distances <= 0.5)
     assert placed.sum() >= 8, segment.final_distances
     assert {"tank", "bicycle"} <= {t for t, ok in zip(result.agent_types, placed) if ok}
+
+
+def test_the_paths_plot_draws_each_robots_path_from_its_start_to_its_target() -> None:
+    result = run("form a triangle at the top left", RunConfig(sim="kinematic", steps=40))
+    figure, ax = plt.subplots()
+    draw_paths(ax, result)
+    plt.close(figure)
+    lines = [line.get_xydata() for line in ax.lines]
+    # one line per robot: every recorded position, in order
+    for path in result.paths:
+        assert sum(len(xy) == len(path) and np.allclose(xy, path) for xy in lines) == 1
+    def marked(marker: str) -> np.ndarray:  # the legend's own entries hold no data
+        return np.array([xy[0] for line, xy in zip(ax.lines, lines) if line.get_marker() == marker
+                         and len(xy)])  # fmt: skip
+
+    starts, stars = marked("s"), marked("*")
+    np.testing.assert_allclose(starts, result.paths[:, 0])
+    targets = result.last.formation.targets
+    np.testing.assert_allclose(stars, targets[np.isfinite(targets).all(axis=1)])
+    assert result.paths[:, -1, 1].mean() > result.paths[:, 0, 1].mean()  # it drew a drive topward
 
 
 def test_same_seed_same_episode() -> None:
@@ -152,6 +176,7 @@ def test_a_missing_checkpoint_says_how_to_train_one(
     assert "nlswarm train --agent-type tank --sim kinematic" in err
 
 
+@pytest.mark.slow
 def test_no_egl_is_one_line_not_a_traceback(tmp_path: Path) -> None:
     env = {**os.environ, "MUJOCO_GL": "glfw", "DISPLAY": "", "WAYLAND_DISPLAY": ""}
     done = subprocess.run(
