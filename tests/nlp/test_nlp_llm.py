@@ -55,11 +55,13 @@ def llm():
 
 
 @pytest.mark.llm
+@pytest.mark.slow
 def test_llm_parses_the_plain_command(llm) -> None:
     assert llm.parse("form a circle around agent 1") == Command("circle", "around", "agent 1")
 
 
 @pytest.mark.llm
+@pytest.mark.slow
 @pytest.mark.parametrize("text", ["hello, how are you?", "form a dodecahedron"])
 def test_llm_refuses_what_is_not_a_formation_command(llm, text: str) -> None:
     with pytest.raises(nlp.ParseError):
@@ -67,6 +69,7 @@ def test_llm_refuses_what_is_not_a_formation_command(llm, text: str) -> None:
 
 
 @pytest.mark.llm
+@pytest.mark.slow
 @pytest.mark.parametrize("text", ["form a line north of robot 12", "hexagon left of the center"])
 def test_llm_answers_are_always_valid_commands(llm, text: str) -> None:
     try:
@@ -77,6 +80,7 @@ def test_llm_answers_are_always_valid_commands(llm, text: str) -> None:
 
 
 @pytest.mark.llm
+@pytest.mark.slow
 def test_llm_backend_is_reachable_through_parse(llm, monkeypatch) -> None:
     monkeypatch.setenv(ENV_VAR, str(llm.path))
     assert nlp.parse("form a circle around agent 1", backend="llm") == Command(

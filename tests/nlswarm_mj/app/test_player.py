@@ -108,6 +108,7 @@ def test_play_without_a_terminal_or_path_is_one_line(capsys: pytest.CaptureFixtu
     assert len(err.splitlines()) == 1 and "--path FILE" in err
 
 
+@pytest.mark.slow
 def test_keyboard_play_in_a_terminal_moves_the_player_and_quits_on_q(tmp_path: Path) -> None:
     import os
     import pty

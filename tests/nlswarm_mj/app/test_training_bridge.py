@@ -107,6 +107,7 @@ def test_a_missing_default_checkpoint_says_how_to_train_one(tmp_path, monkeypatc
         training.load_default("bicycle", "kinematic")
 
 
+@pytest.mark.slow
 def test_training_is_reproducible():
     cfg = training.LearnConfig(**{**SMALL, "n_minibatches": 300, "eval_every": 300}, seed=5)
     a = training.learn(cfg, progress=False).controller.model
@@ -122,6 +123,7 @@ def test_mismatched_model_and_discretiser_are_refused(trained):
         PlannerOptions(goal="anywhere")
 
 
+@pytest.mark.slow
 def test_warm_start_begins_from_the_checkpoint_and_refuses_other_settings(trained, tmp_path):
     path = training.save(trained, tmp_path / "holo.safetensors")
     # a vanishing λ keeps the starting weights: what comes out is what the checkpoint held
@@ -159,6 +161,7 @@ def test_set_planner_rewrites_only_the_planner_options(trained, tmp_path):
     np.testing.assert_array_equal(again.graph, trained.graph)
 
 
+@pytest.mark.slow
 def test_evaluate_drives_a_kinematic_map_on_mujoco_when_asked(trained, tmp_path, capsys):
     path = str(training.save(trained, tmp_path / "holo.safetensors"))
     out = tmp_path / "eval.json"
