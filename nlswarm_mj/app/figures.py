@@ -127,19 +127,27 @@ def draw_paths(ax: plt.Axes, result: EpisodeResult) -> None:
     ax.plot([], [], "s", color="0.6", mec="k", label="start")
     ax.plot([], [], "*", ms=10, color="0.6", mec="k", label="target")
     ax.plot([], [], "-", color="0.6", label="path")
-    ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
+    # below the axes: inside, any corner can hold robots (a formation "at the top right")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=3, fontsize=7, frameon=False)
 
 
 def paths_title(result: EpisodeResult) -> str:
-    """Default title: the text, simulator, types and how many robots arrived."""
+    """Default title: the text, simulator, types, how many robots arrived, and the two times named
+    apart: when the formation was reached, and how long the episode ran."""
     last = result.last
     arrived = int(round(last.success_rate * np.isfinite(last.final_distances).sum()))
     total = int(np.isfinite(last.final_distances).sum())
     gating = "gating on" if result.config.gating else "gating off"
+    if len(result.segments) > 1:
+        reached = f"{sum(s.reached for s in result.segments)}/{len(result.segments)} formations reached"
+    elif last.reached:
+        reached = f"formation reached at {last.reached_at * result.control_dt:.1f} s"
+    else:
+        reached = "formation not reached"
     return (
         f'"{result.text}" — {result.config.sim}, {result.config.agent_type}, {gating}\n'
-        f"{arrived}/{total} robots within {last.success_radius:g} m of their targets "
-        f"after {result.steps * result.control_dt:.1f} s"
+        f"{arrived}/{total} robots within {last.success_radius:g} m of their targets at the end\n"
+        f"{reached}; episode {result.steps * result.control_dt:.1f} s"
     )
 
 

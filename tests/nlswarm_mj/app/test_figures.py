@@ -6,14 +6,17 @@ import json
 from pathlib import Path
 
 import matplotlib.image
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
 from cml.train import TrainLog
 from nlswarm_mj.app import cli
 from nlswarm_mj.app.figures import (
+    draw_paths,
     load_training_log,
     paths_figure,
+    paths_title,
     training_figure,
     training_log_path,
 )
@@ -67,3 +70,22 @@ def test_figures_command_writes_fig_2_3_and_4(tmp_path: Path) -> None:
         _png_ok(out / name)
     assert summary["fig4"]["config"]["gating"] is True and summary["fig4"]["config"]["obstacles"]
     assert summary["fig2"]["text"] == "form a circle around agent 1"
+
+
+def test_the_paths_title_names_episode_length_and_time_to_formation_apart() -> None:
+    reached = run("form a triangle at the top right", RunConfig(sim="kinematic", steps=300))
+    assert reached.last.reached_at is not None
+    title = paths_title(reached)
+    assert f"formation reached at {reached.last.reached_at * reached.control_dt:.1f} s; " in title
+    assert title.endswith(f"episode {reached.steps * reached.control_dt:.1f} s") and "after" not in title
+    short = run("form a triangle at the top right", RunConfig(sim="kinematic", steps=20))
+    assert paths_title(short).endswith("formation not reached; episode 2.0 s")
+
+
+def test_the_paths_legend_lies_below_the_arena_not_on_it() -> None:
+    fig, ax = plt.subplots(constrained_layout=True)
+    draw_paths(ax, run("form a triangle at the top right", RunConfig(sim="kinematic", steps=20)))
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    assert ax.get_legend().get_window_extent(renderer).y1 <= ax.get_window_extent(renderer).y0
+    plt.close(fig)
