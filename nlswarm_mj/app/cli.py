@@ -140,7 +140,7 @@ def _run_config(args: argparse.Namespace, render: bool, steps: int | None = None
 
     return RunConfig(n_agents=args.agents, agent_type=args.agent_type, sim=args.sim,
                      parser=args.backend, gating=args.gating, steps=steps or args.steps, seed=args.seed,
-                     render=render)
+                     render=render, camera=args.camera)
 
 
 def _episode_files(args: argparse.Namespace):
@@ -152,13 +152,14 @@ def _episode_files(args: argparse.Namespace):
     return EpisodeFiles.resolve(args.video, args.plot, args.json, folder, want_video=not args.no_video)
 
 
-def _finish_episode(result, files) -> int:
-    """Print the parsed commands and the result table, write the files."""
-    from nlswarm_mj.app.episode_files import summary_lines, write_episode
+def _finish_episode(episode, files) -> int:
+    """Run ``episode`` (a function of where its frames go) with its video streamed to the file
+    as it is rendered, print the parsed commands and the result table, write the other files."""
+    from nlswarm_mj.app.episode_files import run_and_write, summary_lines
 
+    result, written = run_and_write(episode, files)
     for line in summary_lines(result):
         print(line)
-    written = write_episode(result, files)
     if written:
         print("wrote " + ", ".join(written.values()))
     return 0
@@ -168,9 +169,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from nlswarm_mj.app.sequence import run_sequence
 
     files = _episode_files(args)
-    result = run_sequence(args.text, _run_config(args, render=files.video is not None), args.checkpoint,
-                          train_missing=args.train_missing)
-    return _finish_episode(result, files)
+    config = _run_config(args, render=files.video is not None)
+    return _finish_episode(lambda sink: run_sequence(args.text, config, args.checkpoint,
+                                                     train_missing=args.train_missing, frame_sink=sink), files)
 
 
 def _cmd_play(args: argparse.Namespace) -> int:
@@ -184,12 +185,16 @@ def _cmd_play(args: argparse.Namespace) -> int:
     if args.path:
         driver = player.load_script(args.path, kind)
         config = replace(config, steps=args.steps or player.scripted_steps(driver, 0.1))
-        return _finish_episode(player.play(args.text, config, driver, args.checkpoint), files)
+        return _finish_episode(lambda sink: player.play(args.text, config, driver, args.checkpoint, sink), files)
     if args.viewer:
-        return _finish_episode(player.play(args.text, config, player.ViewerDriver(kind), args.checkpoint), files)
-    with player.KeyboardDriver(kind) as driver:
-        result = player.play(args.text, config, driver, args.checkpoint)
-    return _finish_episode(result, files)
+        return _finish_episode(
+            lambda sink: player.play(args.text, config, player.ViewerDriver(kind), args.checkpoint, sink), files)
+
+    def keyboard_episode(sink):
+        with player.KeyboardDriver(kind) as driver:  # the terminal is back to normal before printing
+            return player.play(args.text, config, driver, args.checkpoint, sink)
+
+    return _finish_episode(keyboard_episode, files)
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
@@ -411,7 +416,7 @@ def _one_line_errors(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
 
 def _add_episode_flags(p: argparse.ArgumentParser) -> None:
     """World, controller and output flags of run and play."""
-    from nlswarm_mj.app.pipeline import AGENT_TYPE_CHOICES
+    from nlswarm_mj.app.pipeline import AGENT_TYPE_CHOICES, CAMERAS, RunConfig
 
     p.add_argument("--agents", type=int, default=10, help="robots in the swarm (default 10)")
     p.add_argument("--agent-type", default="holonomic", choices=AGENT_TYPE_CHOICES)
@@ -425,6 +430,8 @@ def _add_episode_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="DIR", help="folder for the default outputs (default runs/<time>-<text>/)")
     p.add_argument("--video", metavar="PATH", help="episode video (.mp4 or .gif)")
     p.add_argument("--no-video", dest="no_video", action="store_true", help="do not render a video")
+    p.add_argument("--camera", default=RunConfig.camera, choices=CAMERAS,
+                   help="video view: top (straight down) or perspective (mujoco only: bodies, wheels, shadows)")
     p.add_argument("--plot", metavar="PATH", help="paths plot (.png, .pdf, .svg)")
     p.add_argument("--json", metavar="PATH", help="figures as JSON")
 

@@ -9,14 +9,16 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from nlswarm_mj.app.figures import check_figure_path, paths_figure
-from nlswarm_mj.app.pipeline import EpisodeResult
-from nlswarm_mj.app.video import VIDEO_SUFFIXES, write_video
+from nlswarm_mj.app.pipeline import EpisodeResult, FrameSink
+from nlswarm_mj.app.video import VIDEO_SUFFIXES, VideoWriter, write_video
+from nlswarm_mj.sim.env import METADATA
 
 DEFAULT_NAMES = {"video": "episode.mp4", "plot": "paths.png", "json": "result.json"}
 """File names inside the default output folder."""
@@ -76,10 +78,40 @@ def _check_folder(flag: str, path: Path) -> None:
         raise ValueError(f"{flag} {str(path)!r}: folder {str(path.parent)!r} does not exist")
 
 
-def write_episode(result: EpisodeResult, files: EpisodeFiles) -> dict[str, str]:
+def run_and_write(
+    episode: Callable[[FrameSink | None], EpisodeResult], files: EpisodeFiles
+) -> tuple[EpisodeResult, dict[str, str]]:
+    """Run ``episode`` (given where its frames go) with each frame streamed into ``files.video``
+    as it is rendered, then write the plot and JSON; return the result and what went where.
+
+    The video is whole or not at all: an episode that fails leaves none (and no temporary file).
+    """
+    if files.video is None:
+        result = episode(None)
+        return result, write_episode(result, files)
+    folder = files.video.parent
+    made = [p for p in (folder, *folder.parents) if not p.exists()]  # deepest first
+    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        with VideoWriter(files.video, fps=METADATA["render_fps"]) as video:
+            result = episode(video.append)
+    except BaseException:
+        for path in made:  # a failed run leaves no empty output folder either
+            try:
+                path.rmdir()
+            except OSError:
+                break
+        raise
+    return result, write_episode(result, files, streamed=video.path)
+
+
+def write_episode(
+    result: EpisodeResult, files: EpisodeFiles, streamed: Path | None = None
+) -> dict[str, str]:
     """Write the video, plot and JSON that ``files`` names; return what was written where.
 
-    The JSON holds :meth:`EpisodeResult.as_dict` plus the paths of the other files.
+    The JSON holds :meth:`EpisodeResult.as_dict` plus the paths of the other files. ``streamed``
+    is the video :func:`run_and_write` already wrote, which is then only recorded.
 
     Raises:
         ValueError: a video was asked for but the episode was not rendered.
@@ -88,7 +120,9 @@ def write_episode(result: EpisodeResult, files: EpisodeFiles) -> dict[str, str]:
     for path in (files.video, files.plot, files.json):
         if path is not None:
             path.parent.mkdir(parents=True, exist_ok=True)
-    if files.video is not None:
+    if streamed is not None:
+        written["video"] = str(streamed)
+    elif files.video is not None:
         if not result.frames:
             raise ValueError("the episode was run without rendering; no video to write")
         fps = 1.0 / result.control_dt
@@ -144,6 +178,13 @@ def summary_lines(result: EpisodeResult) -> list[str]:
             )
             if segment.refusals:
                 lines.append(f"   {'no room':<20}{segment.refusals} periods (formation kept)")
+        if segment.room_point is not None:
+            x, y = segment.room_point
+            lines.append(
+                f"   {'first':<20}agent {segment.command.agent} moved to ({x:.2f}, {y:.2f}) m, where the "
+                f"{segment.command.shape} fits; the others then formed the {segment.command.shape} "
+                f"{segment.command.preposition.replace('_', ' ')} it"
+            )
         if segment.formation.scale < 1:
             lines.append(f"   {'shrunk to fit':<20}scale {segment.formation.scale:.2f}")
     lines.append(f"{'wall time':<23}{result.wall_s:.1f} s for {result.steps} periods")

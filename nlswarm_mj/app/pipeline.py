@@ -38,7 +38,9 @@ from numpy.typing import NDArray
 import nlp
 from nlswarm_mj.app import training
 from nlswarm_mj.agents import SPECS, check_agent_types
+from nlswarm_mj.app import hud
 from nlswarm_mj.sim.backends import BACKENDS
+from nlswarm_mj.sim.backends.base import CAMERAS
 from nlswarm_mj.sim.world import Obstacle
 from nlswarm_mj.control.controller import CMLController
 from nlswarm_mj.sim.env import SwarmParallelEnv, parallel_env
@@ -57,6 +59,9 @@ STOPPED_TURN_RATE = 0.1
 
 AGENT_TYPE_CHOICES: tuple[str, ...] = ("holonomic", "tank", "bicycle", "mixed")
 """What ``--agent-type`` accepts: one type for the whole swarm, or ``mixed`` (cycling the three)."""
+
+FrameSink = Callable[[NDArray[np.uint8]], None]
+"""Takes each video frame as it is rendered (a ``video.VideoWriter``'s ``append``)."""
 
 Driver = Callable[[int, NDArray[np.float64]], int]
 """Player mode's hook: (control period, the driven robot's observation) -> its env action. It
@@ -100,7 +105,10 @@ class RunConfig:
     render: bool = False
     """Render a frame per control period (for the video)."""
     render_size: tuple[int, int] = (480, 480)
-    """Frame width and height (px), both even (mp4)."""
+    """Frame width and height (px), both even (mp4); the caption and key bands take their
+    share of it (``hud.scene_size``)."""
+    camera: str = "top"
+    """The video's view: ``top`` (straight down) or ``perspective`` (MuJoCo only)."""
 
     def __post_init__(self) -> None:
         if self.agent_type not in AGENT_TYPE_CHOICES:
@@ -121,6 +129,14 @@ class RunConfig:
         w, h = self.render_size
         if w < 2 or h < 2 or w % 2 or h % 2:
             raise ValueError(f"render_size must be two even sizes >= 2 px, got {self.render_size}")
+        hud.scene_size(self.render_size)  # refuses a frame too small for the bands
+        if self.camera not in CAMERAS:
+            raise ValueError(f"unknown camera {self.camera!r}; allowed: {', '.join(CAMERAS)}")
+        if self.camera != "top" and self.sim != "mujoco":
+            raise ValueError(
+                f"camera {self.camera!r} needs the mujoco simulator: the {self.sim} one draws "
+                "only the top view (its robots are discs)"
+            )
 
     def agent_types(self) -> tuple[str, ...]:
         """One agent type per robot."""
@@ -140,6 +156,7 @@ class RunConfig:
             "gate_cone_deg": self.gate_cone_deg, "steps": self.steps, "seed": self.seed,
             "arena_size": self.arena_size, "spacing": self.spacing, "assignment": self.assignment,
             "obstacles": [[o.x, o.y, o.half_x, o.half_y] for o in self.obstacles],
+            "camera": self.camera,
         }  # fmt: skip
 
 
@@ -229,6 +246,8 @@ class Segment:
     around the object's new position (player mode)."""
     driven: int | None = None
     """The robot a driver moved (player mode), or None."""
+    room_point: tuple[float, float] | None = None
+    """Where the object agent first drove alone for the shape to fit (m), or None (it fitted)."""
 
     @property
     def reached(self) -> bool:
@@ -265,6 +284,7 @@ class Segment:
             "player": self.driven,
             "final_distances": [None if np.isnan(d) else float(d) for d in self.final_distances],
             "formation_scale": self.formation.scale,
+            "room_point": None if self.room_point is None else list(self.room_point),
         }  # fmt: skip
 
 
@@ -285,8 +305,12 @@ class LiveEpisode:
         config: RunConfig,
         checkpoints: Sequence[str | os.PathLike[str]] = (),
         train_missing: bool = False,
+        frame_sink: FrameSink | None = None,
     ) -> None:
         self.config = config
+        self.frame_sink = frame_sink
+        """Where each rendered frame goes as soon as it is drawn (a video writer's ``append``);
+        None keeps them in :attr:`frames`."""
         self.agent_types = config.agent_types()
         loaded = load_controllers(
             self.agent_types, config.sim, checkpoints, config.arena_size, train_missing
@@ -302,12 +326,13 @@ class LiveEpisode:
         self._rows = {kind: np.flatnonzero(types == kind) for kind in self.controllers}
         self._speed_columns = {kind: _columns(kind, ("vx", "vy", "v")) for kind in self.controllers}
         self._turn_columns = {kind: _columns(kind, ("omega",)) for kind in self.controllers}
+        scene_w, scene_h = hud.scene_size(config.render_size)
         self.env: SwarmParallelEnv = parallel_env(
             agent_types=list(self.agent_types), backend=config.sim, arena_size=config.arena_size,
             obstacles=config.obstacles, gating=config.gating, max_cycles=10**9,
             clearance=config.clearance, gate_cone=math.radians(config.gate_cone_deg),
             render_mode="rgb_array" if config.render else None,
-            render_width=config.render_size[0], render_height=config.render_size[1],
+            render_width=scene_w, render_height=scene_h, render_camera=config.camera,
             trails=config.render,
         )  # fmt: skip
         self.names = self.env.possible_agents
@@ -320,7 +345,14 @@ class LiveEpisode:
         self.target_history: list[NDArray[np.float64]] = []
         """Targets (N × 2, m; NaN = none) in force at every period, the start included."""
         self.frames: list[NDArray[np.uint8]] = []
-        """Rendered frames, one per period and the start (when ``config.render``)."""
+        """Rendered frames, one per period and the start (when ``config.render`` and no
+        :attr:`frame_sink` takes them)."""
+        self.frame_count = 0
+        """Frames rendered so far."""
+        self.title = ""
+        """What the user typed: the video's caption."""
+        self.status = ""
+        """What the swarm is doing now: the caption's second line."""
         self.wall_s = 0.0
         """Seconds spent stepping, planning and rendering."""
         self._obs: dict[str, NDArray[np.float32]] = {}
@@ -342,6 +374,7 @@ class LiveEpisode:
         self.targets = np.full((self.config.n_agents, 2), np.nan)
         self.target_history = [self.targets.copy()]
         self.frames = []
+        self.frame_count = 0
         self.wall_s = time.perf_counter() - started
         return self.positions()
 
@@ -370,8 +403,8 @@ class LiveEpisode:
         self.targets = np.array(targets, dtype=np.float64)
         self.env.set_targets(self.targets)
         self.target_history[-1] = self.targets.copy()
-        if self.config.render and not self.frames:
-            self.frames.append(self._render())
+        if self.config.render and not self.frame_count:
+            self._record_frame()
 
     def step(self, overrides: dict[int, int] | None = None) -> int:
         """One control period toward the targets in force (:meth:`set_targets`); robots in
@@ -397,12 +430,22 @@ class LiveEpisode:
         self.paths.append(self.positions())
         self.target_history.append(self.targets.copy())
         if self.config.render:
-            self.frames.append(self._render())
+            self._record_frame()
         self.wall_s += time.perf_counter() - started
         return sum(int(info["collisions"]) for info in self._infos.values())
 
+    def _record_frame(self) -> None:
+        """Render the scene, put the caption, clock and key around it, pass it on or keep it."""
+        frame = hud.compose(self._render(), self.title, self.status,
+                            self.steps * self.control_dt, self.agent_types)  # fmt: skip
+        if self.frame_sink is not None:
+            self.frame_sink(frame)
+        else:
+            self.frames.append(frame)
+        self.frame_count += 1
+
     def _render(self) -> NDArray[np.uint8]:
-        if self.frames:
+        if self.frame_count:
             return self.env.render()
         try:  # the first frame creates the OpenGL context: where a missing EGL shows
             return self.env.render()
@@ -449,7 +492,9 @@ def hold_formation(
         ValueError: the formation does not fit, or the object agent does not exist.
     """
     start_step = swarm.steps
-    collisions, room_steps = _make_room(swarm, command, max_steps)
+    collisions, room_steps, room_point = _make_room(swarm, command, max_steps)
+    swarm.status = (f"the others form the {describe(command)}" if room_point is not None
+                    else f"forming a {describe(command)}")  # fmt: skip
     tracker = FormationTracker(command, swarm.positions(), swarm.config.formation_config())
     formation = tracker.formation
     swarm.set_targets(formation.targets)
@@ -483,6 +528,7 @@ def hold_formation(
         collisions=collisions, success_radius=swarm.success_radius,
         max_tracking_distance=max(half) if half else float("nan"), refusals=refusals,
         driven=driven if driver is not None else None,
+        room_point=None if room_point is None else (float(room_point[0]), float(room_point[1])),
     )  # fmt: skip
 
 
@@ -491,9 +537,17 @@ ROOM_STALL_STEPS = 20
 shape fits where it is by then (gating may hold it behind a neighbour)."""
 
 
-def _make_room(swarm: LiveEpisode, command: Command, max_steps: int) -> tuple[int, int]:
+def describe(command: Command) -> str:
+    """The command in a few words: "circle around agent 1", "line at top"."""
+    return f"{command.shape} {command.preposition.replace('_', ' ')} {command.object.replace('_', ' ')}"
+
+
+def _make_room(
+    swarm: LiveEpisode, command: Command, max_steps: int
+) -> tuple[int, int, NDArray[np.float64] | None]:
     """Drive the object agent to where its formation fits (see :func:`room_for`), the others
-    stopped; returns (collisions, periods taken). Nothing happens when it fits already.
+    stopped; returns (collisions, periods taken, that point or None). Nothing happens when it
+    fits already. The caption says so while it drives.
 
     The walk ends once the agent has arrived or stalled (:data:`ROOM_STALL_STEPS`) where the
     shape fits; it takes at most half of ``max_steps``, so the formation keeps the other half.
@@ -503,8 +557,9 @@ def _make_room(swarm: LiveEpisode, command: Command, max_steps: int) -> tuple[in
     """
     point = room_for(command, swarm.positions(), swarm.config.formation_config())
     if point is None:
-        return 0, 0
+        return 0, 0, None
     agent = command.agent
+    swarm.status = f"agent {agent} first drives to ({point[0]:.1f}, {point[1]:.1f}), where the {command.shape} fits"
     targets = np.full((swarm.config.n_agents, 2), np.nan)
     targets[agent] = point
     swarm.set_targets(targets)
@@ -521,10 +576,10 @@ def _make_room(swarm: LiveEpisode, command: Command, max_steps: int) -> tuple[in
         scale = fit_scale(command, here, config, agent, here[agent])
         done = distance <= swarm.success_radius or k - best_at >= ROOM_STALL_STEPS
         if scale > 0 and done:
-            return collisions, k
+            return collisions, k, point
     here = swarm.positions()
     if fit_scale(command, here, config, agent, here[agent]) > 0:
-        return collisions, budget
+        return collisions, budget, point
     raise RoomNotReached(
         f"{command.shape} {command.preposition.replace('_', ' ')} {command.object}: agent "
         f"{agent} is too close to a wall for it and did not reach ({point[0]:.2f}, "
@@ -550,7 +605,9 @@ class EpisodeResult:
     targets: NDArray[np.float64]
     """Targets in force at every period (N × (steps + 1) × 2, m; NaN = none)."""
     frames: list[NDArray[np.uint8]] = field(default_factory=list)
-    """One frame per period and the start (rendered episodes only)."""
+    """One frame per period and the start (rendered episodes whose frames were not streamed)."""
+    frame_count: int = 0
+    """Frames rendered, kept here or streamed to a video."""
     control_dt: float = 0.1
     wall_s: float = 0.0
     """Seconds spent stepping, planning and rendering (building the world not included)."""
@@ -594,7 +651,7 @@ class EpisodeResult:
             "segments": [s.as_dict(self.control_dt) for s in self.segments],
             "start_positions": self.paths[:, 0].tolist(),
             "final_positions": self.paths[:, -1].tolist(),
-            "frames": len(self.frames),
+            "frames": self.frame_count,
         }
 
 
@@ -623,6 +680,7 @@ def run_commands(
     driver: Driver | None = None,
     until_reached: bool = True,
     train_missing: bool = False,
+    frame_sink: FrameSink | None = None,
 ) -> EpisodeResult:
     """One episode holding ``commands`` one after the other, each until reached or timed out.
 
@@ -634,6 +692,8 @@ def run_commands(
         driver: player mode: moves each command's object agent (see :func:`hold_formation`).
         until_reached: end a command's segment once it is reached.
         train_missing: train the default checkpoint of an agent type that has none.
+        frame_sink: takes each frame as it is rendered (``video.VideoWriter.append``), so
+            that none is kept; None keeps them in the result.
 
     Raises:
         ValueError: an object agent the swarm lacks, or a formation that does not fit.
@@ -641,7 +701,8 @@ def run_commands(
     """
     for command in commands:
         check_command(command, config)
-    swarm = LiveEpisode(config, checkpoints, train_missing)
+    swarm = LiveEpisode(config, checkpoints, train_missing, frame_sink)
+    swarm.title = text
     try:
         swarm.reset()
         if hasattr(driver, "bind"):  # e.g. a viewer window on this swarm's model
@@ -655,7 +716,8 @@ def run_commands(
         return EpisodeResult(
             text=text, config=config, segments=segments, agent_types=swarm.agent_types,
             paths=np.stack(swarm.paths, axis=1), targets=np.stack(swarm.target_history, axis=1),
-            frames=swarm.frames, control_dt=swarm.control_dt, wall_s=swarm.wall_s,
+            frames=swarm.frames, frame_count=swarm.frame_count, control_dt=swarm.control_dt,
+            wall_s=swarm.wall_s,
             checkpoints=swarm.checkpoints,
         )  # fmt: skip
     finally:

@@ -35,7 +35,7 @@ from numpy.typing import ArrayLike, NDArray
 
 import nlp
 from nlswarm_mj.agents import SPECS
-from nlswarm_mj.app.pipeline import Driver, EpisodeResult, RunConfig, run_commands
+from nlswarm_mj.app.pipeline import Driver, EpisodeResult, FrameSink, RunConfig, run_commands
 
 ARRIVED = 0.1
 """A waypoint follower this close (m) to where the path says it should be waits (stop)."""
@@ -357,9 +357,11 @@ def play(
     config: RunConfig,
     driver: Driver,
     checkpoints: Sequence[str | os.PathLike[str]] = (),
+    frame_sink: FrameSink | None = None,
 ) -> EpisodeResult:
     """One player episode: ``text``'s object robot moved by ``driver`` for ``config.steps``
-    periods (or until the driver stops), the others holding the formation around it.
+    periods (or until the driver stops), the others holding the formation around it; frames go
+    to ``frame_sink`` as they are rendered (``pipeline.run_commands``).
 
     Raises:
         nlp.ParseError, ValueError: as :func:`check_player_command`, or a formation that does not
@@ -367,7 +369,8 @@ def play(
         FileNotFoundError: no controller for an agent type.
     """
     command = check_player_command(text, config.parser, config.n_agents)
-    return run_commands(text, [command], config, checkpoints, driver=driver, until_reached=False)
+    return run_commands(text, [command], config, checkpoints, driver=driver, until_reached=False,
+                        frame_sink=frame_sink)  # fmt: skip
 
 
 def scripted_steps(driver: WaypointDriver | ActionScript, control_dt: float) -> int:

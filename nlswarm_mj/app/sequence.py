@@ -15,7 +15,7 @@ import re
 from collections.abc import Sequence
 
 import nlp
-from nlswarm_mj.app.pipeline import EpisodeResult, RunConfig, run_commands
+from nlswarm_mj.app.pipeline import EpisodeResult, FrameSink, RunConfig, run_commands
 from tasks import Command
 
 _SEPARATOR = re.compile(
@@ -78,6 +78,7 @@ def run_sequence(
     config: RunConfig = RunConfig(),
     checkpoints: Sequence[str | os.PathLike[str]] = (),
     train_missing: bool = False,
+    frame_sink: FrameSink | None = None,
 ) -> EpisodeResult:
     """Parse every command of ``text`` and hold each in turn in one episode.
 
@@ -86,4 +87,5 @@ def run_sequence(
         ValueError, FileNotFoundError: as ``pipeline.run_commands``.
     """
     commands = parse_sequence(text, config.parser)
-    return run_commands(text, commands, config, checkpoints, train_missing=train_missing)
+    return run_commands(text, commands, config, checkpoints, train_missing=train_missing,
+                        frame_sink=frame_sink)  # fmt: skip

@@ -47,7 +47,9 @@ Arguments (keyword only; anything else is refused):
     or (x, y[, half_x, half_y]) tuples), lidar_rays (8), lidar_range (3.0 m), clearance
     (0.5 m of free gap for gating), gate_cone (pi/4: half-angle of the rays that cover a
     direction of motion, ``gating.LidarGate``), gating (True), control_dt (0.1 s), render_width (320 px),
-    render_height (240 px), trails (False: draw each robot's path when rendering).
+    render_height (240 px), render_camera ("top" | "perspective": straight down, or from the
+    side with bodies, wheels and shadows, MuJoCo only), trails (False: draw each robot's path
+    when rendering).
 """
 
 from __future__ import annotations
@@ -64,6 +66,7 @@ from pettingzoo.utils import AgentSelector, wrappers
 
 from nlswarm_mj.agents import BICYCLE_MAX_STEER, SPECS, check_agent_types
 from nlswarm_mj.sim.backends import BACKENDS, Backend, make_backend
+from nlswarm_mj.sim.backends.base import CAMERAS
 from nlswarm_mj.sim.world import Obstacle, WorldConfig
 from nlswarm_mj.sim.gating import DEFAULT_CONE, LidarGate
 
@@ -96,6 +99,7 @@ ARGUMENTS: dict[str, Any] = {
     "control_dt": 0.1,
     "render_width": 320,
     "render_height": 240,
+    "render_camera": "top",
     "trails": False,
 }
 """Keyword arguments of both envs and their defaults (n_agents None = 10, or the list's length)."""
@@ -177,6 +181,13 @@ class _EnvCore:
         if a["render_mode"] is not None and a["render_mode"] not in METADATA["render_modes"]:
             raise ValueError(
                 f"render_mode must be None or one of {METADATA['render_modes']}, got {a['render_mode']!r}"
+            )
+        if a["render_camera"] not in CAMERAS:
+            raise ValueError(f"unknown render_camera {a['render_camera']!r}; allowed: {', '.join(CAMERAS)}")
+        if a["render_camera"] != "top" and a["backend"] != "mujoco":
+            raise ValueError(
+                f"render_camera {a['render_camera']!r} needs backend 'mujoco': the {a['backend']} "
+                "one draws only the top view"
             )
         for key in ("max_cycles", "render_width", "render_height"):
             if not isinstance(a[key], int) or isinstance(a[key], bool) or a[key] < 1:
@@ -295,7 +306,8 @@ class _EnvCore:
             trails = list(path)
         targets = self.targets if np.isfinite(self.targets).any() else None
         return self.backend.render(
-            self.args["render_width"], self.args["render_height"], targets, trails
+            self.args["render_width"], self.args["render_height"], targets, trails,
+            self.args["render_camera"],
         )
 
     def _rewards(self) -> list[float]:

@@ -16,6 +16,11 @@ from numpy.typing import NDArray
 from nlswarm_mj.sim.world import WorldConfig
 
 
+CAMERAS = ("top", "perspective")
+"""The views a render may ask for: straight down (every backend), or from the side at an angle
+(the MuJoCo backend, whose robots have bodies, wheels and shadows to see)."""
+
+
 @dataclass
 class StepReport:
     """Diagnostics of one control period."""
@@ -54,9 +59,12 @@ class Backend(Protocol):
         height: int,
         targets: NDArray[np.float64] | None = None,
         trails: list[NDArray[np.float64]] | None = None,
+        camera: str = "top",
     ) -> NDArray[np.uint8]:
-        """A top-down frame (H×W×3 uint8): agents coloured by type and labelled with their index,
-        optional target markers (N×2, NaN rows skipped) and trails (one K×2 array per agent)."""
+        """A frame (H×W×3 uint8) seen from ``camera`` (one of :data:`CAMERAS`; a backend that
+        cannot draw a view refuses it with a ValueError): agents coloured by type and labelled
+        with their index, optional target markers (N×2, NaN rows skipped) and trails (one K×2
+        array per agent)."""
 
     def close(self) -> None:
         """Free renderer and simulator resources."""

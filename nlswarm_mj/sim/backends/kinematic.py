@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
+from PIL import Image, ImageDraw
 
 from nlswarm_mj.sim import overlay
 from nlswarm_mj.agents import BICYCLE_STEER_ANGLES, SPECS
@@ -143,7 +144,7 @@ class KinematicBackend:
         self._off_diag = ~np.eye(n, dtype=bool)
         self._disc_offset = np.where(self._off_diag, -(config.agent_radius**2), np.inf)[:, :, None]
         self._order = np.sign(np.arange(n)[:, None] - np.arange(n)[None, :]).astype(np.float64)
-        self._background: dict[tuple[int, int], NDArray[np.uint8]] = {}
+        self._background: dict[tuple[int, int], Image.Image] = {}
 
         self._pos = np.zeros((n, 2))
         self._theta = np.zeros(n)
@@ -281,43 +282,37 @@ class KinematicBackend:
         height: int,
         targets: NDArray[np.float64] | None = None,
         trails: list[NDArray[np.float64]] | None = None,
+        camera: str = "top",
     ) -> NDArray[np.uint8]:
         """Top-down picture drawn with ``overlay``: floor, walls, obstacles, trails, targets, robots.
 
         Robots are discs in their type's colour with a white heading mark at the front and their
-        index K in black on top, as the MuJoCo renderer draws them.
+        index K just above, as the MuJoCo renderer draws them. There is no perspective view: a
+        kinematic robot is a disc, with no body to look at.
+
+        Raises:
+            ValueError: a camera other than "top".
         """
-        cfg = self.config
-        frame = self._static_background(width, height).copy()
-
-        def px(xy: NDArray[np.float64]) -> NDArray[np.float64]:
-            return overlay.world_to_pixel(
-                xy, cfg.arena_size, width, height, overlay.TOP_VIEW_MARGIN
+        if camera != "top":
+            raise ValueError(
+                f"the kinematic simulator draws only the top view, not camera {camera!r}; "
+                "use the mujoco simulator for the perspective view"
             )
-
-        scale = overlay.pixels_per_metre(cfg.arena_size, width, height, overlay.TOP_VIEW_MARGIN)
-        colors = [overlay.AGENT_COLORS[t] for t in cfg.agent_types]
-        if trails is not None:
-            for trail, color in zip(trails, colors):
-                pale = tuple(int(0.55 * c + 0.45 * 255) for c in color)
-                overlay.draw_polyline(
-                    frame, px(np.asarray(trail, dtype=np.float64).reshape(-1, 2)), pale, 1
-                )
-        if targets is not None:
-            for i, (target, color) in enumerate(zip(np.asarray(targets, dtype=np.float64), colors)):
-                if np.isfinite(target).all():
-                    tx, ty = px(target)
-                    overlay.draw_cross(frame, tx, ty, max(2.0, 0.12 * scale), color, 1)
-        r_px = max(2.0, cfg.agent_radius * scale)
-        label_scale = max(1, round(r_px / 5.0))  # as the MuJoCo renderer sizes its labels
-        heading = np.column_stack([np.cos(self._theta), np.sin(self._theta)]) * cfg.agent_radius
-        centres = px(self._pos)
-        tails, tips = px(self._pos + 0.55 * heading), px(self._pos + 0.95 * heading)
-        for i, (cx, cy) in enumerate(centres):
-            overlay.draw_disc(frame, cx, cy, r_px, colors[i])
-            overlay.draw_line(frame, *tails[i], *tips[i], (242, 242, 242), max(1, int(r_px // 4)))
-            overlay.draw_label(frame, cx, cy, str(i), (0, 0, 0), label_scale)
-        return frame
+        cfg = self.config
+        image = self._static_background(width, height).copy()
+        draw = ImageDraw.Draw(image)
+        project = overlay.top_view(cfg.arena_size, width, height)
+        overlay.draw_floor_marks(draw, project, cfg.agent_types, targets, trails)
+        r = cfg.agent_radius
+        r_px = max(2.0, r * overlay.pixels_per_metre(cfg.arena_size, width, height, overlay.TOP_VIEW_MARGIN))
+        heading = np.column_stack([np.cos(self._theta), np.sin(self._theta)]) * r
+        tails, tips = project(self._pos + 0.55 * heading), project(self._pos + 0.95 * heading)
+        for i, (cx, cy) in enumerate(project(self._pos)):
+            overlay.draw_disc(draw, cx, cy, r_px, overlay.AGENT_COLORS[cfg.agent_types[i]])
+            draw.line([tuple(tails[i]), tuple(tips[i])], fill=(242, 242, 242), width=max(1, int(r_px // 4)))
+        beside = np.column_stack([self._pos[:, 0], self._pos[:, 1] + r, np.zeros(len(self._pos))])
+        overlay.draw_labels(draw, project, beside)
+        return np.array(image)
 
     def close(self) -> None:
         """Nothing to free: the kinematic world is plain arrays."""
@@ -447,7 +442,7 @@ class KinematicBackend:
         theta = rng.uniform(-np.pi, np.pi, size=n)
         return np.column_stack([np.asarray(placed), theta])
 
-    def _static_background(self, width: int, height: int) -> NDArray[np.uint8]:
+    def _static_background(self, width: int, height: int) -> Image.Image:
         """Floor (1 m checker), walls and obstacles at this size, drawn once and cached."""
         key = (width, height)
         if key not in self._background:
@@ -457,7 +452,8 @@ class KinematicBackend:
             cols = (np.arange(width) + 0.5 - width / 2.0) / scale
             rows = (height / 2.0 - np.arange(height) - 0.5) / scale
             checker = (np.floor(cols)[None, :] + np.floor(rows)[:, None]) % 2 == 1
-            frame = np.where(checker[..., None], _FLOOR_ALT, _FLOOR).astype(np.uint8)
+            image = Image.fromarray(np.where(checker[..., None], _FLOOR_ALT, _FLOOR).astype(np.uint8))
+            draw = ImageDraw.Draw(image)
             h, t = self._half, 0.1
             walls = [
                 (-h - t, -h - t, h + t, -h),
@@ -471,8 +467,8 @@ class KinematicBackend:
             ]
             for x0, y0, x1, y1 in boxes:
                 (a, b), (c, d) = overlay.world_to_pixel(
-                    [[x0, y0], [x1, y1]], cfg.arena_size, width, height, margin
+                    [[x0, y1], [x1, y0]], cfg.arena_size, width, height, margin
                 )
-                overlay.draw_rect(frame, a, b, c, d, _WALL)
-            self._background[key] = frame
+                draw.rectangle([a, b, c, d], fill=_WALL)
+            self._background[key] = image
         return self._background[key]

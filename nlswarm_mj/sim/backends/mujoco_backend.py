@@ -54,11 +54,12 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # off-screen rendering without a disp
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
+from PIL import Image, ImageDraw
 
 from nlswarm_mj.sim import model_paths as mp
 from nlswarm_mj.sim import overlay
 from nlswarm_mj.agents import BICYCLE_STEER_ANGLES, SPECS
-from nlswarm_mj.sim.backends.base import StepReport
+from nlswarm_mj.sim.backends.base import CAMERAS, StepReport
 from nlswarm_mj.sim.world import WorldConfig
 from nlswarm_mj.sim.composition import compile_swarm
 
@@ -74,6 +75,18 @@ _DIVERGENCE_WARNINGS = {
     mujoco.mjtWarning.mjWARN_BADQVEL,
 }
 _SPAWN_TRIES = 2000
+
+PERSPECTIVE_ELEVATION_DEG = 55.0
+"""How far the perspective camera looks down (degrees): steep enough to see the whole floor,
+low enough to see the robots' sides and wheels."""
+SHADOW_MAP_PX = 2048
+"""Side of the perspective view's shadow map (px): a robot's shadow spans ~40 texels."""
+LABEL_HEIGHT = 0.3
+"""Height (m) above the floor at which the perspective view writes each robot's number: above
+every robot's body."""
+_SUN_DIR = np.array([0.45, -0.35, -1.0]) / np.linalg.norm([0.45, -0.35, -1.0])
+"""The sun's direction in the perspective view: from behind the camera's left shoulder, so the
+shadows fall forward and right, where the camera sees them."""
 _ZERO = np.zeros(1)
 
 
@@ -113,6 +126,19 @@ def _rows_of(mask: NDArray[np.bool_]) -> slice | NDArray[np.int64] | None:
     return slice(None) if mask.all() else np.flatnonzero(mask)
 
 
+def _projection(gl_camera: mujoco.MjvGLCamera, width: int, height: int) -> overlay.Projection:
+    """The map from world to pixels of the camera MuJoCo just rendered with (the frustum's
+    half-width is derived from the aspect ratio when MuJoCo leaves it 0, as mjr_render does)."""
+    bottom, top = float(gl_camera.frustum_bottom), float(gl_camera.frustum_top)
+    centre = float(gl_camera.frustum_center)
+    half = float(gl_camera.frustum_width) or 0.5 * (width / height) * (top - bottom)
+    return overlay.Projection(
+        np.array(gl_camera.pos, dtype=np.float64), np.array(gl_camera.forward, dtype=np.float64),
+        np.array(gl_camera.up, dtype=np.float64), centre - half, centre + half, bottom, top,
+        float(gl_camera.frustum_near), bool(gl_camera.orthographic), width, height,
+    )  # fmt: skip
+
+
 def _use_egl_if_asked() -> None:
     """Honour MUJOCO_GL=egl even when mujoco was imported before it was set.
 
@@ -146,7 +172,8 @@ class MujocoBackend:
         self.substeps = max(1, round(config.control_dt / PHYSICS_TIMESTEP))
         self.model.opt.timestep = config.control_dt / self.substeps
         self.data = mujoco.MjData(self.model)
-        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        self._renderers: dict[tuple[int, int, str], mujoco.Renderer] = {}
+        self._free_cameras: dict[tuple[int, int], mujoco.MjvCamera] = {}
         self._scene_option = mujoco.MjvOption()
         self._scene_option.flags[mujoco.mjtVisFlag.mjVIS_RANGEFINDER] = False
         self._gl_logged = False
@@ -494,22 +521,26 @@ class MujocoBackend:
         return np.where(ranges < 0.0, self.config.lidar_range, ranges)
 
     # --- rendering -----------------------------------------------------------------------------
-    def _renderer(self, width: int, height: int) -> mujoco.Renderer:
-        key = (width, height)
+    def _renderer(self, width: int, height: int, camera: str) -> mujoco.Renderer:
+        key = (width, height, camera)
         if key not in self._renderers:
             _use_egl_if_asked()
-            vis = self.model.vis.global_
-            if not (0 < width <= vis.offwidth and 0 < height <= vis.offheight):
+            vis = self.model.vis
+            if not (0 < width <= vis.global_.offwidth and 0 < height <= vis.global_.offheight):
                 raise ValueError(
-                    f"render size {width}×{height} px outside 1..{vis.offwidth}×1..{vis.offheight}"
+                    f"render size {width}×{height} px outside "
+                    f"1..{vis.global_.offwidth}×1..{vis.global_.offheight}"
                 )
-            renderer = mujoco.Renderer(self.model, height=height, width=width)
-            for flag in (
-                mujoco.mjtRndFlag.mjRND_SHADOW,
-                mujoco.mjtRndFlag.mjRND_REFLECTION,
-                mujoco.mjtRndFlag.mjRND_SKYBOX,
-            ):
-                renderer.scene.flags[flag] = False
+            # the shadow map is made with the GL context, so only the perspective one gets it
+            flat = vis.quality.shadowsize
+            vis.quality.shadowsize = SHADOW_MAP_PX if camera == "perspective" else 0
+            try:
+                renderer = mujoco.Renderer(self.model, height=height, width=width)
+            finally:
+                vis.quality.shadowsize = flat
+            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = camera == "perspective"
+            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
+            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = False
             self._renderers[key] = renderer
             if not self._gl_logged:
                 self._gl_logged = True
@@ -525,54 +556,107 @@ class MujocoBackend:
         except Exception as exc:  # noqa: BLE001 - a diagnostic log line must never fail a render
             log.debug("GL_RENDERER unknown (%s)", exc)
 
+    def _perspective_camera(self, width: int, height: int) -> mujoco.MjvCamera:
+        """A free camera south of the arena, PERSPECTIVE_ELEVATION_DEG above the floor, as close
+        as it can be with the whole arena (walls included) in a ``width``×``height`` frame, the
+        arena centred in it."""
+        half = self.config.arena_size / 2.0 + mp.WALL_THICKNESS
+        corners = np.array([[x, y, z] for x in (-half, half) for y in (-half, half)
+                            for z in (0.0, mp.WALL_HEIGHT)])  # fmt: skip
+        el = math.radians(PERSPECTIVE_ELEVATION_DEG)
+        forward = np.array([0.0, math.cos(el), -math.sin(el)])
+        up = np.array([0.0, math.sin(el), math.cos(el)])
+        near = self.model.vis.map.znear * self.model.stat.extent
+        top = near * math.tan(math.radians(self.model.vis.global_.fovy) / 2.0)
+        side = top * width / height
+        lo, hi = 0.02 * np.array([width, height]), 0.98 * np.array([width, height])
+        distance, shift = self.config.arena_size, 0.0
+        while distance < 10.0 * self.config.arena_size:
+            for _ in range(3):  # slide the look-at point along y until the arena sits centred
+                lookat = np.array([0.0, shift, 0.0])
+                project = overlay.Projection(lookat - distance * forward, forward, up, -side,
+                                             side, -top, top, near, False, width, height)  # fmt: skip
+                rows = project(corners)[:, 1]
+                shift -= (0.5 * (rows.min() + rows.max()) - height / 2.0) / height * half
+            px = project(corners)
+            if (px >= lo).all() and (px <= hi).all():
+                break
+            distance *= 1.02
+        camera = mujoco.MjvCamera()
+        camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+        camera.lookat[:] = lookat
+        camera.distance = distance
+        camera.azimuth = 90.0
+        camera.elevation = -PERSPECTIVE_ELEVATION_DEG
+        return camera
+
     def render(
         self,
         width: int,
         height: int,
         targets: NDArray[np.float64] | None = None,
         trails: list[NDArray[np.float64]] | None = None,
+        camera: str = "top",
     ) -> NDArray[np.uint8]:
-        """Top-down frame (H×W×3 uint8) of the arena; labels, targets and trails drawn over it.
+        """A frame (H×W×3 uint8) of the arena; labels, targets and trails drawn over it.
 
-        The orthographic camera shows the arena plus ``overlay.TOP_VIEW_MARGIN`` on its shorter image side,
-        the same view as ``overlay.world_to_pixel``, so overlay marks land on the robots.
+        ``camera="top"``: the orthographic camera shows the arena plus ``overlay.TOP_VIEW_MARGIN``
+        on its shorter image side, the same view as ``overlay.world_to_pixel``.
+        ``"perspective"``: a camera south of the arena looking down at
+        PERSPECTIVE_ELEVATION_DEG, the sun tilted so that each robot casts a shadow in front of
+        it. Either way the marks are projected through the camera MuJoCo used, so they land on
+        the robots and on the floor where they belong.
+
+        Raises:
+            ValueError: an unknown camera or a size beyond the model's offscreen buffer.
         """
         cfg = self.config
-        renderer = self._renderer(int(width), int(height))
-        extent = cfg.arena_size + 2.0 * overlay.TOP_VIEW_MARGIN
-        self.model.cam_fovy[self._camera] = extent * max(1.0, height / width)
-        renderer.update_scene(self.data, camera=self._camera, scene_option=self._scene_option)
-        frame = renderer.render().copy()
-        to_px = lambda xy: overlay.world_to_pixel(
-            xy, cfg.arena_size, width, height, overlay.TOP_VIEW_MARGIN
-        )
-        ppm = overlay.pixels_per_metre(cfg.arena_size, width, height, overlay.TOP_VIEW_MARGIN)
-        if trails is not None:
-            for i, trail in enumerate(trails):
-                if trail is not None and len(trail):
-                    overlay.draw_polyline(
-                        frame,
-                        to_px(np.asarray(trail)[:, :2]),
-                        overlay.AGENT_COLORS[self._types[i]],
-                        alpha=0.8,
-                    )
-        if targets is not None:
-            tg = np.asarray(targets, dtype=np.float64)
-            for i in range(min(len(tg), cfg.n_agents)):
-                if np.isfinite(tg[i]).all():
-                    x, y = to_px(tg[i, :2])
-                    overlay.draw_cross(
-                        frame,
-                        x,
-                        y,
-                        max(2.0, 0.12 * ppm),
-                        overlay.AGENT_COLORS[self._types[i]],
-                        thickness=2,
-                    )
-        scale = max(1, round(cfg.agent_radius * ppm / 5.0))
-        for i, (x, y) in enumerate(to_px(self.poses()[:, :2])):
-            overlay.draw_label(frame, x, y, str(i), (0, 0, 0), scale=scale)
-        return frame
+        width, height = int(width), int(height)
+        renderer = self._scene(width, height, camera)
+        image = Image.fromarray(renderer.render())
+        project = _projection(renderer.scene.camera[0], width, height)
+        draw = ImageDraw.Draw(image)
+        overlay.draw_floor_marks(draw, project, cfg.agent_types, targets, trails)
+        xy = self.poses()[:, :2]
+        if camera == "top":
+            label_at = np.column_stack([xy[:, 0], xy[:, 1] + cfg.agent_radius, np.zeros(len(xy))])
+        else:
+            label_at = np.column_stack([xy, np.full(len(xy), LABEL_HEIGHT)])
+        overlay.draw_labels(draw, project, label_at)
+        return np.array(image)
+
+    def projection(self, width: int, height: int, camera: str = "top") -> overlay.Projection:
+        """Where world points land in a ``width``×``height`` :meth:`render` from ``camera``
+        (the camera MuJoCo sets up for it; nothing is drawn).
+
+        Raises:
+            ValueError: as :meth:`render`.
+        """
+        renderer = self._scene(int(width), int(height), camera)
+        return _projection(renderer.scene.camera[0], int(width), int(height))
+
+    def _scene(self, width: int, height: int, camera: str) -> mujoco.Renderer:
+        """The renderer of this view with the current state in its scene, lit for the view."""
+        if camera not in CAMERAS:
+            raise ValueError(f"unknown camera {camera!r}; allowed: {', '.join(CAMERAS)}")
+        cfg = self.config
+        renderer = self._renderer(width, height, camera)
+        if camera == "top":
+            extent = cfg.arena_size + 2.0 * overlay.TOP_VIEW_MARGIN
+            self.model.cam_fovy[self._camera] = extent * max(1.0, height / width)
+            view: int | mujoco.MjvCamera = self._camera
+        else:
+            if (width, height) not in self._free_cameras:
+                self._free_cameras[(width, height)] = self._perspective_camera(width, height)
+            view = self._free_cameras[(width, height)]
+        renderer.update_scene(self.data, camera=view, scene_option=self._scene_option)
+        if camera == "perspective":
+            for light in renderer.scene.lights[: renderer.scene.nlight]:
+                if not light.headlight:
+                    light.castshadow = 1
+                    light.dir[:] = _SUN_DIR
+                    light.pos[:] = -10.0 * _SUN_DIR
+        return renderer
 
     def close(self) -> None:
         """Free the renderers (their GL contexts)."""

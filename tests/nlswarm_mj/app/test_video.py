@@ -1,14 +1,19 @@
-"""Videos are written whole (mp4 or GIF) and decode to the frames given; bad paths are refused."""
+"""Videos are streamed frame by frame and written whole (mp4 or GIF) or not at all, and decode to
+the frames given; bad paths are refused."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import imageio.v2 as imageio
 import numpy as np
 import pytest
 
-from nlswarm_mj.app.video import write_video
+import nlp
+from nlswarm_mj.app.episode_files import EpisodeFiles, run_and_write
+from nlswarm_mj.app.pipeline import RunConfig, run_commands
+from nlswarm_mj.app.video import VideoWriter, write_video
 
 
 def _frames(n: int, h: int = 48, w: int = 64) -> list[np.ndarray]:
@@ -60,3 +65,65 @@ def test_bad_frames_are_refused(tmp_path: Path) -> None:
         write_video(tmp_path / "v.mp4", [np.zeros((4, 4, 3), np.float32)])
     with pytest.raises(ValueError, match="fps"):
         write_video(tmp_path / "v.gif", _frames(2), fps=0)
+
+
+def test_frames_are_streamed_to_a_temp_file_and_renamed_when_closed(tmp_path: Path) -> None:
+    target = tmp_path / "v.mp4"
+    noise = np.random.default_rng(0).integers(0, 256, (120, 48, 64, 3), dtype=np.uint8)
+    with VideoWriter(target, fps=10) as writer:
+        for frame in noise:
+            writer.append(frame)
+            assert not target.exists()  # nothing under the real name while it is written
+        (temp,) = tmp_path.iterdir()
+        assert temp.name.startswith(".v.") and temp.stat().st_size > 0  # encoded as they came
+    assert writer.frames == 120
+    with imageio.get_reader(target) as reader:
+        assert sum(1 for _ in reader) == 120
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["v.mp4"]
+
+
+def test_a_failure_while_streaming_leaves_no_file(tmp_path: Path) -> None:
+    target = tmp_path / "v.mp4"
+    target_gif = tmp_path / "v.gif"
+    for path in (target, target_gif):
+        with pytest.raises(RuntimeError, match="diverged"):
+            with VideoWriter(path, fps=10) as writer:
+                for frame in _frames(5):
+                    writer.append(frame)
+                raise RuntimeError("the simulation diverged")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_writer_closed_without_frames_writes_nothing(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="at least one frame"):
+        with VideoWriter(tmp_path / "v.mp4"):
+            pass
+    assert list(tmp_path.iterdir()) == []
+
+
+def _short_episode(sink, steps: int = 12):
+    config = RunConfig(n_agents=4, sim="kinematic", steps=steps, render=True, render_size=(240, 240))
+    return run_commands("form a line at the top", [nlp.parse("form a line at the top")], config,
+                        frame_sink=sink)  # fmt: skip
+
+
+def test_an_episode_streams_one_frame_per_period_and_keeps_none(tmp_path: Path) -> None:
+    files = EpisodeFiles(tmp_path / "episode.mp4", None, tmp_path / "result.json")
+    result, written = run_and_write(_short_episode, files)
+    assert result.frames == []  # streamed, not held
+    with imageio.get_reader(written["video"]) as reader:
+        decoded = [f for f in reader]
+    assert len(decoded) == result.frame_count == result.steps + 1
+    assert decoded[0].shape == (240, 240, 3)
+    assert json.loads(files.json.read_text())["frames"] == result.frame_count
+
+
+def test_a_failed_episode_leaves_no_video(tmp_path: Path) -> None:
+    def fails_after_running(sink):
+        _short_episode(sink, steps=5)
+        raise RuntimeError("the simulation diverged at period 5")
+
+    files = EpisodeFiles(tmp_path / "episode.mp4", None, None)
+    with pytest.raises(RuntimeError, match="diverged"):
+        run_and_write(fails_after_running, files)
+    assert list(tmp_path.iterdir()) == []
