@@ -15,7 +15,18 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import nlp
+from nlswarm_mj.agents import AGENT_TYPES
+from nlswarm_mj.sim.backends import BACKENDS
+
 EXIT_USER_ERROR = 2
+
+DESCRIPTION = ("Natural-language control of a simulated robot swarm: text -> command -> one target per "
+               "robot -> Cognitive Map Learner controllers -> MuJoCo physics or the kinematic baseline.")
+"""The top-level --help text (plain: argparse prints it as it is)."""
+
+EPILOG = ("Every user mistake ends as one line on stderr and exit code 2; set NLSWARM_DEBUG=1 to see "
+          "the traceback instead. Each subcommand has its own --help.")
 
 
 class UserError(ValueError):
@@ -35,12 +46,16 @@ def write_json(path: str | os.PathLike[str], payload: dict[str, Any]) -> None:
 
 
 def _cmd_parse(args: argparse.Namespace) -> int:
-    import nlp
+    """One command prints as a JSON object, a sequence ("..., then ...") as a list of them: the
+    same reading of the text as ``nlswarm run`` (``sequence.parse_sequence``)."""
+    from nlswarm_mj.app.sequence import parse_sequence
 
-    command = nlp.parse(args.text, backend=args.backend)
-    print(json.dumps(command.as_dict()))
+    commands = [command.as_dict() for command in parse_sequence(args.text, backend=args.backend)]
+    parsed = commands[0] if len(commands) == 1 else commands
+    print(json.dumps(parsed))
     if args.json:
-        write_json(args.json, {"text": args.text, "backend": args.backend, "command": command.as_dict()})
+        key = "command" if len(commands) == 1 else "commands"
+        write_json(args.json, {"text": args.text, "backend": args.backend, key: parsed})
     return 0
 
 
@@ -144,12 +159,14 @@ def _run_config(args: argparse.Namespace, render: bool, steps: int | None = None
 
 
 def _episode_files(args: argparse.Namespace):
-    """Output files of run/play: the named ones, else all three in the default run folder."""
+    """Output files of run/play: the named ones, else all three in the default run folder; the
+    paths plot in that folder too unless named or --no-plot."""
     from nlswarm_mj.app.episode_files import EpisodeFiles
     from nlswarm_mj.app.pipeline import default_output_dir
 
     folder = args.out or default_output_dir(args.text)
-    return EpisodeFiles.resolve(args.video, args.plot, args.json, folder, want_video=not args.no_video)
+    return EpisodeFiles.resolve(args.video, args.plot, args.json, folder, want_video=not args.no_video,
+                                want_plot=not args.no_plot)
 
 
 def _finish_episode(episode, files) -> int:
@@ -271,14 +288,47 @@ def _cmd_figures(args: argparse.Namespace) -> int:
     return 0
 
 
+def _gate_defaults() -> tuple[float, float, float, float]:
+    """The two gates' defaults, read where they are defined: the env's (clearance m, cone degrees),
+    which ``evaluate --gating`` uses, and ``RunConfig``'s, which ``run`` and ``play`` use."""
+    from nlswarm_mj.app.pipeline import RunConfig
+    from nlswarm_mj.sim.env import ARGUMENTS
+
+    return ARGUMENTS["clearance"], math.degrees(ARGUMENTS["gate_cone"]), RunConfig.clearance, RunConfig.gate_cone_deg
+
+
+EVALUATE_EPILOG = (
+    "With --checkpoint, --sim picks the simulator to evaluate on (default: the one it was trained on), "
+    "and --agent-type, if given, must be the checkpoint's. Gating is off by default because evaluate "
+    "measures the learned map and its planner (success, path-length ratio against the shortest path on "
+    "the graph), as training's own evaluations do; run, play and compare gate by default because robots "
+    "forming a shape meet each other. With --gating and no --clearance or --gate-cone, the gate is the "
+    "PettingZoo env's default ({env_cone:g} degrees, {env_clearance:g} m), kept so that measurements "
+    "made with it reproduce; run, play and compare use a wider cone and a smaller clearance "
+    "({run_cone:g} degrees, {run_clearance:g} m: with 8 rays 45 degrees apart a narrower cone often "
+    "covers only two rays and a box corner or a robot between them is hit; the smaller clearance keeps "
+    "the gaps beside parked robots open). To evaluate run's gate: --gating --gate-cone {run_cone:g} "
+    "--clearance {run_clearance:g}."
+)
+"""Why evaluate's gating defaults differ from run's (printed under ``nlswarm evaluate --help``,
+with the values of :func:`_gate_defaults` filled in)."""
+
+
 OBSTACLE_LAYOUT: tuple[tuple[float, float], ...] = ((-2.0, 1.5), (2.0, -1.5), (0.0, 3.0), (1.5, 2.0))
 """Box obstacles (centres, m) of the ``--obstacles`` evaluation world."""
 
 
-def _add_planner_flags(p: argparse.ArgumentParser) -> None:
+def _add_planner_flags(parser: argparse.ArgumentParser) -> None:
+    """The planner options, each left unset (None) unless given: ``_planner_options`` lays the
+    given ones over the checkpoint's own (train: over ``PlannerOptions()``)."""
+    from nlswarm_mj.control.controller import GOALS, READOUTS
+
+    p = parser.add_argument_group(
+        "planner", "How the CML plans. A flag not given keeps the checkpoint's own setting (train: "
+                   "PlannerOptions' defaults: greedy, one-hot cell read-out, every planner piece off).")
     p.add_argument("--lookahead", type=int, help="action sequences imagined in latent space (1 = the paper)")
     p.add_argument("--revisit-memory", dest="revisit_memory", type=int, help="decisions remembered to break loops")
-    p.add_argument("--goal", choices=("cell", "paper", "nearest", "bearing"),
+    p.add_argument("--goal", choices=GOALS,
                    help="goal: any heading at the target cell (mean, or nearest member), the paper's masked observation, "
                         "or that with the heading towards the target")
     p.add_argument("--hold", action=argparse.BooleanOptionalAction, default=None,
@@ -289,47 +339,80 @@ def _add_planner_flags(p: argparse.ArgumentParser) -> None:
                    help="with --hold: a robot entering its goal cell keeps driving while it closes in")
     p.add_argument("--commit", action=argparse.BooleanOptionalAction, default=None,
                    help="with --hold: keep a drive at the next node while it still closes in on the goal (no zig-zag)")
-    p.add_argument("--readout", choices=("cell", "interpolated"), help="observation code: one-hot cell (the paper) or bilinear population code")
+    p.add_argument("--readout", choices=READOUTS, help="observation code: one-hot cell (the paper) or bilinear population code")
     p.add_argument("--paper-planner", dest="paper_planner", action="store_true",
-                   help="plan as the source paper did (greedy, one-hot cell read-out, no unsticking), whatever the checkpoint says")
+                   help="plan as the source paper did (goal: the target observation, the rest masked to the robot's own; greedy eq. 5, one-hot read-out, no planner pieces), whatever the checkpoint says")
     p.add_argument("--unstick", type=int, help="periods a motion that did not move the robot stays ruled out (0 = off)")
     p.add_argument("--detour", action=argparse.BooleanOptionalAction, default=None,
                    help="holonomic, gated: follow what vetoes the CML's best move until the CML is closer to the goal")
     p.add_argument("--arrive-radius", dest="arrive_radius", type=float, help="stop within this distance (m) of the target (default: on entering its cell)")
 
 
-def _add_world_flags(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--agent-type", default="holonomic", choices=("holonomic", "tank", "bicycle"))
-    p.add_argument("--sim", default="mujoco", choices=("mujoco", "kinematic"))
-    p.add_argument("--seed", type=int, default=0)
+def _add_world_flags(p: argparse.ArgumentParser, checkpoint_defaults: bool = False) -> None:
+    """--agent-type, --sim and --seed of train and evaluate; with ``checkpoint_defaults`` the first
+    two default to the checkpoint's own (None here)."""
+    own = " (default: the checkpoint's; without --checkpoint, {})" if checkpoint_defaults else ""
+    p.add_argument("--agent-type", default=None if own else "holonomic", choices=AGENT_TYPES,
+                   help="robot type" + own.format("holonomic"))
+    p.add_argument("--sim", default=None if own else "mujoco", choices=BACKENDS,
+                   help="simulator" + own.format("mujoco"))
+    p.add_argument("--seed", type=int, default=0, help="random seed: the same seed gives the same result")
+
+
+class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Shows each flag's default, but not the "no default" markers (None, False, []) that mean
+    "not given": those flags say in words what happens without them."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        if isinstance(action, argparse.BooleanOptionalAction) and isinstance(action.default, bool):
+            return f"{action.help} (default: {action.option_strings[0 if action.default else 1]})"
+        if action.default is None or action.default is False or action.default == []:
+            return action.help
+        if isinstance(action.default, (list, tuple)):  # nargs="+": as it would be typed
+            return f"{action.help} (default: {' '.join(map(str, action.default))})"
+        return super()._get_help_string(action)
+
+
+def _subcommand(sub, name: str, help: str, **kwargs) -> argparse.ArgumentParser:
+    """A subcommand whose --help shows defaults and whose bad flags end as one line."""
+    return _one_line_errors(sub.add_parser(name, help=help, description=help,
+                                           formatter_class=_HelpFormatter, **kwargs))
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with all subcommands (exposed for the docs and tests)."""
-    parser = argparse.ArgumentParser(prog="nlswarm", description=__doc__.splitlines()[0])
+    from nlswarm_mj.app.compare import CompareConfig
+    from nlswarm_mj.app.pipeline import RunConfig
+    from nlswarm_mj.app.training import LearnConfig
+
+    parser = _one_line_errors(argparse.ArgumentParser(prog="nlswarm", description=DESCRIPTION, epilog=EPILOG))
     sub = parser.add_subparsers(dest="subcommand", required=True, metavar="SUBCOMMAND")
 
-    p = sub.add_parser("parse", help="text -> Command JSON")
-    p.add_argument("text")
-    p.add_argument("--backend", default="hdc", help="parser backend: hdc (default, embedded) or llm")
-    p.add_argument("--json", metavar="PATH", help="also write the result as JSON")
+    p = _subcommand(sub, "parse", "text -> Command JSON: an object for one command, a list for several (\"..., then ...\")")
+    p.add_argument("text", help='e.g. "form a circle around agent 1"; several: "..., then ..."')
+    p.add_argument("--backend", default=RunConfig.parser, choices=nlp.BACKENDS,
+                   help="parser backend: hdc is embedded, llm loads a local language model")
+    p.add_argument("--json", metavar="PATH",
+                   help="also write {text, backend, command} (one command) or {..., commands} (several)")
     p.set_defaults(func=_cmd_parse)
 
-    p = sub.add_parser("train", help="train a CML controller on a simulator")
+    p = _subcommand(sub, "train", "train a CML controller on a simulator")
     _add_world_flags(p)
     p.add_argument("--out", metavar="PATH", help="checkpoint to write (default: the shipped one for this type/sim)")
-    p.add_argument("--coding", default="plain", choices=("plain", "heading"), help="CML action coding")
-    p.add_argument("--headings", type=int, default=8, help="heading bins of the graph (tank, bicycle)")
-    p.add_argument("--transitions", type=int, default=30000, help="graph edges to explore")
-    p.add_argument("--minibatches", type=int, default=6000, help="most minibatches")
-    p.add_argument("--observation", choices=("onehot", "factored", "pose"),
-                   help="node code while learning (default onehot, the paper; pose: fixed encoding, only W_v learned)")
-    p.add_argument("--heading-weight", dest="heading_weight", type=float,
-                   help="with --observation pose: latent distance (cells) between adjacent heading bins (default 1)")
-    p.add_argument("--batch-size", dest="batch_size", type=int, help="transitions per minibatch")
-    p.add_argument("--lr", type=float, help="λ_q = λ_v of the delta rules")
-    p.add_argument("--dim", type=int, help="latent dimension of the CML")
-    p.add_argument("--eval-every", dest="eval_every", type=int, help="minibatches between training-time evaluations")
+    p.add_argument("--coding", default=LearnConfig.coding, choices=("plain", "heading"), help="CML action coding")
+    p.add_argument("--headings", type=int, default=LearnConfig.n_headings, help="heading bins of the graph (tank, bicycle)")
+    p.add_argument("--transitions", type=int, default=LearnConfig.n_transitions, help="graph edges to explore")
+    p.add_argument("--minibatches", type=int, default=LearnConfig.n_minibatches, help="most minibatches")
+    p.add_argument("--observation", default=LearnConfig.observation, choices=("onehot", "factored", "pose"),
+                   help="node code while learning (onehot: the paper; pose: fixed encoding, only W_v learned)")
+    p.add_argument("--heading-weight", dest="heading_weight", type=float, default=LearnConfig.heading_weight,
+                   help="with --observation pose: latent distance (cells) between adjacent heading bins")
+    p.add_argument("--batch-size", dest="batch_size", type=int, default=LearnConfig.batch_size,
+                   help="transitions per minibatch")
+    p.add_argument("--lr", type=float, default=LearnConfig.lr, help="λ_q = λ_v of the delta rules")
+    p.add_argument("--dim", type=int, default=LearnConfig.dim, help="latent dimension of the CML")
+    p.add_argument("--eval-every", dest="eval_every", type=int, default=LearnConfig.eval_every,
+                   help="minibatches between training-time evaluations")
     p.add_argument("--explore-align", dest="explore_align", action="store_true", default=None,
                    help="explore with aligned turns and drives (tank), as an aligned controller acts")
     p.add_argument("--warm-start", dest="warm_start", metavar="PATH",
@@ -343,47 +426,55 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_cmd_train)
 
-    p = sub.add_parser("evaluate", help="measure a controller toward random targets")
+    env_clearance, env_cone_deg, run_clearance, run_cone_deg = _gate_defaults()
+    epilog = EVALUATE_EPILOG.format(env_cone=env_cone_deg, env_clearance=env_clearance,
+                                    run_cone=run_cone_deg, run_clearance=run_clearance)
+    p = _subcommand(sub, "evaluate", "measure a controller toward random targets", epilog=epilog)
     p.add_argument("--checkpoint", metavar="PATH", help="checkpoint (default: the shipped one for --agent-type/--sim)")
-    _add_world_flags(p)
-    p.set_defaults(agent_type=None, sim=None)  # None: holonomic/mujoco, or the checkpoint's own
-    p.epilog = ("With --checkpoint, --sim picks the simulator to evaluate on (default: the one it was "
-                "trained on), and --agent-type, if given, must be the checkpoint's.")
+    _add_world_flags(p, checkpoint_defaults=True)
     p.add_argument("--episodes", type=int, default=10, help="episodes (each with --agents robots)")
     p.add_argument("--agents", type=int, default=10, help="robots per episode")
     p.add_argument("--steps", type=int, default=400, help="control periods per episode (0.1 s each)")
-    p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=False, help="lidar gating")
+    p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=False,
+                   help="lidar gating (off: the map and planner alone, as training evaluates them)")
     p.add_argument("--obstacles", action="store_true", help="add the box obstacles of OBSTACLE_LAYOUT")
-    p.add_argument("--clearance", type=float, help="gating: free gap (m) wanted ahead of a robot's hull (default 0.5)")
+    p.add_argument("--clearance", type=float,
+                   help=f"gating: free gap (m) wanted ahead of a robot's hull (default: the env's {env_clearance:g}; "
+                        f"nlswarm run uses {run_clearance:g})")
     p.add_argument("--gate-cone", dest="gate_cone", type=float,
-                   help="gating: half-angle (degrees) of the lidar rays that cover a direction of motion (default 45)")
+                   help=f"gating: half-angle (degrees) of the lidar rays that cover a direction of motion "
+                        f"(default: the env's {env_cone_deg:g}; nlswarm run uses {run_cone_deg:g})")
     _add_planner_flags(p)
     p.add_argument("--json", metavar="PATH", help="write the figures as JSON")
     p.set_defaults(func=_cmd_evaluate)
 
-    p = _one_line_errors(sub.add_parser("run", help="text -> formation: one episode, with video, paths plot and JSON"))
+    p = _subcommand(sub, "run", "text -> formation: one episode, with video, paths plot and JSON")
     p.add_argument("text", help='e.g. "form a circle around agent 1"; several: "..., then ..."')
     _add_episode_flags(p)
     p.add_argument("--train-missing", dest="train_missing", action="store_true",
                    help="train and save the default checkpoint of an agent type that has none (minutes)")
     p.set_defaults(func=_cmd_run)
 
-    p = _one_line_errors(sub.add_parser("play", help="player mode: you drive one robot, the formation follows it"))
+    p = _subcommand(sub, "play", "player mode: you drive one robot, the formation follows it")
     p.add_argument("text", help='a formation around or beside the player, e.g. "form a circle around agent 0"')
-    _add_episode_flags(p)
+    _add_episode_flags(p, steps_help="most control periods (default: the --path script's length, else 3000)")
     how = p.add_mutually_exclusive_group()
     how.add_argument("--path", metavar="FILE", help="scripted drive: JSON [[t, x, y], ...] waypoints or [actions]")
     how.add_argument("--keyboard", action="store_true", help="keys in this terminal (the default without --path)")
     how.add_argument("--viewer", action="store_true", help="keys in a mujoco.viewer window (needs a display)")
     p.set_defaults(func=_cmd_play, steps=None)
 
-    p = _one_line_errors(sub.add_parser("compare", help="MuJoCo vs kinematic baseline: same commands and seeds, side by side"))
-    p.add_argument("--agent-types", nargs="+", default=["holonomic"], choices=("holonomic", "tank", "bicycle"))
-    p.add_argument("--sims", nargs="+", default=["mujoco", "kinematic"], choices=("mujoco", "kinematic"))
-    p.add_argument("--episodes", type=int, default=4, help="episodes per agent type and simulator (seeds 0..K-1)")
-    p.add_argument("--agents", type=int, default=10, help="robots per episode")
-    p.add_argument("--steps", type=int, default=600, help="most control periods per episode")
-    p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=True, help="lidar gating")
+    p = _subcommand(sub, "compare", "MuJoCo vs kinematic baseline: same commands and seeds, side by side")
+    p.add_argument("--agent-types", nargs="+", default=list(CompareConfig.agent_types), choices=AGENT_TYPES,
+                   help="robot types, one row per type and simulator")
+    p.add_argument("--sims", nargs="+", default=list(CompareConfig.sims), choices=BACKENDS,
+                   help="simulators side by side")
+    p.add_argument("--episodes", type=int, default=CompareConfig.episodes,
+                   help="episodes per agent type and simulator (seeds 0..K-1)")
+    p.add_argument("--agents", type=int, default=CompareConfig.n_agents, help="robots per episode")
+    p.add_argument("--steps", type=int, default=CompareConfig.steps, help="most control periods per episode")
+    p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=CompareConfig.gating,
+                   help="lidar gating (run's gate)")
     p.add_argument("--checkpoint", action="append", default=[], metavar="PATH",
                    help="a controller instead of the shipped one for its type and simulator (repeatable)")
     p.add_argument("--json", metavar="PATH", help="figures as JSON")
@@ -391,12 +482,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="PATH", help="the figure (.png, .pdf, .svg)")
     p.set_defaults(func=_cmd_compare)
 
-    p = _one_line_errors(sub.add_parser("figures", help="reproduce the paper's Fig. 2 (paths), 3 (training), 4 (gating)"))
+    p = _subcommand(sub, "figures", "reproduce the paper's Fig. 2 (paths), 3 (training), 4 (gating)")
     p.add_argument("--out", required=True, metavar="DIR", help="folder for fig2_paths.png, fig3_training.png, fig4_gated.png")
-    p.add_argument("--agent-type", default="holonomic", choices=("holonomic", "tank", "bicycle"))
-    p.add_argument("--sim", default="mujoco", choices=("mujoco", "kinematic"))
-    p.add_argument("--seed", type=int, default=0, help="seeds the start poses")
-    p.add_argument("--steps", type=int, default=600, help="most control periods per episode")
+    p.add_argument("--agent-type", default=RunConfig.agent_type, choices=AGENT_TYPES, help="robot type")
+    p.add_argument("--sim", default=RunConfig.sim, choices=BACKENDS, help="simulator")
+    p.add_argument("--seed", type=int, default=RunConfig.seed, help="seeds the start poses")
+    p.add_argument("--steps", type=int, default=RunConfig.steps, help="most control periods per episode")
     p.add_argument("--checkpoint", metavar="PATH", help="controller (default: the shipped one)")
     p.add_argument("--log", metavar="PATH", help="training log for Fig. 3 (default: <checkpoint>.log.json)")
     p.set_defaults(func=_cmd_figures)
@@ -414,25 +505,35 @@ def _one_line_errors(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     return p
 
 
-def _add_episode_flags(p: argparse.ArgumentParser) -> None:
-    """World, controller and output flags of run and play."""
+def _add_episode_flags(p: argparse.ArgumentParser, steps_help: str | None = None) -> None:
+    """World, controller and output flags of run and play, their defaults ``RunConfig``'s
+    (``steps_help``: play's own words for a --steps that defaults to None)."""
     from nlswarm_mj.app.pipeline import AGENT_TYPE_CHOICES, CAMERAS, RunConfig
 
-    p.add_argument("--agents", type=int, default=10, help="robots in the swarm (default 10)")
-    p.add_argument("--agent-type", default="holonomic", choices=AGENT_TYPE_CHOICES)
-    p.add_argument("--sim", default="mujoco", choices=("mujoco", "kinematic"))
-    p.add_argument("--backend", default="hdc", help="parser backend: hdc (default, embedded) or llm")
-    p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=True, help="lidar gating")
-    p.add_argument("--steps", type=int, default=600, help="most control periods per command (0.1 s each)")
-    p.add_argument("--seed", type=int, default=0, help="seeds the start poses")
+    _, _, clearance, cone_deg = _gate_defaults()
+    p.add_argument("--agents", type=int, default=RunConfig.n_agents, help="robots in the swarm")
+    p.add_argument("--agent-type", default=RunConfig.agent_type, choices=AGENT_TYPE_CHOICES,
+                   help="robot type of the whole swarm (mixed: the three types in turn)")
+    p.add_argument("--sim", default=RunConfig.sim, choices=BACKENDS, help="simulator")
+    p.add_argument("--backend", default=RunConfig.parser, choices=nlp.BACKENDS,
+                   help="parser backend: hdc is embedded, llm loads a local language model")
+    p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=RunConfig.gating,
+                   help=f"lidar gating: a move is vetoed when a lidar ray within ±{cone_deg:g} degrees of it "
+                        f"reads less than {clearance:g} m beyond the hull (a wider, closer gate than "
+                        "evaluate's: see nlswarm evaluate --help)")
+    p.add_argument("--steps", type=int, default=RunConfig.steps,
+                   help=steps_help or "most control periods per command (0.1 s each)")
+    p.add_argument("--seed", type=int, default=RunConfig.seed, help="seeds the start poses")
     p.add_argument("--checkpoint", action="append", default=[], metavar="PATH",
                    help="controller checkpoint (repeat for several agent types; default: the shipped ones)")
-    p.add_argument("--out", metavar="DIR", help="folder for the default outputs (default runs/<time>-<text>/)")
+    p.add_argument("--out", metavar="DIR", help="folder for the default outputs (default: runs/<time>-<text>/)")
     p.add_argument("--video", metavar="PATH", help="episode video (.mp4 or .gif)")
     p.add_argument("--no-video", dest="no_video", action="store_true", help="do not render a video")
     p.add_argument("--camera", default=RunConfig.camera, choices=CAMERAS,
                    help="video view: top (straight down) or perspective (mujoco only: bodies, wheels, shadows)")
-    p.add_argument("--plot", metavar="PATH", help="paths plot (.png, .pdf, .svg)")
+    p.add_argument("--plot", metavar="PATH",
+                   help="paths plot (.png, .pdf, .svg; default: paths.png in the --out folder)")
+    p.add_argument("--no-plot", dest="no_plot", action="store_true", help="do not draw the paths plot")
     p.add_argument("--json", metavar="PATH", help="figures as JSON")
 
 

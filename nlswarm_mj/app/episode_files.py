@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -40,8 +40,11 @@ class EpisodeFiles:
         json_path: str | os.PathLike[str] | None,
         folder: str | os.PathLike[str],
         want_video: bool = True,
+        want_plot: bool = True,
     ) -> EpisodeFiles:
-        """The named files; with none named, all three in ``folder`` (made when written).
+        """The named files; with none named, all three in ``folder`` (made when written). The
+        paths plot is always wanted unless ``want_plot`` is False: naming only a video or a JSON
+        puts it in ``folder`` rather than dropping it.
 
         Checked before the episode runs, so a bad path fails at once, not after the simulation.
 
@@ -49,12 +52,10 @@ class EpisodeFiles:
             ValueError: a bad suffix or a missing folder for a named file.
         """
         if video is None and plot is None and json_path is None:
-            base = Path(folder)
-            if base.exists() and not base.is_dir():
-                raise ValueError(f"--out {str(base)!r} is a file; give a folder")
+            base = _out_folder(folder)
             video = base / DEFAULT_NAMES["video"] if want_video else None
-            plot, json_path = base / DEFAULT_NAMES["plot"], base / DEFAULT_NAMES["json"]
-            return cls(video, plot, json_path)  # the folder is made when they are written
+            plot = base / DEFAULT_NAMES["plot"] if want_plot else None
+            return cls(video, plot, base / DEFAULT_NAMES["json"])  # the folder is made when they are written
         files = cls(*(None if p is None else Path(p) for p in (video, plot, json_path)))
         if files.video is not None:
             if files.video.suffix.lower() not in VIDEO_SUFFIXES:
@@ -68,7 +69,17 @@ class EpisodeFiles:
             if files.json.suffix.lower() != ".json":
                 raise ValueError(f"--json {str(files.json)!r} must end in .json")
             _check_folder("--json", files.json)
+        if files.plot is None and want_plot:
+            files = replace(files, plot=_out_folder(folder) / DEFAULT_NAMES["plot"])
         return files
+
+
+def _out_folder(folder: str | os.PathLike[str]) -> Path:
+    """The default output folder, refused if it is a file (it is made when written)."""
+    base = Path(folder)
+    if base.exists() and not base.is_dir():
+        raise ValueError(f"--out {str(base)!r} is a file; give a folder")
+    return base
 
 
 def _check_folder(flag: str, path: Path) -> None:
@@ -159,8 +170,8 @@ def summary_lines(result: EpisodeResult) -> list[str]:
         robots = int(np.isfinite(segment.final_distances).sum())
         arrived = int(round(segment.success_rate * robots))
         when = (
-            f"yes, after {d['time_to_formation_s']:.1f} s"
-            if segment.reached else f"no, not within {segment.steps} periods"
+            f"yes, at {d['time_to_formation_s']:.1f} s" + (" of this command" if len(result.segments) > 1 else "")
+            if segment.reached else f"no, not within {segment.steps * result.control_dt:.1f} s"
         )  # fmt: skip
         head = json.dumps(segment.command.as_dict())
         lines += [
@@ -187,5 +198,6 @@ def summary_lines(result: EpisodeResult) -> list[str]:
             )
         if segment.formation.scale < 1:
             lines.append(f"   {'shrunk to fit':<20}scale {segment.formation.scale:.2f}")
-    lines.append(f"{'wall time':<23}{result.wall_s:.1f} s for {result.steps} periods")
+    lines.append(f"{'episode':<23}{result.steps * result.control_dt:.1f} s ({result.steps} periods), "
+                 f"wall time {result.wall_s:.1f} s")
     return lines

@@ -6,6 +6,9 @@ on its own. A part without a shape of its own borrows the previous one's ("form 
 agent 1, then around agent 4"). The swarm holds each formation until it is reached or
 ``RunConfig.steps`` periods have passed, then starts the next from where the robots are
 (``pipeline.run_commands``).
+
+``nlswarm parse`` and ``nlswarm run`` read a text through the same :func:`parse_sequence`, so what
+one accepts the other runs. The pipeline is imported only to run, so parsing loads no simulator.
 """
 
 from __future__ import annotations
@@ -13,10 +16,13 @@ from __future__ import annotations
 import os
 import re
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import nlp
-from nlswarm_mj.app.pipeline import EpisodeResult, FrameSink, RunConfig, run_commands
 from tasks import Command
+
+if TYPE_CHECKING:
+    from nlswarm_mj.app.pipeline import EpisodeResult, FrameSink, RunConfig
 
 _SEPARATOR = re.compile(
     r"\s*(?:[;.!?,]\s*)?\b(?:and\s+)?(?:then|after\s+that|afterwards|finally)\b[,:]?\s*"
@@ -75,17 +81,21 @@ def _with_previous_shape(part: str, commands: list[Command], backend: str) -> Co
 
 def run_sequence(
     text: str,
-    config: RunConfig = RunConfig(),
+    config: RunConfig | None = None,
     checkpoints: Sequence[str | os.PathLike[str]] = (),
     train_missing: bool = False,
     frame_sink: FrameSink | None = None,
 ) -> EpisodeResult:
-    """Parse every command of ``text`` and hold each in turn in one episode.
+    """Parse every command of ``text`` and hold each in turn in one episode (``config``: the
+    default ``RunConfig()`` when None).
 
     Raises:
         nlp.ParseError: as :func:`parse_sequence`.
         ValueError, FileNotFoundError: as ``pipeline.run_commands``.
     """
+    from nlswarm_mj.app.pipeline import RunConfig, run_commands
+
+    config = RunConfig() if config is None else config
     commands = parse_sequence(text, config.parser)
     return run_commands(text, commands, config, checkpoints, train_missing=train_missing,
                         frame_sink=frame_sink)  # fmt: skip
