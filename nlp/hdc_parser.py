@@ -25,14 +25,28 @@ from dataclasses import dataclass, field
 
 from nlp.command_vectors import MAX_AGENT_NUMBER, command_space
 from nlp.errors import ParseError
-from nlp.lexicon import CORNER_OF, LEXICON, SIDE_TO_RELATION, SIDED_SHAPES, Kind
+from nlp.lexicon import (
+    CORNER_OF,
+    FORMATION_NOUNS,
+    FORMATION_VERBS,
+    LEXICON,
+    PARTICLES,
+    POSSESSIVES,
+    SIDE_TO_RELATION,
+    SIDED_SHAPES,
+    STATEMENT_WORDS,
+    WEAK_SHAPE_WORDS,
+    Kind,
+)
 from nlp.tokens import MAX_TEXT_LENGTH, TokenType, tokenize
 from nlp.word_memory import (
     CONTEXT_THRESHOLD,
     SHAPE_THRESHOLD,
     SHORT_SHAPE_THRESHOLD,
     SUGGEST_THRESHOLD,
+    VERIFY_BELOW,
     nearest_of_kinds,
+    one_keystroke,
     read_word,
 )
 from tasks.command import SHAPES, Command
@@ -45,6 +59,21 @@ IMPLIED = 1.0
 
 DEFAULT = 0.5
 """Weight of a default ("around" → circle, an agent alone → around, nothing → center)."""
+
+BARE = 1.75
+"""Weight of a shape or place said outright but not introduced by an article, a preposition or
+a verb ("bottom line: a triangle", "Top priority: circle at the bottom"): it loses to one that
+is introduced, so a word used as an idiom does not make the command ambiguous."""
+
+_INTRODUCERS = frozenset({
+    "a", "an", "the", "one", "some", "this", "that", "in", "into", "as", "at", "on", "to", "of",
+    "from", "toward", "towards", "near", "by", "onto", "around", "round", "about", "over",
+    "under", "above", "below", "beneath", "underneath", "single", "with",
+})
+"""Words after which a shape or a place is the object of the sentence, not an idiom."""
+
+_COORDINATORS = frozenset({"or", "and", "nor", "versus", "vs", "either"})
+"""A shape after these has the weight of the one before it: "a circle or square" is a tie."""
 
 _DETERMINERS = frozenset({"each", "every", "any", "all", "other", "both", "whole", "entire"})
 """Before a singular agent noun these make it the swarm ("each robot"), not one agent."""
@@ -71,10 +100,15 @@ class _Item:
 class _Cues:
     """What stage 2 found, before it is bundled into the command vector."""
 
-    shapes: list[tuple[str, float, str]] = field(default_factory=list)  # (shape, weight, word)
+    # (shape, weight, word, grade): grade "firm", "fuzzy" (a typo read) or "weak" (an everyday
+    # noun like "file" outside a formation frame); see _formation_evidence
+    shapes: list[tuple[str, float, str, str]] = field(default_factory=list)
     relations: list[tuple[str, float, str]] = field(default_factory=list)  # (preposition, w, words)
     # (place or agent number K, weight, words)
     objects: list[tuple[str | int, float, str]] = field(default_factory=list)
+    shape_nouns: list[str] = field(default_factory=list)  # "polygon", "shape": no shape yet
+    negated: list[str] = field(default_factory=list)  # "no circle", "not a line"
+    placed_exactly: bool = False  # a relation or object read from words typed exactly
 
 
 def _quote(text: str) -> str:
@@ -105,13 +139,26 @@ def _concepts(text: str) -> list[_Item]:
                 nxt in _NOT_RIGHT or (nxt and _is_relation_word(nxt))
             ):
                 continue  # "right now", "right above agent 2"
-            if kind is Kind.QUESTION and items:
-                continue  # only a sentence-opening wh-word makes a question
+            if kind is Kind.QUESTION and (items or nxt in ("i", "we")):
+                continue  # only an opening wh-word makes a question; "what I want is" is none
+            if kind is Kind.RELATION and nxt in _ADVERB_BEFORE:
+                continue  # "over at the bottom right corner", "over on the right side"
+            if kind is Kind.UP and nxt == "of":  # "a hexagon up of agent 2"
+                items.append(_Item(Kind.RELATION, "above", token.text, reading.similarity, i))
+                continue
             if kind not in (Kind.FILLER, Kind.NEAR_MISS):
                 items.append(
                     _Item(kind, reading.entry.value, token.text, reading.similarity, i)
                 )
     return items
+
+
+_YES_NO = frozenset({"is", "are", "was", "were", "does", "did", "am", "isnt", "arent"})
+"""A sentence opening with these asks a yes/no question ("is a square a kind of rectangle?");
+"can"/"could"/"would" open polite requests and stay commands."""
+
+_ADVERB_BEFORE = frozenset({"at", "on", "in", "there", "here", "by", "near", "to", "into"})
+"""After a relation word these make it an adverb of place ("over at", "over there")."""
 
 
 def _is_relation_word(word: str) -> bool:
@@ -135,6 +182,12 @@ def _context_kinds(prev: Kind | str | None, nxt: Kind | str | None) -> frozenset
         return frozenset({Kind.CARDINAL, Kind.ORDINAL})  # "agent sevn"
     if nxt is Kind.AGENT:
         return frozenset({Kind.ORDINAL, *_SLOT_WORDS})  # "the thrid robot", "abov agent 2"
+    if nxt is Kind.SIDED:
+        return frozenset({Kind.CARDINAL})  # "fiev-sided"
+    if prev in ("integer", Kind.CARDINAL):
+        return frozenset({Kind.SIDED})  # "five-sidd"
+    if prev in (Kind.RELATION, Kind.AROUND) and nxt in (None, "unknown"):
+        return frozenset({Kind.ORDINAL, *_SLOT_WORDS})  # "below the sceond bto"
     if nxt is Kind.OF or nxt in _PLACE_CONTEXT or prev in _PLACE_CONTEXT:
         return frozenset(_SLOT_WORDS)  # "rigth of", "top lfet corner", "on the rigth"
     if prev is Kind.ORDINAL:
@@ -142,13 +195,22 @@ def _context_kinds(prev: Kind | str | None, nxt: Kind | str | None) -> frozenset
     return frozenset()
 
 
+def _read_as(text: str, kinds: frozenset, threshold: float) -> tuple[str | None, float]:
+    """The word of ``kinds`` that ``text`` is a typo of, or None (short words: one keystroke)."""
+    word, sim = nearest_of_kinds(text, kinds)
+    if word is None or (len(text) >= VERIFY_BELOW and sim < threshold):
+        return None, 0.0
+    return word, sim
+
+
 def _read_in_context(items: list[_Item]) -> tuple[list[_Item], list[str]]:
     """Read unknown words against the small vocabulary their place in the sentence allows.
 
     "agnet 3" → agent (only an agent noun precedes a number), "rigth of" → right, "top lfet
     corner" → left, "agent sevn" → seven, and with no shape word at all the unknown word most
-    like a shape ("form a sircle"). A word read only fuzzily as something that does not fit
-    before a number ("rboot 2" read as "root") is re-read as an agent noun.
+    like a shape ("form a sircle"). A word read only fuzzily as something that does not fit its
+    place ("rboot 2" read as "root", "the fourht robot" read as "four") is re-read there. Two
+    passes, so that one typo read gives the next its context ("the sceond bto").
 
     Returns:
         The items (context-only kinds removed) and the words that stayed unknown.
@@ -156,33 +218,33 @@ def _read_in_context(items: list[_Item]) -> tuple[list[_Item], list[str]]:
     has_shape = any(it.kind in _SHAPE_KINDS for it in items)
     items = list(items)
     shape_candidate: tuple[float, int, str] | None = None
-    # right to left, so that "abov agnet 2" first reads "agnet" (before a number), then "abov"
-    for i in range(len(items) - 1, -1, -1):
-        item = items[i]
-        prev = items[i - 1].kind if i > 0 else None
-        nxt = items[i + 1].kind if i + 1 < len(items) else None
-        misfit = (
-            item.kind != "unknown" and item.similarity < 1.0 and nxt in _NUMBERISH
-            and item.kind not in (Kind.AGENT, Kind.NUMBER_MARK, Kind.CARDINAL, Kind.ORDINAL)
-        )
-        if item.kind != "unknown" and not misfit:
-            continue
-        kinds = _context_kinds(prev, nxt)
-        if kinds and len(item.text) >= 3:
-            word, sim = nearest_of_kinds(item.text, kinds)
-            if word is not None and sim >= CONTEXT_THRESHOLD:
-                entry = LEXICON[word]
-                items[i] = _Item(entry.kind, entry.value, item.text, sim, item.position)
+    for _ in range(2):
+        # right to left, so that "abov agnet 2" first reads "agnet" (before a number), then "abov"
+        for i in range(len(items) - 1, -1, -1):
+            item = items[i]
+            prev = items[i - 1].kind if i > 0 else None
+            nxt = items[i + 1].kind if i + 1 < len(items) else None
+            kinds = _context_kinds(prev, nxt)
+            strict = nxt in _NUMBERISH or Kind.AGENT in (prev, nxt) or prev is Kind.ORDINAL
+            misfit = (
+                strict and item.kind != "unknown" and item.similarity < 1.0
+                and item.kind not in kinds and item.kind not in (Kind.AGENT, Kind.NUMBER_MARK)
+            )
+            if item.kind != "unknown" and not misfit:
                 continue
-        if misfit:
+            if kinds and len(item.text) >= 3:
+                word, sim = _read_as(item.text, kinds, CONTEXT_THRESHOLD)
+                if word is not None:
+                    entry = LEXICON[word]
+                    items[i] = _Item(entry.kind, entry.value, item.text, sim, item.position)
+                    continue
+    for i, item in enumerate(items):
+        if item.kind != "unknown" or has_shape or len(item.text) < 3:
             continue
-        if not has_shape and len(item.text) >= 3:
-            word, sim = nearest_of_kinds(item.text, _SHAPE_KINDS)
-            needed = SHORT_SHAPE_THRESHOLD if len(item.text) == 3 else SHAPE_THRESHOLD
-            if word is not None and sim >= needed and (
-                shape_candidate is None or sim > shape_candidate[0]
-            ):
-                shape_candidate = (sim, i, word)
+        needed = SHORT_SHAPE_THRESHOLD if len(item.text) == 3 else SHAPE_THRESHOLD
+        word, sim = _read_as(item.text, _SHAPE_KINDS, needed)
+        if word is not None and (shape_candidate is None or sim > shape_candidate[0]):
+            shape_candidate = (sim, i, word)
     if shape_candidate is not None:
         sim, index, word = shape_candidate
         entry = LEXICON[word]
@@ -191,12 +253,13 @@ def _read_in_context(items: list[_Item]) -> tuple[list[_Item], list[str]]:
     kept = [
         it for i, it in enumerate(items)
         # an unknown word before a number stays, so the number is not read as the object of
-        # the word before it ("a circle of radius 3" is not "of 3")
+        # the word before it ("a circle of radius 3" is not "of 3"); one before "of" stays, so
+        # "rite of agent 8" is an unread relation, not "around agent 8"
         if it.kind not in _CONTEXT_ONLY and (
             it.kind != "unknown" or (
                 i + 1 < len(items) and items[i + 1].kind == "integer"
                 and not (i > 0 and items[i - 1].kind in (Kind.AGENT, Kind.NUMBER_MARK))
-            )
+            ) or (i + 1 < len(items) and items[i + 1].kind is Kind.OF)
         )
     ]
     return kept, unknown
@@ -375,8 +438,9 @@ def _group_places(items: list[_Item], text: str) -> list[_Item]:
                 j += 1
             run = items[i:j]
             has_side = any(it.kind in (Kind.SIDE, Kind.CORNER) for it in run)
-            out.append(_Item("place", (_place_of_run(run, text), has_side, len(run)),
-                             " ".join(it.text for it in run), position=run[-1].position))
+            out.append(_Item("place", (_place_of_run(run, text), has_side, run[0].position),
+                             " ".join(it.text for it in run),
+                             min(it.similarity for it in run), run[-1].position))
             i = j
         else:
             out.append(items[i])
@@ -384,10 +448,105 @@ def _group_places(items: list[_Item], text: str) -> list[_Item]:
     return out
 
 
-def _cues(items: list[_Item], text: str) -> _Cues:
-    """Stage 2: shapes, relations and objects, with the weight of their evidence."""
+def _bare_agent_numbers(items: list[_Item], words: list[str]) -> list[_Item]:
+    """ "square around 7", "left of 3": right after a relation a number alone is an agent.
+
+    Only when the sentence names a shape (so the relation is one: "around 3" alone may mean
+    "about three") and no agent otherwise, the number follows the relation word directly, and
+    no unknown word (a unit: "around 7 m") or noun ("around 7 robots") follows.
+    """
+    if any(it.kind == "ref" for it in items) or not any(
+        it.kind in (Kind.SHAPE, Kind.SIDED) for it in items
+    ):
+        return items
+    out = list(items)
+    for i in range(1, len(out)):
+        item, before = out[i], out[i - 1]
+        relation = before.kind in (Kind.AROUND, Kind.RELATION) or (
+            before.kind is Kind.OF and i >= 2 and out[i - 2].kind is Kind.SIDE
+        )
+        if item.kind != "integer" or not relation or before.position != item.position - 1:
+            continue
+        after = LEXICON.get(words[item.position + 1]) if item.position + 1 < len(words) else None
+        if item.position + 1 < len(words) and (
+            after is None or after.kind in (Kind.COLLECTIVE, Kind.AGENT)
+        ):
+            continue
+        if _number_problem(item) is None:
+            out[i] = _Item("ref", item.value, f"{before.text} {item.text}", position=item.position)
+    return out
+
+
+def _describe_shapes(items: list[_Item]) -> list[_Item]:
+    """Replace a count and its noun by one ``described`` item (value: the count, pointed?).
+
+    Composed from any count and any of the nouns sides, edges, corners, vertices, angles,
+    points, a few words apart: "a polygon with 5 vertices", "four equal sides", "six-vertex".
+    """
+    out: list[_Item] = []
+    for item in items:
+        if (item.kind in (Kind.SIDED, Kind.CORNER_WORD) and out and out[-1].kind == "integer"
+                and item.position - out[-1].position <= 3):
+            count = out.pop()
+            out.append(_Item("described", (int(count.value), item.text.startswith("point")),
+                             f"{count.text} {item.text}", position=item.position))
+        else:
+            out.append(item)
+    return out
+
+
+_PHRASAL_OBJECTS = frozenset({"the", "them", "us", "yourselves", "yourself", "themselves", "it"})
+"""What may stand between a verb and its particle: "line the bots up", "round them up"."""
+
+
+def _phrasal(words: list[str], position: int) -> bool:
+    """True if the word at ``position`` is the verb of a phrasal verb ("line up", "circle back")."""
+    for q in range(position + 1, min(position + 4, len(words))):
+        word = words[q]
+        if word in PARTICLES:
+            return not (word == "up" and q + 1 < len(words) and words[q + 1] == "of")
+        entry = LEXICON.get(word)
+        if word not in _PHRASAL_OBJECTS and (entry is None or entry.kind is not Kind.COLLECTIVE):
+            return False
+    return False
+
+
+def _is_formation_verb(word: str) -> bool:
+    """ "form", "make", "arrange" ... as typed, typos included ("fomr", "mkae")."""
+    return word in FORMATION_VERBS or (word not in LEXICON and len(word) >= 4 and any(
+        len(verb) >= 4 and one_keystroke(word, verb) for verb in FORMATION_VERBS
+    ))
+
+
+def _introduced(words: list[str], start: int) -> bool:
+    """True if an article, a preposition or a verb comes just before the word at ``start``."""
+    for j in (start - 1, start - 2):
+        if j < 0:
+            return False
+        word = words[j]
+        entry = LEXICON.get(word)
+        if word in _INTRODUCERS or word.isdigit() or (
+            word in FORMATION_VERBS and entry is not None and entry.kind is Kind.FILLER
+        ):
+            return True
+    return False
+
+
+def _cues(items: list[_Item], text: str, words: list[str]) -> _Cues:
+    """Stage 2: shapes, relations and objects, with the weight of their evidence.
+
+    Each word is weighed by how it is used, so that a person's reading wins over a tie: a
+    shape word as a verb ("line up", "circle agent 3", "round everybody up") only implies
+    its shape; "no circle" names none; a place at the start without a preposition ("Top
+    priority: ...") is BARE; a relation with no object ("Above all, ...") counts only if
+    nothing else says the relation.
+    """
     cues = _Cues()
     has_agent = any(it.kind == "ref" for it in items)
+    unknown_shapes: list[_Item] = []
+    no_object: list[str] = []  # relations without an object, refused if nothing else says one
+    unread: list[str] = []  # "rite of agent 8": a word before "of" that names no relation
+    named = {str(it.value) for it in items if it.kind is Kind.SHAPE}
 
     def next_object(start: int) -> int | None:
         j = start
@@ -397,33 +556,74 @@ def _cues(items: list[_Item], text: str) -> _Cues:
             return j
         return None
 
-    for i, item in enumerate(items):
+    def add_shape(shape: str, item: _Item, weight: float | None = None) -> None:
+        p = item.position
+        if weight is None:
+            weight = EXPLICIT if _introduced(words, p) else BARE
+            if p > 0 and words[p - 1] in _COORDINATORS and cues.shapes:
+                weight = cues.shapes[-1][1]  # "a circle or square": as strong as the first
+        grade = "fuzzy" if item.similarity < 1.0 else "firm"
+        if item.text in WEAK_SHAPE_WORDS and not (
+            any(_is_formation_verb(w) or w in ("in", "into", "as", "single")
+                for w in words[max(p - 2, 0):p])
+            or (p + 1 < len(words) and words[p + 1] in FORMATION_NOUNS)
+        ):
+            grade = "weak"
+        cues.shapes.append((shape, weight, item.text, grade))
+
+    def handle(i: int, item: _Item) -> None:  # noqa: C901 (one branch per kind)
         kind = item.kind
+        p = item.position
+        before_word = words[p - 1] if 0 < p <= len(words) else ""
         if kind is Kind.SHAPE:
-            verb = (
-                item.value == "line" and i + 1 < len(items) and items[i + 1].kind is Kind.UP
-                and items[i + 1].position == item.position + 1
-            )
-            weight = IMPLIED if verb else EXPLICIT
-            cues.shapes.append((str(item.value), weight, item.text))
+            if before_word in ("no", "not") or (
+                p > 1 and words[p - 2] in ("no", "not") and before_word in ("a", "an", "the")
+            ):
+                cues.negated.append(f"{words[p - 1 if before_word in ('no', 'not') else p - 2]} "
+                                    f"{item.text}")
+                return
+            opens = all(it.kind is Kind.COLLECTIVE for it in items[:i])
+            if (opens and i + 1 < len(items) and items[i + 1].kind == "ref"
+                    and before_word not in ("a", "an", "the") and p + 1 < len(words)
+                    and words[p + 1] not in _INTRODUCERS - {"the"}):
+                # "circle agent 3", "ring agent 6 with a pentagon": the verb 'surround'
+                cues.relations.append(("around", EXPLICIT, item.text))
+                add_shape(str(item.value), item, IMPLIED)
+            elif _phrasal(words, p) or (item.value == "line" and before_word == "in"):
+                add_shape(str(item.value), item, IMPLIED)  # "line up", "fall in line"
+            else:
+                add_shape(str(item.value), item)
         elif kind is Kind.UNKNOWN_SHAPE:
-            raise ParseError(
-                f"unknown shape {item.text!r}; did you mean {item.value!r}? "
-                f"Allowed: {', '.join(SHAPES)}"
-            )
+            if i + 1 < len(items) and items[i + 1].kind is Kind.OF and item.similarity < 1.0:
+                unread.append(item.text)
+            else:
+                unknown_shapes.append(item)
+        elif kind is Kind.SHAPE_NOUN:
+            cues.shape_nouns.append(item.text)
+        elif kind == "unknown":
+            if i + 1 < len(items) and items[i + 1].kind is Kind.OF and next_object(i + 1):
+                unread.append(item.text)
         elif kind is Kind.AROUND:
-            cues.relations.append(("around", EXPLICIT, item.text))
-            cues.shapes.append(("circle", DEFAULT, item.text))
+            following = words[p + 1:p + 3]
+            if item.text == "round" and (
+                any(w in FORMATION_NOUNS for w in following)
+                or (i + 1 < len(items) and items[i + 1].kind is Kind.SHAPE
+                    and items[i + 1].position == p + 1)
+            ):
+                cues.shapes.append(("circle", EXPLICIT, item.text, "firm"))  # "a round shape"
+            elif not _phrasal(words, p):  # "round up the robots" gathers; it is no relation
+                cues.relations.append(("around", EXPLICIT, item.text))
+                cues.shapes.append(("circle", DEFAULT, item.text, "firm"))
         elif kind is Kind.RELATION:
-            target = next_object(i + 1)
-            if target is None:
-                raise ParseError(
+            if next_object(i + 1) is None:
+                no_object.append(
                     f"{item.text!r} of what? Name an agent or a place, e.g. "
                     f"'{item.text} agent 2' (in {_quote(text)})"
                 )
+                return
             cues.relations.append((str(item.value), EXPLICIT, item.text))
         elif kind == "place":
-            place, has_side, _ = item.value
+            place, has_side, start = item.value
             of_next = i + 1 < len(items) and items[i + 1].kind is Kind.OF
             target = next_object(i + 1)
             if has_side and of_next and i + 2 >= len(items):
@@ -431,6 +631,13 @@ def _cues(items: list[_Item], text: str) -> _Cues:
                     f"'{item.text} of' what? Name an agent or a place, e.g. "
                     f"'{item.text} of agent 2' (in {_quote(text)})"
                 )
+            possessive = place in SIDE_TO_RELATION and target is None and (
+                (i > 0 and items[i - 1].kind == "ref" and items[i - 1].position == start - 1)
+                or (start > 0 and words[start - 1] in POSSESSIVES and has_agent)
+            )
+            if possessive:  # "on agent 4's right", "beside agent 7, on its left"
+                cues.relations.append((SIDE_TO_RELATION[place], EXPLICIT, item.text))
+                return
             if has_side and target is not None and (of_next or items[target].kind == "ref"):
                 if place not in SIDE_TO_RELATION:
                     raise ParseError(
@@ -438,32 +645,37 @@ def _cues(items: list[_Item], text: str) -> _Cues:
                         f"right of, above or below (in {_quote(text)})"
                     )
                 cues.relations.append((SIDE_TO_RELATION[place], EXPLICIT, f"{item.text} of"))
-                continue  # the object is read when the scan reaches it
+                return  # the object is read when the scan reaches it
             if not has_side:
                 # the middle: of a shape or next to an agent, "agent K is in the middle"
                 if has_agent and not (target is not None and items[target].kind == "place"):
                     cues.relations.append(("around", EXPLICIT, item.text))
-                    continue
+                    return
                 if target is not None and items[target].kind == "place" and of_next:
-                    continue  # "the middle of the top edge": the inner place decides
-            cues.objects.append((place, EXPLICIT, item.text))
+                    return  # "the middle of the top edge": the inner place decides
+            weight = EXPLICIT if _introduced(words, start) else BARE
+            cues.objects.append((place, weight, item.text))
         elif kind is Kind.INSIDE:
             if has_agent:
                 cues.relations.append(("around", EXPLICIT, item.text))
         elif kind == "ref":
             cues.objects.append((int(item.value), EXPLICIT, item.text))
-        elif kind is Kind.SIDED:
-            before = items[i - 1] if i > 0 else None
-            if before is not None and before.kind == "integer" and item.text not in (
-                "pointed", "points"
-            ):
-                shape = SIDED_SHAPES.get(int(before.value))
-                if shape is None:
-                    raise ParseError(
-                        f"no shape has {before.value} {item.text}; allowed: {', '.join(SHAPES)}"
-                    )
-                cues.shapes.append((shape, EXPLICIT, f"{before.text} {item.text}"))
+        elif kind == "described":
+            count, pointed = item.value
+            if pointed and "star" in named:
+                return  # "a five-pointed star": the star is named
+            shape = "star" if pointed and item.text.endswith("pointed") else SIDED_SHAPES.get(count)
+            if shape is None:
+                raise ParseError(
+                    f"no shape has {item.text}; allowed: {', '.join(SHAPES)} "
+                    f"(3 to 6 sides) (in {_quote(text)})"
+                )
+            cues.shapes.append((shape, EXPLICIT, item.text, "firm"))
         elif kind in (Kind.NEGATION,):
+            if item.text == "not" and any(
+                it.kind is Kind.SHAPE and 0 < it.position - p <= 2 for it in items[i + 1:i + 2]
+            ):
+                return  # "not a circle": the shape is negated, not the command
             raise ParseError(
                 f"{item.text!r} negates the command; there is nothing to carry out "
                 f"(in {_quote(text)})"
@@ -492,7 +704,66 @@ def _cues(items: list[_Item], text: str) -> _Cues:
             before = items[i - 1] if i > 0 else None
             if before is not None and before.kind in (Kind.AROUND, Kind.RELATION, Kind.OF):
                 raise ParseError(f"{_number_problem(item)} (in {_quote(text)})")
+    for i, item in enumerate(items):
+        said = len(cues.relations) + len(cues.objects)
+        handle(i, item)
+        if len(cues.relations) + len(cues.objects) > said and item.similarity >= 1.0:
+            cues.placed_exactly = True
+    if unknown_shapes and not any(w > DEFAULT for _, w, _, _ in cues.shapes):
+        # an unbuildable shape is refused, unless it only qualifies one named ("kite-like diamond")
+        item = unknown_shapes[0]
+        raise ParseError(
+            f"unknown shape {item.text!r}; did you mean {item.value!r}? "
+            f"Allowed: {', '.join(SHAPES)}"
+        )
+    if no_object and not cues.relations:
+        raise ParseError(no_object[0])
+    if unread and not any(r != "around" for r, _, _ in cues.relations):
+        word = unread[0]
+        guess, sim = nearest_of_kinds(word, frozenset({Kind.SIDE}), any_length=True)
+        hint = f"; did you mean '{guess} of'?" if guess and sim >= SUGGEST_THRESHOLD else ""
+        raise ParseError(
+            f"'{word} of' names no relation: say left of, right of, above or below{hint} "
+            f"(in {_quote(text)})"
+        )
     return cues
+
+
+def _formation_evidence(cues: _Cues, unknown: list[str], words: list[str], text: str) -> None:
+    """Refuse a sentence that names a shape but asks for no formation.
+
+    A shape word alone is not intent: "erase all the files", "define pentagon", "that triangle
+    looked crooked". A shape counts when the sentence also has a formation verb, a place or an
+    agent to put it at, or nothing the parser does not know ("a circle, please"); a typo read
+    as a shape needs a verb or a placement, an everyday noun ("file", "box") a placement or a
+    formation frame, and neither counts a bare placement that is itself a typo read ("slower
+    file" is no line at the bottom). A sentence with a linking or past-tense verb ("was", "looked") and no
+    formation verb describes, it does not ask.
+    """
+    verb = any(_is_formation_verb(w) for w in words)
+    if not verb:
+        statement = next((w for w in words if w in STATEMENT_WORDS), None)
+        if statement is not None:
+            raise ParseError(
+                f"{_quote(text)} reads as a statement ({statement!r}), not a command; say e.g. "
+                f"'form a circle around agent 1'"
+            )
+    placed = any(w > DEFAULT for _, w, _ in cues.relations + cues.objects)
+    placed_firmly = cues.placed_exactly or any(
+        w >= EXPLICIT for _, w, _ in cues.relations + cues.objects
+    )
+    top = max(w for _, w, _, _ in cues.shapes)
+    for _, weight, _, grade in cues.shapes:
+        if weight == top and (
+            (placed and (grade == "firm" or placed_firmly))
+            or (grade == "fuzzy" and verb) or (grade == "firm" and (verb or not unknown))
+        ):
+            return
+    shape, _, word, _ = next(c for c in cues.shapes if c[1] == top)
+    raise ParseError(
+        f"no formation asked for in {_quote(text)}: {word!r} is named, but no verb (form, "
+        f"make, ...) or place says to form it; say e.g. 'form a {shape}'"
+    )
 
 
 def _suggest_shape(unknown: list[str]) -> str:
@@ -535,18 +806,31 @@ def parse_hdc(text: str) -> Command:
     if not text.strip():
         raise ParseError("empty command: say e.g. 'form a circle around agent 1'")
     items = _concepts(text)
-    if items and items[0].kind is Kind.QUESTION:
+    opening = tokenize(text)[0].text if tokenize(text) else ""
+    if (items and items[0].kind is Kind.QUESTION) or opening in _YES_NO:
         raise ParseError(f"this is a question, not a command: {_quote(text)}")
     items, unknown = _read_in_context(items)
     items = _merge_numbers(items)
-    items = _agent_references(items, text, [t.text for t in tokenize(text)])
+    words = [t.text for t in tokenize(text)]
+    items = _agent_references(items, text, words)
+    items = _bare_agent_numbers(items, words)
+    items = _describe_shapes(items)
     items = _group_places(items, text)
-    cues = _cues(items, text)
+    cues = _cues(items, text, words)
 
+    strongest = max((w for _, w, _, _ in cues.shapes), default=0.0)
+    if strongest <= DEFAULT and cues.shape_nouns:
+        raise ParseError(
+            f"which shape? {cues.shape_nouns[0]!r} names none in {_quote(text)}; say e.g. "
+            f"'a circle' or 'a {cues.shape_nouns[0]} with five sides'"
+        )
+    if not cues.shapes and cues.negated:
+        raise ParseError(f"{cues.negated[0]!r} leaves no shape to form in {_quote(text)}")
     suggestion = _suggest_shape(unknown)
-    if not cues.shapes or (suggestion and max(w for _, w, _ in cues.shapes) <= DEFAULT):
+    if not cues.shapes or (suggestion and strongest <= DEFAULT):
         # no shape, or only a default one while an unknown word looks like a shape ("satr")
         raise ParseError(f"no shape in {_quote(text)}; allowed: {', '.join(SHAPES)}{suggestion}")
+    _formation_evidence(cues, unknown, words, text)
     if not cues.objects and cues.relations:
         relation = next((r for r in cues.relations if r[0] != "around"), cues.relations[0])
         raise ParseError(
@@ -559,7 +843,8 @@ def parse_hdc(text: str) -> Command:
         agent_object = any(isinstance(o, int) for o, _, _ in cues.objects)
         cues.relations.append(("around" if agent_object else "at", DEFAULT, "(default)"))
     evidence: list[tuple[str, str | int, float]] = []
-    for role, slot_cues in (("shape", cues.shapes), ("preposition", cues.relations),
+    shapes = [(value, w, word) for value, w, word, _ in cues.shapes]
+    for role, slot_cues in (("shape", shapes), ("preposition", cues.relations),
                             ("object", cues.objects)):
         # only the strongest tier of evidence speaks: a default never outvotes a word said
         top = max(w for _, w, _ in slot_cues)

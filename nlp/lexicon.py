@@ -28,6 +28,7 @@ class Kind(Enum):
 
     SHAPE = "shape"  # value: a canonical shape
     UNKNOWN_SHAPE = "unknown_shape"  # value: the nearest buildable shape, for "did you mean"
+    SHAPE_NOUN = "shape_noun"  # "polygon", "shape", "figure": a shape still to be described
     AROUND = "around"  # relation word meaning 'around' (implies a circle if no shape is named)
     RELATION = "relation"  # value: above / below (words that need no "of")
     SIDE = "side"  # value: left / right / top / bottom (a place, or a relation before "of")
@@ -86,13 +87,59 @@ _UNKNOWN_SHAPES: dict[str, str] = {
     "spiral": "circle", "cylinder": "circle", "globe": "circle",
     "octagon": "hexagon", "heptagon": "hexagon", "septagon": "hexagon", "nonagon": "hexagon",
     "decagon": "hexagon", "dodecagon": "hexagon", "dodecahedron": "hexagon",
-    "polygon": "hexagon", "octahedron": "diamond", "parallelogram": "diamond",
+    "octahedron": "diamond", "parallelogram": "diamond",
     "kite": "diamond", "rhomboid": "diamond", "pyramid": "triangle", "cone": "triangle",
     "tetrahedron": "triangle", "wedge": "triangle", "pentagram": "star", "hexagram": "star",
     "asterisk": "star", "heart": "circle", "cross": "star", "arrow": "triangle",
     "zigzag": "line", "wave": "line", "curve": "line", "helix": "circle",
     "cuboid": "square", "prism": "triangle", "blob": "circle", "smiley": "circle",
 }
+
+_SHAPE_NOUNS = ("polygon", "polygons", "shape", "shapes", "figure", "figures")
+"""Nouns that ask for a shape without naming it: "a polygon with five sides", "a round shape"."""
+
+FORMATION_NOUNS = frozenset({
+    *_SHAPE_NOUNS, "formation", "formations", "pattern", "configuration", "layout",
+    "arrangement", "outline",
+})
+"""Nouns of a formation: after "round" they make it the adjective circular ("a round shape")."""
+
+FORMATION_VERBS = frozenset({
+    "form", "forming", "make", "making", "create", "creating", "build", "building", "arrange",
+    "arranging", "assemble", "assembling", "gather", "gathering", "group", "organize",
+    "organise", "put", "putting", "place", "placing", "position", "positioning", "set",
+    "setup", "lay", "get", "getting", "go", "going", "move", "moving", "come", "take", "stand",
+    "stay", "spread", "align", "aligning", "deploy", "deploying", "want", "wanna", "need",
+    "like", "try", "draw", "trace", "assume", "adopt", "become", "turn", "fall",
+    "keep", "hold", "start", "begin", "navigate", "travel", "proceed", "relocate",
+    "reposition", "rearrange", "regroup", "do", "please", "pls", "plz", "kindly", "lets",
+    "let", "can", "could", "would", "will", "should", "must", "shall", "surround", "encircle",
+    "orbit", "flank", "enclose",
+})
+"""Words that ask for something to be done: a shape named in a sentence that has none of these,
+no placement and a word the parser does not know ("define pentagon", "erase all the files") is
+no formation command."""
+
+STATEMENT_WORDS = frozenset({
+    "was", "were", "looked", "looks", "seemed", "seems", "appeared", "appears", "had",
+})
+"""Linking and past-tense verbs: a sentence with one of these and no formation verb describes
+("the star of the show was agent 6", "that triangle looked crooked"); it asks for nothing."""
+
+WEAK_SHAPE_WORDS = frozenset({
+    "file", "files", "row", "rows", "column", "columns", "queue", "box", "boxes", "loop", "ring",
+    "rings", "hex", "lineup",
+})
+"""Shape words that are everyday nouns first ("erase all the files", "a box of parts"): they
+name a shape only in a formation frame — after a formation verb or "in"/"into"/"as", before a
+formation noun ("box formation"), or with a place or an agent to put it at."""
+
+PARTICLES = frozenset({"up", "off", "back", "out"})
+"""After a shape word these make it a phrasal verb ("line up", "circle back", "square off"):
+the verb implies its shape at most, and a shape named in the object decides."""
+
+POSSESSIVES = frozenset({"its", "his", "her", "their"})
+""""on its left": the side of the agent the sentence names."""
 
 _AROUND_WORDS = (
     "around", "round", "surround", "surrounds", "surrounding", "surrounded", "encircle",
@@ -272,6 +319,7 @@ def _build() -> dict[str, Entry]:
         add(words, Kind.SHAPE, shape)
     for word, nearest in _UNKNOWN_SHAPES.items():
         add((word,), Kind.UNKNOWN_SHAPE, nearest)
+    add(_SHAPE_NOUNS, Kind.SHAPE_NOUN)
     add(_AROUND_WORDS, Kind.AROUND, "around")
     for word, relation in _RELATION_WORDS.items():
         add((word,), Kind.RELATION, relation)

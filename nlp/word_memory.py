@@ -62,6 +62,62 @@ slot is searched with this lower bar, so a typo is read where a general lookup m
 """
 
 
+VERIFIED_THRESHOLD = 0.2
+"""Similarity enough for a candidate that is also one keystroke from the word (see below)."""
+
+VERIFY_BELOW = 6
+"""Words shorter than this are read fuzzily only when one keystroke from the word they become.
+
+In a short word one typo breaks most of its bigrams and trigrams, so n-gram similarity alone
+either misses "satr" (star) and "bto" (bot) or admits "looks" (loop) and "list" (line). The
+item memory proposes, the edit check decides: "satr", "fuor", "bleow" are one keystroke from
+"star", "four", "below"; "looks" and "list" are two from "loop" and "line".
+"""
+
+
+def one_keystroke(word: str, known: str) -> bool:
+    """True if ``known`` is ``word`` with one letter changed, added, dropped or two swapped.
+
+    Three-letter words allow only a swap ("bto" → bot): any other edit of a three-letter word
+    is usually another word ("too", "bit", "but").
+    """
+    if word == known:
+        return True
+    n, m = len(word), len(known)
+    if n == m:
+        diff = [i for i in range(n) if word[i] != known[i]]
+        swap = len(diff) == 2 and diff[1] == diff[0] + 1 and (
+            word[diff[0]] == known[diff[1]] and word[diff[1]] == known[diff[0]]
+        )
+        return swap or (len(diff) == 1 and min(n, m) > 3)
+    if abs(n - m) != 1 or min(n, m) < 3:
+        return False
+    short, long_ = (word, known) if n < m else (known, word)
+    return any(long_[:i] + long_[i + 1:] == short for i in range(len(long_)))
+
+
+def _verified(word: str, allowed: np.ndarray) -> tuple[str | None, float]:
+    """The most similar allowed lexicon word one keystroke away; None if none, or two disagree.
+
+    Two candidates that are both one keystroke away but mean different things ("est": east or
+    west) leave the word unread: a guess there could move the robots to the wrong side.
+    """
+    _, memory = _memory()
+    sims = np.where(allowed, _similarities(word), -np.inf)
+    found: list[tuple[str, float]] = []
+    for index in np.argsort(-sims)[:12]:
+        sim = float(sims[index])
+        if sim < VERIFIED_THRESHOLD:
+            break
+        label = memory.labels[int(index)]
+        if one_keystroke(word, label):
+            found.append((label, sim))
+    meanings = {(LEXICON[w].kind, LEXICON[w].value) for w, _ in found}
+    if len(meanings) != 1:
+        return None, 0.0
+    return found[0]
+
+
 @dataclass(frozen=True)
 class Reading:
     """How one input word was read."""
@@ -103,10 +159,14 @@ def read_word(word: str) -> Reading:
     sims = _similarities(word)
     best = int(np.argmax(sims))
     nearest, similarity = memory.labels[best], float(sims[best])
-    accepted = (
-        len(word) >= MIN_FUZZY_LENGTH and similarity >= accept_threshold(len(word))
-        and lengths_compatible(word, nearest)
-    )
+    if len(word) < MIN_FUZZY_LENGTH:
+        return Reading(word, None, similarity, nearest)
+    if len(word) < VERIFY_BELOW:
+        found, sim = _verified(word, np.ones(len(memory.labels), dtype=bool))
+        if found is None:
+            return Reading(word, None, similarity, nearest)
+        return Reading(word, LEXICON[found], sim, found)
+    accepted = similarity >= accept_threshold(len(word)) and lengths_compatible(word, nearest)
     return Reading(word, LEXICON[nearest] if accepted else None, similarity, nearest)
 
 
@@ -122,6 +182,8 @@ def nearest_of_kinds(
     _, memory = _memory()
     sims = _similarities(word)
     allowed = _kind_mask(kinds) if any_length else _kind_mask(kinds) & _length_mask(len(word))
+    if len(word) < VERIFY_BELOW and not any_length:
+        return _verified(word, allowed)
     if not allowed.any():
         return None, 0.0
     index = int(np.argmax(np.where(allowed, sims, -np.inf)))

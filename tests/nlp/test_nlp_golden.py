@@ -73,6 +73,60 @@ GOLDEN: list[tuple[str, tuple[str, str, str]]] = [
     ("orbit agent 3", ("circle", "around", "agent 3")),
     ("make a circle about agent 2", ("circle", "around", "agent 2")),
     ("make a line a bit to the right of robot 2", ("line", "right_of", "agent 2")),
+    # one keystroke from a short word, verified: the item memory proposes, the edit check decides
+    ("form a satr around agent 8", ("star", "around", "agent 8")),
+    ("circle around bto 7", ("circle", "around", "agent 7")),
+    ("hexagon abve agent 2", ("hexagon", "above", "agent 2")),
+    ("square blow agent 3", ("square", "below", "agent 3")),
+    ("fomr a circle", ("circle", "at", "center")),
+]
+
+# what users reported (issue 12), each as its general rule
+REPORTED: list[tuple[str, tuple[str, str, str]]] = [
+    # shapes described by counts and nouns, with or without a shape noun; round → circle
+    ("make a polygon that has five sides", ("pentagon", "at", "center")),
+    ("a polygon with 5 vertices below agent 6", ("pentagon", "below", "agent 6")),
+    ("a figure with three corners to the left of agent 7", ("triangle", "left_of", "agent 7")),
+    ("a figure with 4 equal sides and right angles at the bottom right",
+     ("square", "at", "bottom_right")),
+    ("a six-vertex polygon below agent 0", ("hexagon", "below", "agent 0")),
+    ("a shape with 3 points", ("triangle", "at", "center")),
+    ("make a round shape at the top", ("circle", "at", "top")),
+    ("form a round ring in the center", ("circle", "at", "center")),
+    # a verb that contains a shape word only implies it; the shape in the object decides
+    ("line up in a five-sidd shape", ("pentagon", "at", "center")),
+    ("line up in a fiev-sided shape", ("pentagon", "at", "center")),
+    ("line the bots up in a circle to the left of agent 3", ("circle", "left_of", "agent 3")),
+    ("round up the robots into a square at the top right", ("square", "at", "top_right")),
+    ("square up the swarm into a line on the left side", ("line", "at", "left")),
+    ("circle back and form a triangle below agent 9", ("triangle", "below", "agent 9")),
+    ("fall in line and make a pentagon above agent 0", ("pentagon", "above", "agent 0")),
+    ("ring agent 6 with a pentagon", ("pentagon", "around", "agent 6")),
+    # the specific reading a person takes, not a refusal
+    ("put a round shape right of the second robot", ("circle", "right_of", "agent 2")),
+    ("Top priority: circle at the bottom", ("circle", "at", "bottom")),
+    ("bottom line: a triangle on the right side", ("triangle", "at", "right")),
+    ("Above all, put a hexagon below agent 5", ("hexagon", "below", "agent 5")),
+    ("form a square around agent 2 -- no circle this time", ("square", "around", "agent 2")),
+    ("form a square, not a circle", ("square", "at", "center")),
+    ("kite-like diamond figure below agent 5", ("diamond", "below", "agent 5")),
+    ("what I want is a line, at the bottom right corner", ("line", "at", "bottom_right")),
+    # possessive and compound relations, filler words
+    ("a square on agent 4's right", ("square", "right_of", "agent 4")),
+    ("circle on agent 2's left-hand side", ("circle", "left_of", "agent 2")),
+    ("form a pentagon beside agent 7, on its left", ("pentagon", "left_of", "agent 7")),
+    ("a triangle to the right of agent 2", ("triangle", "right_of", "agent 2")),
+    ("set up a hexagon over at the bottom right corner", ("hexagon", "at", "bottom_right")),
+    ("form a triangle in the north-east corner", ("triangle", "at", "top_right")),
+    ("Please, robots make for me one hexagon up of agent 2", ("hexagon", "above", "agent 2")),
+    # a bare number right after a relation, in a sentence with a shape: only an agent fits
+    ("square around 7", ("square", "around", "agent 7")),
+    ("form a circle to the left of 3", ("circle", "left_of", "agent 3")),
+    # typos in ordinals, nouns and short relation words together
+    ("a circle below the sceond bto", ("circle", "below", "agent 2")),
+    ("make a squar below the fourht robot", ("square", "below", "agent 4")),
+    ("sqare to the rigt of agent fuor", ("square", "right_of", "agent 4")),
+    ("lnie bleow agent 0", ("line", "below", "agent 0")),
 ]
 
 REFUSALS: list[tuple[str, str]] = [
@@ -91,7 +145,8 @@ REFUSALS: list[tuple[str, str]] = [
     ("form a circle around agent 5000", "larger than 999"),
     ("form a circle around agent one million", "'million'"),
     ("form a circle around the last robot", "names no agent number"),
-    ("surround 4", "did you mean 'agent 4'"),
+    ("surround 4", "did you mean 'agent 4'"),  # no shape named: "around 4" may be "about 4"
+    ("form a circle around 7 m", "did you mean 'agent 7'"),  # a quantity, not an agent
     ("form a circle or a square", "two different shapes"),
     ("form a circle around agent 1 and agent 2", "two different objects"),
     ("what is a circle?", "question"),
@@ -105,15 +160,35 @@ REFUSALS: list[tuple[str, str]] = [
     ("form a circle around agent 3/4", "unclear"),
     ("circle around agent minus 2", "'minus'"),
     ("good morning", "no shape"),
-    ("form a satr around agent 8", "did you mean 'star'"),
-    ("circle around bto 7", "did you mean 'agent 7'"),
+    ("form a stxyr around agent 8", "did you mean 'star'"),
+    ("circle around bbt 7", "did you mean 'agent 7'"),
     ("form a line to the left of", "of' what"),
     ("form a circle around me", "around' what"),
     ("form a circle around robot 1 and 2", "two agent numbers"),
+    # no formation intent: a shape word alone, never completed by a fuzzy match
+    ("erase all the files", "no formation asked for"),
+    ("list all files", "no formation asked for"),
+    ("copy every file", "no formation asked for"),
+    ("make a copy of the file", "no formation asked for"),
+    ("define pentagon", "no formation asked for"),
+    ("move agent 3 forward", "no shape"),
+    ("agent 8 looks like it's stuck", "no shape"),
+    ("that triangle looked crooked lol", "statement ('looked')"),
+    ("the star of the show was agent 6", "statement ('was')"),
+    ("is a square a kind of rectangle?", "question"),
+    ("form a shape around agent 5", "which shape?"),
+    ("make a polygon", "which shape?"),
+    ("a figure with 8 sides", "no shape has 8 sides"),
+    ("no circle this time", "'no circle' leaves no shape"),
+    ("a circle or square", "two different shapes"),
+    ("circle or square", "two different shapes"),
+    ("form a rectangle", "unknown shape 'rectangle'"),
+    ("hexagon rite of agent 8", "'rite of' names no relation"),
+    ("form a circl est of agent 4", "'est of' names no relation"),  # east or west?
 ]
 
 
-@pytest.mark.parametrize(("text", "expected"), GOLDEN)
+@pytest.mark.parametrize(("text", "expected"), GOLDEN + REPORTED)
 def test_golden_command(text: str, expected: tuple[str, str, str]) -> None:
     assert nlp.parse(text) == Command(*expected)
 

@@ -10,10 +10,27 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nlp
-from nlp.lexicon import LEXICON
+from nlp.lexicon import LEXICON, Kind
 from tasks.command import Command
 
 _VOCABULARY = sorted(LEXICON) + ["agent", "3", "#", "-2", "2.5", "1e9", "of", "12", "999", "1000"]
+
+_FORMATION_KINDS = (Kind.SHAPE, Kind.UNKNOWN_SHAPE, Kind.SHAPE_NOUN, Kind.AROUND, Kind.SIDED,
+                    Kind.CORNER_WORD)
+"""Kinds whose words name or describe a shape ("circle", "sides", "surround" → circle)."""
+
+_EVERYDAY = (
+    "erase", "list", "copy", "delete", "open", "save", "print", "folder", "document", "email",
+    "send", "read", "write", "today", "meal", "weather", "music", "song", "dinner", "cook",
+    "forward", "backward", "faster", "slower", "battery", "charge", "report", "status",
+    "camera", "photo", "picture", "restart", "shutdown", "update", "install", "password",
+    "login", "account", "window", "door", "kitchen", "coffee", "tea", "hello", "why", "crash",
+)
+"""Everyday words of other tasks (files, devices, talk): none is a formation word."""
+
+_NON_FORMATION = sorted(
+    {w for w, e in LEXICON.items() if e.kind not in _FORMATION_KINDS} | set(_EVERYDAY)
+) + ["agent", "3", "#", "12", "0", "999"]
 
 
 @pytest.fixture(autouse=True, scope="module")
@@ -57,6 +74,23 @@ def test_letter_and_digit_soup_gives_a_command_or_a_parse_error(text: str) -> No
 @settings(max_examples=100)
 @given(st.text(min_size=1001, max_size=1500))
 def test_overlong_text_is_refused(text: str) -> None:
+    assert isinstance(_parse_outcome(text), nlp.ParseError)
+
+
+@settings(max_examples=400)
+@given(st.lists(st.sampled_from(_NON_FORMATION), min_size=1, max_size=10).map(" ".join))
+def test_no_sentence_without_a_formation_word_gives_a_command(text: str) -> None:
+    # verbs, places, agents, numbers, fillers and other tasks' words, but no shape named or
+    # described: a fuzzy match must never complete it into a formation
+    assert isinstance(_parse_outcome(text), nlp.ParseError)
+
+
+@settings(max_examples=200)
+@given(st.lists(st.sampled_from(_EVERYDAY + ("all", "the", "every", "file", "files", "agent",
+                                             "3", "please", "now")),
+                min_size=1, max_size=8).map(" ".join))
+def test_everyday_requests_give_a_command_or_a_parse_error(text: str) -> None:
+    # "erase all the files", "copy every file": an everyday noun is no formation intent
     assert isinstance(_parse_outcome(text), nlp.ParseError)
 
 
