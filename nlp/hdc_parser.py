@@ -30,6 +30,7 @@ from nlp.lexicon import (
     FORMATION_NOUNS,
     FORMATION_VERBS,
     LEXICON,
+    REQUEST_WORDS,
     PARTICLES,
     POSSESSIVES,
     SIDE_TO_RELATION,
@@ -45,6 +46,7 @@ from nlp.word_memory import (
     SHORT_SHAPE_THRESHOLD,
     SUGGEST_THRESHOLD,
     VERIFY_BELOW,
+    keystrokes,
     nearest_of_kinds,
     one_keystroke,
     read_word,
@@ -243,7 +245,9 @@ def _read_in_context(items: list[_Item]) -> tuple[list[_Item], list[str]]:
             continue
         needed = SHORT_SHAPE_THRESHOLD if len(item.text) == 3 else SHAPE_THRESHOLD
         word, sim = _read_as(item.text, _SHAPE_KINDS, needed)
-        if word is not None and (shape_candidate is None or sim > shape_candidate[0]):
+        # a shape nobody named is only read from a near-spelling ("status" is no "stars")
+        close = word is not None and keystrokes(item.text, word) <= (1 if len(word) <= 6 else 2)
+        if close and (shape_candidate is None or sim > shape_candidate[0]):
             shape_candidate = (sim, i, word)
     if shape_candidate is not None:
         sim, index, word = shape_candidate
@@ -565,7 +569,7 @@ def _cues(items: list[_Item], text: str, words: list[str]) -> _Cues:
         grade = "fuzzy" if item.similarity < 1.0 else "firm"
         if item.text in WEAK_SHAPE_WORDS and not (
             any(_is_formation_verb(w) or w in ("in", "into", "as", "single")
-                for w in words[max(p - 2, 0):p])
+                for w in words[max(p - 3, 0):p])
             or (p + 1 < len(words) and words[p + 1] in FORMATION_NOUNS)
         ):
             grade = "weak"
@@ -734,14 +738,16 @@ def _formation_evidence(cues: _Cues, unknown: list[str], words: list[str], text:
 
     A shape word alone is not intent: "erase all the files", "define pentagon", "that triangle
     looked crooked". A shape counts when the sentence also has a formation verb, a place or an
-    agent to put it at, or nothing the parser does not know ("a circle, please"); a typo read
-    as a shape needs a verb or a placement, an everyday noun ("file", "box") a placement or a
-    formation frame, and neither counts a bare placement that is itself a typo read ("slower
-    file" is no line at the bottom). A sentence with a linking or past-tense verb ("was", "looked") and no
+    agent to put it at, or nothing the parser does not know ("a circle, please"). A typo read
+    as a shape needs a verb, a placement said outright, or a request in known words ("a
+    diamnd please"; "fine, thanks" is no line); an everyday noun ("file", "box") outside a
+    formation frame a placement said outright in known words ("send the file to agent 2" is
+    none; "slower file" — "lower" read from a typo — is none either). A sentence with a linking or past-tense verb ("was", "looked") and no
     formation verb describes, it does not ask.
     """
-    verb = any(_is_formation_verb(w) for w in words)
-    if not verb:
+    shape_words = {word for _, _, word, _ in cues.shapes}
+    verb = any(_is_formation_verb(w) for w in words if w not in shape_words)
+    if not verb and not any(w in REQUEST_WORDS for w in words):
         statement = next((w for w in words if w in STATEMENT_WORDS), None)
         if statement is not None:
             raise ParseError(
@@ -752,13 +758,15 @@ def _formation_evidence(cues: _Cues, unknown: list[str], words: list[str], text:
     placed_firmly = cues.placed_exactly or any(
         w >= EXPLICIT for _, w, _ in cues.relations + cues.objects
     )
+    asked = any(w in REQUEST_WORDS for w in words)
+    enough = {
+        "firm": placed or verb or not unknown,
+        "fuzzy": placed_firmly or verb or (asked and not unknown),
+        "weak": placed_firmly and not unknown,
+    }
     top = max(w for _, w, _, _ in cues.shapes)
-    for _, weight, _, grade in cues.shapes:
-        if weight == top and (
-            (placed and (grade == "firm" or placed_firmly))
-            or (grade == "fuzzy" and verb) or (grade == "firm" and (verb or not unknown))
-        ):
-            return
+    if any(weight == top and enough[grade] for _, weight, _, grade in cues.shapes):
+        return
     shape, _, word, _ = next(c for c in cues.shapes if c[1] == top)
     raise ParseError(
         f"no formation asked for in {_quote(text)}: {word!r} is named, but no verb (form, "

@@ -112,16 +112,22 @@ FORMATION_VERBS = frozenset({
     "stay", "spread", "align", "aligning", "deploy", "deploying", "want", "wanna", "need",
     "like", "try", "draw", "trace", "assume", "adopt", "become", "turn", "fall",
     "keep", "hold", "start", "begin", "navigate", "travel", "proceed", "relocate",
-    "reposition", "rearrange", "regroup", "do", "please", "pls", "plz", "kindly", "lets",
-    "let", "can", "could", "would", "will", "should", "must", "shall", "surround", "encircle",
-    "orbit", "flank", "enclose",
+    "reposition", "rearrange", "regroup", "surround", "encircle", "orbit", "flank", "enclose",
 })
-"""Words that ask for something to be done: a shape named in a sentence that has none of these,
-no placement and a word the parser does not know ("define pentagon", "erase all the files") is
-no formation command."""
+"""Verbs of forming: a shape named in a sentence that has none of these, no placement and a
+word the parser does not know ("define pentagon", "please delete the circle") is no formation
+command."""
+
+REQUEST_WORDS = frozenset({
+    "please", "pls", "plz", "kindly", "lets", "let", "can", "could", "would", "will", "should",
+    "must", "shall", "do",
+})
+"""Words of a request: they make a sentence with "is" or "was" no statement ("the robots should
+be in a circle"), but ask for no formation on their own ("please delete the circle")."""
 
 STATEMENT_WORDS = frozenset({
-    "was", "were", "looked", "looks", "seemed", "seems", "appeared", "appears", "had",
+    "was", "were", "is", "are", "isnt", "arent", "looked", "looks", "seemed", "seems",
+    "appeared", "appears", "had",
 })
 """Linking and past-tense verbs: a sentence with one of these and no formation verb describes
 ("the star of the show was agent 6", "that triangle looked crooked"); it asks for nothing."""

@@ -96,6 +96,21 @@ def one_keystroke(word: str, known: str) -> bool:
     return any(long_[:i] + long_[i + 1:] == short for i in range(len(long_)))
 
 
+def keystrokes(word: str, known: str) -> int:
+    """Letters changed, added, dropped or swapped with a neighbour to turn one word into the other."""
+    prev2: list[int] = []
+    prev = list(range(len(known) + 1))
+    for i, a in enumerate(word, start=1):
+        row = [i]
+        for j, b in enumerate(known, start=1):
+            cost = min(prev[j] + 1, row[j - 1] + 1, prev[j - 1] + (a != b))
+            if i > 1 and j > 1 and a == known[j - 2] and word[i - 2] == b:
+                cost = min(cost, prev2[j - 2] + 1)
+            row.append(cost)
+        prev2, prev = prev, row
+    return prev[-1]
+
+
 def _verified(word: str, allowed: np.ndarray) -> tuple[str | None, float]:
     """The most similar allowed lexicon word one keystroke away; None if none, or two disagree.
 
