@@ -17,6 +17,10 @@ Defaults where the schema is silent: no place → ``at center``; an agent and no
 "around" and no shape → circle ("gather round agent 3"); "line up" and no other shape → line;
 "left of the arena" is the place ``left`` (the arena is not an object); a side of a place is
 literal ("left of center" → left_of center).
+
+A shape word alone is no command: the sentence must also ask for a formation (a verb, a place
+or an agent, or nothing unknown around it), so "erase all the files" and "define pentagon" are
+refused rather than completed (:func:`_formation_evidence`; docs/nlp.md, steps 3 to 6).
 """
 
 from __future__ import annotations
