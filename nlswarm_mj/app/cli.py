@@ -60,15 +60,15 @@ def _cmd_parse(args: argparse.Namespace) -> int:
 
 
 def _planner_options(args: argparse.Namespace, base):
-    """Planner options from the command line, on top of a checkpoint's own."""
-    from dataclasses import replace
+    """Planner options from the command line (a flag per ``PlannerOptions`` field, same name), on top
+    of a checkpoint's own, or of the source paper's planner with ``--paper-planner``."""
+    from dataclasses import fields, replace
+
+    from nlswarm_mj.control.controller import PlannerOptions
 
     if getattr(args, "paper_planner", False):
-        from nlswarm_mj.control.controller import PlannerOptions
-
-        base = PlannerOptions()  # every option at its default: the source paper's planner
-    keys = ("lookahead", "revisit_memory", "goal", "readout", "arrive_radius", "unstick", "hold", "align", "detour", "approach", "commit")
-    changes = {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
+        base = PlannerOptions.paper()
+    changes = {f.name: getattr(args, f.name) for f in fields(PlannerOptions) if getattr(args, f.name, None) is not None}
     return replace(base, **changes)
 
 
@@ -122,6 +122,8 @@ def _load_trained(args: argparse.Namespace):
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from dataclasses import asdict
+
     from nlswarm_mj.sim.world import Obstacle
 
     trained = _load_trained(args)
@@ -137,7 +139,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         "agent_type": trained.config.agent_type, "sim": sim, "trained_on": trained.config.sim, "gating": args.gating,
         "obstacles": bool(args.obstacles or trained.config.obstacles), "clearance": args.clearance,
         "gate_cone_deg": args.gate_cone, "coding": trained.config.coding,
-        "planner": vars(trained.controller.options), "seed": args.seed, **result.as_dict(),
+        "planner": asdict(trained.controller.options), "seed": args.seed, **result.as_dict(),
     }
     ratio = "n/a" if result.path_length_ratio is None else f"{result.path_length_ratio:.3f}"
     trained_on = "" if sim == trained.config.sim else f", map trained on {trained.config.sim}"

@@ -28,7 +28,7 @@ import math
 import os
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -613,6 +613,8 @@ class EpisodeResult:
     """Seconds spent stepping, planning and rendering (building the world not included)."""
     checkpoints: dict[str, str] = field(default_factory=dict)
     """Which checkpoint file controlled each agent type."""
+    planner: dict[str, dict[str, Any]] = field(default_factory=dict)
+    """The planner options (``PlannerOptions`` fields) each agent type's controller planned with."""
 
     @property
     def last(self) -> Segment:
@@ -647,6 +649,7 @@ class EpisodeResult:
             "success_radius": self.last.success_radius,
             "agent_types": list(self.agent_types),
             "checkpoints": self.checkpoints,
+            "planner": self.planner,
             "config": self.config.to_dict(),
             "segments": [s.as_dict(self.control_dt) for s in self.segments],
             "start_positions": self.paths[:, 0].tolist(),
@@ -719,6 +722,7 @@ def run_commands(
             frames=swarm.frames, frame_count=swarm.frame_count, control_dt=swarm.control_dt,
             wall_s=swarm.wall_s,
             checkpoints=swarm.checkpoints,
+            planner={kind: asdict(c.options) for kind, c in swarm.controllers.items()},
         )  # fmt: skip
     finally:
         if hasattr(driver, "close"):

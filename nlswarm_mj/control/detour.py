@@ -37,7 +37,11 @@ unchanged, so a robot that never meets a vetoed best action behaves exactly as w
 from __future__ import annotations
 
 import numpy as np
+import torch
 from numpy.typing import NDArray
+
+from cml import CognitiveMapLearner
+from nlswarm_mj.control.piece import Decision, Period, Piece
 
 UP, DOWN, LEFT, RIGHT = 0, 1, 2, 3
 """The holonomic motion actions (``agents.SPECS['holonomic']``: up, down, left, right, stop)."""
@@ -210,3 +214,29 @@ class Detour:
         self.seen = np.concatenate([self.seen, np.zeros(extra, dtype=bool)])
         self.again = np.concatenate([self.again, np.zeros(extra, dtype=bool)])
         self.target = np.concatenate([self.target, np.full((extra, 2), np.nan)])
+
+
+class DetourPiece(Piece):
+    """The controller's hook for :class:`Detour` (``PlannerOptions.detour``): it narrows the gate's mask.
+
+    Args:
+        model: the CML (4 plain holonomic codes), for eq. 5 ungated; read live, as training replaces W_v.
+        min_distance: as for :class:`Detour`.
+    """
+
+    def __init__(self, model: CognitiveMapLearner, min_distance: float) -> None:
+        self.model = model
+        self.state = Detour(min_distance=min_distance)
+
+    def reset(self) -> None:
+        self.state.reset()
+
+    def restrict(self, period: Period, decision: Decision,
+                 mask: NDArray[np.integer] | None) -> NDArray[np.integer] | None:
+        if mask is None:  # no gate: nothing vetoes the CML's choice
+            return None
+        rows, s, t = decision.rows, period.states, period.targets
+        gap = decision.goals - decision.latent
+        u = (gap @ self.model.W_v).numpy()  # eq. 5, ungated
+        latent_distance = torch.linalg.vector_norm(gap, dim=1).numpy()
+        return self.state.restrict(rows, u, latent_distance, np.hypot(*(s[rows, :2] - t[rows, :2]).T), t[rows, :2], mask)

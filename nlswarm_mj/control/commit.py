@@ -1,0 +1,55 @@
+"""The commit piece (with the hold): at a new node a robot keeps its drive while the drive still pays.
+
+A robot keeps the drive it holds while that drive still closes in on the goal in latent space,
+−‖s* − (s + W_v a)‖ > −‖s* − s‖ (eq. 2), and turns only where driving on stops paying. Euclidean
+latent distance alone makes a tank zig-zag: turning to the axis with the larger offset always
+looks better, and every turn costs a step. The paper re-decides at every node.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from numpy.typing import NDArray
+
+from cml import CognitiveMapLearner
+from nlswarm_mj.control.action_coding import ActionCoding
+from nlswarm_mj.control.hold import Hold
+from nlswarm_mj.control.latent_goal import LatentGoal
+from nlswarm_mj.control.piece import Period, Piece
+
+
+class Commit(Piece):
+    """Robots due to decide that keep their held drive do not ask the CML (``PlannerOptions.commit``)."""
+
+    def __init__(self, hold: Hold, model: CognitiveMapLearner, coding: ActionCoding, latent: LatentGoal) -> None:
+        self.hold, self.model, self.coding, self.latent = hold, model, coding, latent
+
+    def start(self, period: Period) -> None:
+        active = period.active
+        if active.any():
+            self.hold.due &= ~self._committed(active & self.hold.due, period)
+
+    def _committed(self, asking: NDArray[np.bool_], period: Period) -> NDArray[np.bool_]:
+        """Robots (of ``asking``) that keep their held drive at their new node."""
+        hold = self.hold.state
+        nodes, states, targets = period.nodes, period.states, period.targets
+        held = hold.held()
+        keep = asking & np.isin(held, hold.drives) & (nodes != hold.node()) & (hold.node() >= 0)
+        if period.action_mask is not None:
+            keep &= period.action_mask[np.arange(len(held)), held] != 0
+        rows = np.flatnonzero(keep)
+        if len(rows) == 0:
+            return keep
+        goals = self.latent.goal_states(states[rows], targets[rows])
+        if goals.ndim == 2:
+            goals = goals[:, None, :]
+        r = goals - self.latent.latent_states(states[rows])[:, None, :]  # (k, G, dim)
+        v = self.model.W_v[:, torch.as_tensor(self.coding.codes(nodes[rows], held[rows]))].T  # (k, dim)
+        before = (r * r).sum(dim=2).amin(dim=1)
+        after = ((r - v[:, None, :]) ** 2).sum(dim=2).amin(dim=1)
+        closes_in = (after < before).numpy()
+        keep[rows[~closes_in]] = False
+        kept = rows[closes_in]
+        hold.record(kept, nodes[kept], held[kept], targets[kept], states[kept], age=False)
+        return keep

@@ -1,0 +1,48 @@
+"""The hold piece: decide once per node, holding each robot's action until its node changes.
+
+The reasons, and when a robot decides again, are those of ``nlswarm_mj.control.node_hold``
+(``NodeHold`` keeps the per-robot state). The paper re-plans every control period.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nlswarm_mj.agents import SPECS
+from nlswarm_mj.control.discretise import Discretiser
+from nlswarm_mj.control.node_hold import NodeHold
+from nlswarm_mj.control.piece import Period, Piece
+
+
+class Hold(Piece):
+    """Only robots whose hold ended ask the CML; the others keep their held action.
+
+    Args:
+        discretiser: the robots' node layout (heading bins, agent type).
+        align: hold turns in place until the heading reaches a bin centre (``PlannerOptions.align``).
+    """
+
+    def __init__(self, discretiser: Discretiser, align: bool) -> None:
+        names = SPECS[discretiser.agent_type].actions
+        self.state = NodeHold(discretiser.n_headings, tuple(i for i, a in enumerate(names) if a.startswith("rotate")),
+                              align, drives=tuple(i for i, a in enumerate(names) if a in ("forward", "backward")))
+        """The held actions (shared with the pieces that refine the hold: approach, commit)."""
+        self.due = np.zeros(0, dtype=bool)
+        """Robots that must ask the CML this period (B,), set by :meth:`start`."""
+
+    def reset(self) -> None:
+        self.state.reset()
+
+    def start(self, period: Period) -> None:
+        self.due = self.state.due(period.nodes, period.states, period.targets, period.action_mask)
+
+    def ask(self, period: Period, rows: NDArray[np.int64]) -> NDArray[np.int64]:
+        period.actions[rows] = self.state.held()[rows]
+        return rows[self.due[rows]]
+
+    def finish(self, period: Period, rows: NDArray[np.int64]) -> None:
+        self.state.release(~period.active & ~period.coasting)
+        if period.active.any():
+            period.actions[rows] = self.state.record(rows, period.nodes[rows], period.actions[rows],
+                                                     period.targets[rows], period.states[rows])

@@ -1,0 +1,104 @@
+"""The CML's view of robots and targets: the latent state s (read-out) and the goal state s* (goal mode).
+
+Goals. ``goal="paper"`` is the source paper's target observation: target (x, y), every other
+component masked to the robot's current value, discretised to one node (so a tank must reach the
+cell *and* keep its current heading bin). ``goal="cell"`` accepts every node of the target cell
+(any heading, any steering): the goal state s* is the mean embedding of those nodes.
+``goal="nearest"`` accepts the same nodes but keeps them as a goal set: the planner scores an
+action by its imagined distance to the *nearest* of them (``cml.Planner`` with goal sets), so a
+turn near the target is not mistaken for progress towards the mean of all headings.
+``goal="bearing"`` is the paper's masked target observation with the heading set to the bearing
+from the robot to its target instead of the robot's own heading (in the target's cell: its own):
+"be at the target, facing the way there". A robot that cannot turn in place (the bicycle) must
+turn while it is still far; with any heading accepted, a U-turn only pays once it is almost done,
+beyond any short lookahead, and bicycles wandered off (30 % success).
+
+Read-out. ``readout="cell"`` is the paper's: the observation is the one-hot node of the robot's
+cell, s = W_q o. Inside the goal cell s = s*, so the CML cannot say where in the cell the target
+lies, and a robot that stops on entering its goal cell may be up to a cell diagonal (0.71 m for
+0.5 m cells) from its target. ``readout="interpolated"`` feeds the CML a population code instead:
+o spreads over the four nearest cell centres with bilinear weights (``Discretiser.soft_nodes``),
+for the robot and for its target, so s and s* vary smoothly with position and eq. 5 keeps
+pointing at the target inside its cell. The learned W_q, W_v are the same; only eq. 1's
+observation vector is soft.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from numpy.typing import ArrayLike, NDArray
+
+from cml import CognitiveMapLearner
+from nlswarm_mj.control.discretise import Discretiser
+
+GOALS: tuple[str, ...] = ("cell", "paper", "nearest", "bearing")
+READOUTS: tuple[str, ...] = ("cell", "interpolated")
+
+
+class LatentGoal:
+    """s and s* of robots of one type, for one goal mode and read-out.
+
+    Raises:
+        ValueError: unknown goal mode or read-out.
+    """
+
+    def __init__(self, model: CognitiveMapLearner, discretiser: Discretiser, goal: str, readout: str) -> None:
+        if goal not in GOALS:
+            raise ValueError(f"unknown goal mode {goal!r}; allowed: {', '.join(GOALS)}")
+        if readout not in READOUTS:
+            raise ValueError(f"unknown read-out {readout!r}; allowed: {', '.join(READOUTS)}")
+        self.model = model
+        self.discretiser = discretiser
+        self.goal = goal
+        self.readout = readout
+        self._per_cell = discretiser.n_headings * discretiser.n_steer
+
+    def goal_states(self, states: NDArray[np.float64], targets: NDArray[np.float64]) -> torch.Tensor:
+        """s* of each robot (B, dim) for its target (x, y); goal sets (B, G, dim) for ``nearest``."""
+        if self.goal in ("paper", "bearing"):
+            masked = np.array(states, dtype=np.float64, copy=True)
+            masked[:, :2] = targets[:, :2]
+            if self.goal == "bearing":
+                far = self.cells(states) != self.cells(targets)
+                dx, dy = (targets[:, :2] - states[:, :2]).T
+                masked[far, 2] = np.arctan2(dy, dx)[far]
+            return self.latent_states(masked)
+        padded = np.zeros((len(targets), 4))
+        padded[:, :2] = targets[:, :2]
+        if self.readout == "interpolated":
+            nodes, weights = self.discretiser.soft_nodes(padded)  # heading bin 0: dropped below
+            cells = nodes // self._per_cell
+        else:
+            cells, weights = self.cells(padded)[:, None], np.ones((len(targets), 1))
+        every = self._embeddings(self._cell_nodes(cells))  # B × k × per_cell × dim
+        w = torch.as_tensor(weights, dtype=every.dtype)
+        if self.goal == "nearest":  # a goal set (B, per_cell, dim): any heading, scored by the nearest
+            return (every * w[:, :, None, None]).sum(dim=1)
+        return (every.mean(dim=2) * w[:, :, None]).sum(dim=1)
+
+    def latent_states(self, states: NDArray[np.float64]) -> torch.Tensor:
+        """s = W_q o of each robot (B, dim), o one-hot or interpolated as the read-out says."""
+        if self.readout == "cell":
+            return self.model.embed(self.discretiser.nodes(states))
+        nodes, weights = self.discretiser.soft_nodes(states)
+        every = self._embeddings(nodes)
+        return (every * torch.as_tensor(weights, dtype=every.dtype)[:, :, None]).sum(dim=1)
+
+    def goal_nodes(self, targets: ArrayLike) -> NDArray[np.int64]:
+        """Every node of each target's cell, (B, n_headings * n_steer): the goal sets of the BFS reference."""
+        return self._cell_nodes(self.cells(np.atleast_2d(np.asarray(targets, dtype=np.float64))))
+
+    def cells(self, xy: NDArray[np.float64]) -> NDArray[np.int64]:
+        """Position-cell index of each row's x, y (the node with heading and steering bins dropped)."""
+        padded = np.zeros((len(xy), 4))
+        padded[:, :2] = xy[:, :2]
+        return self.discretiser.nodes(padded) // self._per_cell
+
+    def _cell_nodes(self, cells: NDArray[np.int64]) -> NDArray[np.int64]:
+        """Every node (all heading and steering bins) of each position cell: shape cells.shape + (per_cell,)."""
+        return cells[..., None] * self._per_cell + np.arange(self._per_cell)
+
+    def _embeddings(self, nodes: NDArray[np.int64]) -> torch.Tensor:
+        """Columns of W_q for an array of nodes: shape nodes.shape + (dim,)."""
+        return self.model.W_q[:, torch.as_tensor(nodes.reshape(-1))].T.reshape(*nodes.shape, -1)

@@ -1,0 +1,87 @@
+"""The interface of a planner piece: one departure from the source paper's planner, with hooks.
+
+The paper's planner is a bare composition: discretise each robot's observation to a node, form the
+goal state s* from its target, gate eq. 5's utilities with the lidar's action mask and take the
+winner (``cml.Planner``). Every departure that needs per-robot memory or changes who asks the CML
+is a :class:`Piece`; ``CMLController`` calls the hooks of its pieces in one fixed order
+(``nlswarm_mj.control.controller.PIECE_ORDER``) each control period:
+
+1. ``start(period)`` for every piece: the period begins (arrival, what the hold decides);
+2. ``ask(period, rows)`` for every piece, only when some robot is active: of those rows, which
+   ask the CML now (the others keep the action already in ``period.actions``);
+3. ``restrict(period, decision, mask)`` for every piece, only when some robot asks: narrow the
+   gate's mask the CML plans under;
+4. ``finish(period, rows)`` for every piece: the actions of the robots that asked are chosen.
+
+A hook that a piece does not need is the base class's no-op, so a controller with no pieces is
+exactly the paper's planner.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from numpy.typing import NDArray
+
+
+@dataclass
+class Period:
+    """One control period of one controller call: what the pieces read and write (rows = robots)."""
+
+    states: NDArray[np.float64]
+    """Observations (B × k: x, y, then theta and steer where the type has them)."""
+    targets: NDArray[np.float64]
+    """Target (x, y) per robot (B × 2, NaN = no target)."""
+    nodes: NDArray[np.int64]
+    """Each robot's graph node (B,)."""
+    action_mask: NDArray[np.integer] | None
+    """The gate's mask (B × n_env_actions, 1 = permitted), None = everything permitted."""
+    has_target: NDArray[np.bool_]
+    """Robots with a target (B,)."""
+    arrived: NDArray[np.bool_]
+    """Robots with a target that count as there (B,): they stop."""
+    actions: NDArray[np.int64]
+    """The env action each robot is sent (B,), ``stop`` until something decides otherwise."""
+    coasting: NDArray[np.bool_]
+    """Arrived robots that keep moving this period (B,)."""
+
+    @property
+    def active(self) -> NDArray[np.bool_]:
+        """Robots still on their way: a target, not arrived."""
+        return self.has_target & ~self.arrived
+
+
+@dataclass
+class Decision:
+    """The robots that ask the CML this period, with their latent states."""
+
+    rows: NDArray[np.int64]
+    """Their rows in the period (K,)."""
+    goals: torch.Tensor
+    """s* per row (K × dim), or goal sets (K × G × dim)."""
+    latent: torch.Tensor
+    """s = W_q o per row (K × dim)."""
+
+
+class Piece:
+    """A departure from the paper's planner; override only the hooks it needs (module docstring)."""
+
+    def reset(self) -> None:
+        """Forget every robot's memory (a new episode)."""
+
+    def start(self, period: Period) -> None:
+        """The period begins (every call)."""
+
+    def ask(self, period: Period, rows: NDArray[np.int64]) -> NDArray[np.int64]:
+        """Of the active ``rows``, those that ask the CML now."""
+        return rows
+
+    def restrict(self, period: Period, decision: Decision,
+                 mask: NDArray[np.integer] | None) -> NDArray[np.integer] | None:
+        """The mask (K × n_env_actions, None = all permitted) the asking robots plan under."""
+        return mask
+
+    def finish(self, period: Period, rows: NDArray[np.int64]) -> None:
+        """The actions of ``rows`` (those that asked, maybe none) are in ``period.actions``."""

@@ -1,0 +1,36 @@
+"""The JSON of ``nlswarm evaluate`` and ``nlswarm run`` records the planner options that planned."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, replace
+from pathlib import Path
+
+from nlswarm_mj.app import cli, training
+from nlswarm_mj.control.controller import PlannerOptions
+
+
+def _evaluate(tmp_path: Path, *flags: str) -> dict:
+    out = tmp_path / "eval.json"
+    code = cli.main(["evaluate", "--agent-type", "tank", "--sim", "kinematic", "--episodes", "1", "--agents", "3",
+                     "--steps", "15", "--json", str(out), *flags])  # fmt: skip
+    assert code == 0
+    return json.loads(out.read_text())["planner"]
+
+
+def test_evaluate_records_the_checkpoints_planner_or_the_papers_with_the_flags_laid_over(tmp_path: Path) -> None:
+    shipped = training.load_default("tank", "kinematic").controller.options
+    assert _evaluate(tmp_path) == asdict(shipped)
+    assert PlannerOptions(**_evaluate(tmp_path, "--paper-planner")) == PlannerOptions.paper()
+    assert _evaluate(tmp_path, "--paper-planner", "--unstick", "4") == asdict(replace(PlannerOptions.paper(), unstick=4))
+
+
+def test_run_records_each_agent_types_planner(tmp_path: Path) -> None:
+    out = tmp_path / "run.json"
+    code = cli.main(["run", "form a line at the top", "--agents", "6", "--agent-type", "mixed", "--sim", "kinematic",
+                     "--steps", "10", "--no-video", "--no-plot", "--json", str(out)])  # fmt: skip
+    assert code == 0
+    planner = json.loads(out.read_text())["planner"]
+    assert set(planner) == {"holonomic", "tank", "bicycle"}
+    for kind, options in planner.items():
+        assert PlannerOptions(**options) == training.load_default(kind, "kinematic").controller.options
