@@ -4,8 +4,9 @@ The sets live in ``nlp/data/`` as JSONL, one example a line: ``{"text": ..., "ex
 {"shape", "preposition", "object"}}`` for a command, ``{"text": ..., "refuse": true}`` for text
 that must raise ParseError (``"expected": null`` says the same), each with a ``group``
 ("plain", "typos", "refusal", ...). ``dev.jsonl`` is the set the parser was tuned on;
-``eval.jsonl`` the one it is reported on; ``holdout.jsonl`` was written last; ``blind_r1.jsonl``
-by someone who never saw the lexicon (docs/nlp.md says how the sets were kept apart).
+``eval.jsonl`` the one it is reported on; ``holdout.jsonl`` was written after it;
+``blind_r1.jsonl`` and ``blind_r2.jsonl`` by people who never saw the lexicon (docs/nlp.md says
+how the sets were kept apart).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ import numpy as np
 from nlp.errors import ParseError
 from tasks.command import KEYS, Command
 
-SETS: tuple[str, ...] = ("dev", "eval", "holdout", "blind_r1")
+SETS: tuple[str, ...] = ("dev", "eval", "holdout", "blind_r1", "blind_r2")
 """The labelled sets shipped in ``nlp/data``."""
 
 
