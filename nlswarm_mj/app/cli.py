@@ -1,7 +1,9 @@
 """The ``nlswarm`` command line: one program, thin subcommands over the library.
 
 Every user mistake (bad text, unknown agent type, missing checkpoint, no EGL) ends as one line
-on stderr and exit code 2; set ``NLSWARM_DEBUG=1`` to see the traceback instead.
+on stderr and exit code 2; set ``NLSWARM_DEBUG=1`` to see the traceback instead. A run whose
+formation was not reached is no mistake of the user's: ``nlswarm run`` prints who missed and why
+(``diagnosis``) and exits 1.
 """
 
 from __future__ import annotations
@@ -26,7 +28,8 @@ DESCRIPTION = ("Natural-language control of a simulated robot swarm: text -> com
 """The top-level --help text (plain: argparse prints it as it is)."""
 
 EPILOG = ("Every user mistake ends as one line on stderr and exit code 2; set NLSWARM_DEBUG=1 to see "
-          "the traceback instead. Each subcommand has its own --help.")
+          "the traceback instead. nlswarm run exits 1 when a formation was not reached, naming the robots "
+          "that missed and why. Each subcommand has its own --help.")
 
 
 class UserError(ValueError):
@@ -121,9 +124,17 @@ def _load_trained(args: argparse.Namespace):
     return trained.with_options(_planner_options(args, trained.controller.options))
 
 
+def _seeds(args: argparse.Namespace) -> tuple[int, ...]:
+    """``--seeds`` (numbers and ranges, e.g. ``100-104``), else the one ``--seed``."""
+    from nlswarm_mj.app.seeds import parse_seeds
+
+    return parse_seeds(args.seeds) if args.seeds else (args.seed,)
+
+
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     from dataclasses import asdict
 
+    from nlswarm_mj.app import evaluation
     from nlswarm_mj.sim.world import Obstacle
 
     trained = _load_trained(args)
@@ -132,20 +143,33 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     # without --obstacles: the world the checkpoint was trained in (open for the shipped ones)
     obstacles = tuple(Obstacle(x, y) for x, y in OBSTACLE_LAYOUT) if args.obstacles else None
     gate = {"clearance": args.clearance, "gate_cone": None if args.gate_cone is None else math.radians(args.gate_cone)}
-    result = trained.evaluate(episodes=args.episodes, seed=args.seed, n_agents=args.agents,
-                              max_steps=args.steps, gating=args.gating, obstacles=obstacles,
-                              world={"backend": sim, **{k: v for k, v in gate.items() if v is not None}})
+    seeds = _seeds(args)
+    runs = evaluation.evaluate_seeds(
+        lambda seed: trained.evaluate(episodes=args.episodes, seed=seed, n_agents=args.agents,
+                                      max_steps=args.steps, gating=args.gating, obstacles=obstacles,
+                                      world={"backend": sim, **{k: v for k, v in gate.items() if v is not None}}),
+        seeds)  # fmt: skip
+    result = runs.pooled
     payload = {
         "agent_type": trained.config.agent_type, "sim": sim, "trained_on": trained.config.sim, "gating": args.gating,
         "obstacles": bool(args.obstacles or trained.config.obstacles), "clearance": args.clearance,
         "gate_cone_deg": args.gate_cone, "coding": trained.config.coding,
-        "planner": asdict(trained.controller.options), "seed": args.seed, **result.as_dict(),
+        "planner": asdict(trained.controller.options), "seed": seeds[0] if len(seeds) == 1 else None,
+        "episodes_per_seed": args.episodes, **runs.as_dict(),
     }
     ratio = "n/a" if result.path_length_ratio is None else f"{result.path_length_ratio:.3f}"
     trained_on = "" if sim == trained.config.sim else f", map trained on {trained.config.sim}"
-    print(f"{payload['agent_type']} on {sim} ({result.robots} robots, gating {'on' if args.gating else 'off'}{trained_on}): "
+    over = f"seed {seeds[0]}" if len(seeds) == 1 else f"{len(seeds)} seeds, pooled"
+    print(f"{payload['agent_type']} on {sim} ({result.robots} robots, {over}, gating {'on' if args.gating else 'off'}{trained_on}): "
           f"success {100 * result.success_rate:.1f} %, mean final distance {result.mean_final_distance:.3f} m, "
           f"path-length ratio {ratio}, stuck {100 * result.stuck_rate:.1f} %, collisions {result.collisions}")
+    for line in evaluation.seeds_table(runs):
+        print("  " + line)
+    seen = payload["seen_seeds"]
+    if seen:
+        print(f"  note: seed{'s' if len(seen) > 1 else ''} {', '.join(map(str, seen))} "
+              f"{'were' if len(seen) > 1 else 'was'} used while developing (docs/seeds.md); "
+              "report figures on --seeds 100-104")
     if args.json:
         write_json(args.json, payload)
     return 0
@@ -171,16 +195,31 @@ def _episode_files(args: argparse.Namespace):
                                 want_plot=not args.no_plot)
 
 
-def _finish_episode(episode, files) -> int:
-    """Run ``episode`` (a function of where its frames go) with its video streamed to the file
-    as it is rendered, print the parsed commands and the result table, write the other files."""
-    from nlswarm_mj.app.episode_files import run_and_write, summary_lines
+EXIT_NOT_REACHED = 1
+"""``nlswarm run``'s exit status when a formation was not reached (2 stays for user mistakes)."""
 
-    result, written = run_and_write(episode, files)
+
+def _finish_episode(episode, files, fail_unreached: bool = False) -> int:
+    """Run ``episode`` (a function of where its frames go) with its video streamed to the file
+    as it is rendered, print the parsed commands and the result table (with the robots that
+    missed and why), write the other files; with ``fail_unreached``, exit 1 when a formation
+    was not reached."""
+    from nlswarm_mj.app.episode_files import run_and_write, summary_lines
+    from nlswarm_mj.app.pipeline import RoomNotReached
+
+    try:
+        result, written = run_and_write(episode, files)
+    except RoomNotReached as failure:  # the controllers failed, not the user
+        if not fail_unreached:
+            raise
+        print(f"formation not reached: {failure}")
+        return EXIT_NOT_REACHED
     for line in summary_lines(result):
         print(line)
     if written:
         print("wrote " + ", ".join(written.values()))
+    if fail_unreached and not all(segment.reached for segment in result.segments):
+        return EXIT_NOT_REACHED
     return 0
 
 
@@ -190,7 +229,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     files = _episode_files(args)
     config = _run_config(args, render=files.video is not None)
     return _finish_episode(lambda sink: run_sequence(args.text, config, args.checkpoint,
-                                                     train_missing=args.train_missing, frame_sink=sink), files)
+                                                     train_missing=args.train_missing, frame_sink=sink), files,
+                           fail_unreached=True)
 
 
 def _cmd_play(args: argparse.Namespace) -> int:
@@ -220,9 +260,10 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     from nlswarm_mj.app import compare, training
     from nlswarm_mj.app.figures import check_figure_path
 
+    seeds = None if args.seeds is None and args.seed is None else _seeds(args)
     config = compare.CompareConfig(agent_types=tuple(args.agent_types), sims=tuple(args.sims),
                                    episodes=args.episodes, n_agents=args.agents, steps=args.steps,
-                                   gating=args.gating)
+                                   gating=args.gating, seeds=seeds)
     from nlswarm_mj.app.pipeline import default_output_dir
 
     outputs = {"json": args.json, "markdown": args.markdown, "plot": args.plot}
@@ -350,15 +391,26 @@ def _add_planner_flags(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--arrive-radius", dest="arrive_radius", type=float, help="stop within this distance (m) of the target (default: on entering its cell)")
 
 
-def _add_world_flags(p: argparse.ArgumentParser, checkpoint_defaults: bool = False) -> None:
+def _add_world_flags(p: argparse.ArgumentParser, checkpoint_defaults: bool = False, seeds: bool = False) -> None:
     """--agent-type, --sim and --seed of train and evaluate; with ``checkpoint_defaults`` the first
-    two default to the checkpoint's own (None here)."""
+    two default to the checkpoint's own (None here); with ``seeds`` also ``--seeds``, exclusive
+    with ``--seed``."""
     own = " (default: the checkpoint's; without --checkpoint, {})" if checkpoint_defaults else ""
     p.add_argument("--agent-type", default=None if own else "holonomic", choices=AGENT_TYPES,
                    help="robot type" + own.format("holonomic"))
     p.add_argument("--sim", default=None if own else "mujoco", choices=BACKENDS,
                    help="simulator" + own.format("mujoco"))
-    p.add_argument("--seed", type=int, default=0, help="random seed: the same seed gives the same result")
+    where = p.add_mutually_exclusive_group() if seeds else p
+    where.add_argument("--seed", type=int, default=0, help="random seed: the same seed gives the same result")
+    if seeds:
+        _add_seeds_flag(where)
+
+
+def _add_seeds_flag(p) -> None:
+    """``--seeds`` of evaluate and compare."""
+    p.add_argument("--seeds", nargs="+", metavar="SEED",
+                   help="several seeds, e.g. 100 101 102 or 100-104: per-seed figures, pooled, worst seed and 95 %% "
+                        "intervals (seeds below 100 were used while developing: docs/seeds.md)")
 
 
 class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -433,8 +485,8 @@ def build_parser() -> argparse.ArgumentParser:
                                     run_cone=run_cone_deg, run_clearance=run_clearance)
     p = _subcommand(sub, "evaluate", "measure a controller toward random targets", epilog=epilog)
     p.add_argument("--checkpoint", metavar="PATH", help="checkpoint (default: the shipped one for --agent-type/--sim)")
-    _add_world_flags(p, checkpoint_defaults=True)
-    p.add_argument("--episodes", type=int, default=10, help="episodes (each with --agents robots)")
+    _add_world_flags(p, checkpoint_defaults=True, seeds=True)
+    p.add_argument("--episodes", type=int, default=10, help="episodes per seed (each with --agents robots)")
     p.add_argument("--agents", type=int, default=10, help="robots per episode")
     p.add_argument("--steps", type=int, default=400, help="control periods per episode (0.1 s each)")
     p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=False,
@@ -472,7 +524,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sims", nargs="+", default=list(CompareConfig.sims), choices=BACKENDS,
                    help="simulators side by side")
     p.add_argument("--episodes", type=int, default=CompareConfig.episodes,
-                   help="episodes per agent type and simulator (seeds 0..K-1)")
+                   help="episodes per agent type and simulator, from seeds 0..K-1 (with --seeds: per seed, "
+                        "from its start poses, episode e holding command e mod 4)")
+    seeds = p.add_mutually_exclusive_group()
+    seeds.add_argument("--seed", type=int, help="one seed, as --seeds K")
+    _add_seeds_flag(seeds)
     p.add_argument("--agents", type=int, default=CompareConfig.n_agents, help="robots per episode")
     p.add_argument("--steps", type=int, default=CompareConfig.steps, help="most control periods per episode")
     p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=CompareConfig.gating,

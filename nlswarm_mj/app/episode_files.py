@@ -198,6 +198,9 @@ def summary_lines(result: EpisodeResult) -> list[str]:
             )
         if segment.formation.scale < 1:
             lines.append(f"   {'shrunk to fit':<20}scale {segment.formation.scale:.2f}")
+        misses = result.missed(segment)
+        for k, miss in enumerate(misses):
+            lines.append(f"   {'missed' if k == 0 else '':<20}{miss.line()}")
     lines.append(f"{'episode':<23}{result.steps * result.control_dt:.1f} s ({result.steps} periods), "
                  f"wall time {result.wall_s:.1f} s")
     return lines

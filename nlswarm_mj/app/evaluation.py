@@ -12,17 +12,23 @@ Figures (all over every robot of every episode):
 - ``stuck_rate``: fraction of robots that ended outside the success radius having gained less than
   ``stuck_progress`` metres on their best distance in their last ``stuck_steps`` periods;
 - ``mean_time_to_target_s``: mean time (s) until a robot first entered its goal cell (successful ones).
+
+Over several seeds (:func:`evaluate_seeds`, ``nlswarm evaluate --seeds``): each seed's figures,
+the pooled ones (every robot of every seed), the worst seed per figure and a 95 % interval per
+figure — Wilson for the rates, a t interval over the per-seed means for the means (one seed: a
+bootstrap over its episodes with a fixed rng seed); :mod:`nlswarm_mj.app.seeds` says why.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 
 from cml.reference import shortest_path_lengths
+from nlswarm_mj.app import seeds as seed_stats
 from nlswarm_mj.sim.env import SwarmParallelEnv
 
 Act = Callable[[NDArray[np.float64], NDArray[np.float64], NDArray[np.int8]], NDArray[np.int64]]
@@ -42,10 +48,105 @@ class EvalResult:
     episodes: int
     robots: int
     max_steps: int
+    arrived: int = 0
+    """Robots that ended within one cell (success_rate = arrived / robots)."""
+    stuck: int = 0
+    """Robots counted stuck (stuck_rate = stuck / robots)."""
+    samples: dict[str, list[list[float]]] = field(default_factory=dict, repr=False, compare=False)
+    """Per episode, per robot: ``final_distance``, ``ratio`` (successful robots with a measured
+    ratio), ``time_to_target_s``; what pooling and the intervals are computed from. Not in the JSON."""
 
     def as_dict(self) -> dict:
-        """JSON-ready figures."""
-        return asdict(self)
+        """JSON-ready figures (the samples left out)."""
+        out = asdict(self)
+        out.pop("samples")
+        return out
+
+
+FIGURES: dict[str, bool] = {
+    "success_rate": True, "stuck_rate": False, "path_length_ratio": False,
+    "mean_final_distance": False, "mean_time_to_target_s": False, "collisions": False,
+}  # fmt: skip
+"""The figures reported per seed, and whether higher is better (picks the worst seed)."""
+
+_MEAN_SAMPLES = {"path_length_ratio": "ratio", "mean_final_distance": "final_distance",
+                 "mean_time_to_target_s": "time_to_target_s"}  # fmt: skip
+
+
+def pool(results: Sequence[EvalResult]) -> EvalResult:
+    """One result over every robot of every result (rates of the pooled robots, means of the
+    pooled samples), as if they had been one run."""
+    def flat(name: str) -> list[float]:
+        return [v for r in results for episode in r.samples.get(name, []) for v in episode]
+
+    def mean(name: str) -> float | None:
+        values = flat(name)
+        return float(np.mean(values)) if values else None
+
+    robots = sum(r.robots for r in results)
+    arrived, stuck = sum(r.arrived for r in results), sum(r.stuck for r in results)
+    return EvalResult(
+        success_rate=arrived / robots if robots else 0.0,
+        mean_final_distance=mean("final_distance") if flat("final_distance") else float("nan"),
+        path_length_ratio=mean("ratio"), collisions=sum(r.collisions for r in results),
+        stuck_rate=stuck / robots if robots else 0.0, mean_time_to_target_s=mean("time_to_target_s"),
+        episodes=sum(r.episodes for r in results), robots=robots,
+        max_steps=max(r.max_steps for r in results), arrived=arrived, stuck=stuck,
+        samples={k: [e for r in results for e in r.samples.get(k, [])] for k in _MEAN_SAMPLES.values()},
+    )  # fmt: skip
+
+
+@dataclass
+class SeedsResult:
+    """``evaluate`` on several seeds: each seed's result and what they say together."""
+
+    seeds: tuple[int, ...]
+    per_seed: list[EvalResult]
+    """One result per seed, in the order of ``seeds``."""
+
+    @property
+    def pooled(self) -> EvalResult:
+        """Every robot of every seed as one run (:func:`pool`)."""
+        return pool(self.per_seed)
+
+    def ci95(self) -> dict:
+        """95 % interval per figure ([low, high]; None where not measured) and ``methods``: the
+        rates' Wilson interval over the pooled robots, the means' t interval over the per-seed
+        means (one seed: a bootstrap over its episodes, fixed rng seed)."""
+        pooled = self.pooled
+        out: dict = {
+            "success_rate": seed_stats.interval_json(seed_stats.wilson(pooled.arrived, pooled.robots)),
+            "stuck_rate": seed_stats.interval_json(seed_stats.wilson(pooled.stuck, pooled.robots)),
+        }
+        methods = {"success_rate": seed_stats.RATE_CI, "stuck_rate": seed_stats.RATE_CI}
+        for figure, sample in _MEAN_SAMPLES.items():
+            groups = self.per_seed[0].samples.get(sample) if len(self.per_seed) == 1 else None
+            interval, methods[figure] = seed_stats.mean_interval(
+                [getattr(r, figure) for r in self.per_seed], groups)
+            out[figure] = seed_stats.interval_json(interval)
+        out["methods"] = methods
+        return out
+
+    def as_dict(self) -> dict:
+        """The JSON of ``nlswarm evaluate``: ``seeds``, ``per_seed`` (each seed's figures and its
+        ``seed``), ``pooled``, ``worst_seed`` (per figure: the seed and its value), ``ci95``; the
+        pooled figures also at the top level, as one seed's were before."""
+        per_seed = [{"seed": s, **r.as_dict()} for s, r in zip(self.seeds, self.per_seed)]
+        pooled = self.pooled.as_dict()
+        return {
+            **pooled, "seeds": list(self.seeds), "per_seed": per_seed, "pooled": pooled,
+            "worst_seed": {k: seed_stats.worst(per_seed, k, better) for k, better in FIGURES.items()},
+            "ci95": self.ci95(),
+            "seen_seeds": seed_stats.seen_seeds(self.seeds),
+        }  # fmt: skip
+
+
+def evaluate_seeds(run: Callable[[int], EvalResult], seeds: Sequence[int]) -> SeedsResult:
+    """``run(seed)`` (e.g. a controller's ``evaluate`` with that seed) for every seed, in order."""
+    seeds = tuple(int(s) for s in seeds)
+    if not seeds:
+        raise ValueError("evaluate needs at least one seed")
+    return SeedsResult(seeds, [run(s) for s in seeds])
 
 
 def random_targets(
@@ -101,6 +202,7 @@ def evaluate(
     cfg = env.config
     n = cfg.n_agents
     final, stuck, reach_time, ratios = [], [], [], []
+    samples: dict[str, list[list[float]]] = {"final_distance": [], "ratio": [], "time_to_target_s": []}
     collisions = 0
     env.max_cycles = max_steps
     for _ in range(episodes):
@@ -145,24 +247,33 @@ def evaluate(
         final.append(dist)
         stuck.append((dist > cell_size) & (step - best_at >= stuck_steps))
         reach_time.extend((first_reach[first_reach > 0] * cfg.control_dt).tolist())
+        samples["final_distance"].append(dist.tolist())
+        samples["time_to_target_s"].append((first_reach[first_reach > 0] * cfg.control_dt).tolist())
+        episode_ratios: list[float] = []
         if measure_path:
             ok = (in_goal_at > 0) & (dist <= cell_size)
             if ok.any():
                 bfs = shortest_path_lengths(graph, start_node[ok])
                 shortest = np.take_along_axis(bfs, goal_sets[ok], axis=1).min(axis=1)
                 valid = np.isfinite(shortest) & (shortest > 0)
-                ratios.extend((hops[ok][valid] / shortest[valid]).tolist())
+                episode_ratios = (hops[ok][valid] / shortest[valid]).tolist()
+                ratios.extend(episode_ratios)
+        samples["ratio"].append(episode_ratios)
     final_d = np.concatenate(final)
+    stuck_all = np.concatenate(stuck)
     return EvalResult(
         success_rate=float(np.mean(final_d <= cell_size)),
         mean_final_distance=float(final_d.mean()),
         path_length_ratio=float(np.mean(ratios)) if ratios else None,
         collisions=int(collisions),
-        stuck_rate=float(np.mean(np.concatenate(stuck))),
+        stuck_rate=float(np.mean(stuck_all)),
         mean_time_to_target_s=float(np.mean(reach_time)) if reach_time else None,
         episodes=episodes,
         robots=int(len(final_d)),
         max_steps=max_steps,
+        arrived=int(np.sum(final_d <= cell_size)),
+        stuck=int(stuck_all.sum()),
+        samples=samples,
     )
 
 
@@ -174,3 +285,35 @@ def _masks(infos: dict, agents: list[str]) -> NDArray[np.int8]:
         m = infos[a]["action_mask"]
         out[i, : len(m)] = m
     return out
+
+
+def seeds_table(result: SeedsResult) -> list[str]:
+    """The lines ``nlswarm evaluate`` prints: one row per seed, the pooled row, the 95 % interval
+    and the worst seed of each figure."""
+    def cells(r: EvalResult) -> list[str]:
+        ratio = "n/a" if r.path_length_ratio is None else f"{r.path_length_ratio:.3f}"
+        time = "n/a" if r.mean_time_to_target_s is None else f"{r.mean_time_to_target_s:.1f} s"
+        return [f"{100 * r.success_rate:.1f} % ({r.arrived}/{r.robots})", ratio, f"{r.mean_final_distance:.3f} m",
+                f"{100 * r.stuck_rate:.1f} %", str(r.collisions), time]
+
+    def interval(key: str, scale: float = 1.0, unit: str = "", digits: int = 3) -> str:
+        lo_hi = ci.get(key)
+        return "n/a" if lo_hi is None else f"{scale * lo_hi[0]:.{digits}f}–{scale * lo_hi[1]:.{digits}f}{unit}"
+
+    def worst(key: str, fmt: str, scale: float = 1.0) -> str:
+        entry = seed_stats.worst(per_seed, key, FIGURES[key])
+        return "n/a" if entry is None else f"{entry['seed']}: {fmt.format(scale * entry['value'])}"
+
+    ci = result.ci95()
+    per_seed = [{"seed": s, **r.as_dict()} for s, r in zip(result.seeds, result.per_seed)]
+    head = ["seed", "success", "path-length ratio", "final distance", "stuck", "collisions", "time to target"]
+    rows = [[str(s), *cells(r)] for s, r in zip(result.seeds, result.per_seed)]
+    rows.append(["pooled", *cells(result.pooled)])
+    rows.append(["95 % CI", interval("success_rate", 100, " %", 1), interval("path_length_ratio"),
+                 interval("mean_final_distance", unit=" m"), interval("stuck_rate", 100, " %", 1), "",
+                 interval("mean_time_to_target_s", unit=" s", digits=1)])
+    rows.append(["worst seed", worst("success_rate", "{:.1f} %", 100), worst("path_length_ratio", "{:.3f}"),
+                 worst("mean_final_distance", "{:.3f} m"), worst("stuck_rate", "{:.1f} %", 100),
+                 worst("collisions", "{}"), worst("mean_time_to_target_s", "{:.1f} s")])
+    widths = [max(len(row[c]) for row in [head, *rows]) for c in range(len(head))]
+    return ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in [head, *rows]]

@@ -38,7 +38,7 @@ from numpy.typing import NDArray
 import nlp
 from nlswarm_mj.app import training
 from nlswarm_mj.agents import SPECS, check_agent_types
-from nlswarm_mj.app import hud
+from nlswarm_mj.app import diagnosis, hud
 from nlswarm_mj.sim.backends import BACKENDS
 from nlswarm_mj.sim.backends.base import CAMERAS
 from nlswarm_mj.sim.world import Obstacle
@@ -344,6 +344,13 @@ class LiveEpisode:
         """The targets in force (N × 2, m; NaN = none): only :meth:`set_targets` changes them."""
         self.target_history: list[NDArray[np.float64]] = []
         """Targets (N × 2, m; NaN = none) in force at every period, the start included."""
+        self.mask_history: list[NDArray[np.int8]] = []
+        """The action masks (N × A, 1 = permitted, padded with 0) each period's actions were
+        chosen under: what the gate vetoed, for the diagnosis of a miss."""
+        self.heading_history: list[NDArray[np.float64]] = []
+        """Headings (N, rad; NaN for holonomic robots) at every period, the start included."""
+        self.stopped_history: list[NDArray[np.bool_]] = []
+        """:meth:`stopped` at every period, the start included."""
         self.frames: list[NDArray[np.uint8]] = []
         """Rendered frames, one per period and the start (when ``config.render`` and no
         :attr:`frame_sink` takes them)."""
@@ -373,6 +380,9 @@ class LiveEpisode:
         self.paths = [self.positions()]
         self.targets = np.full((self.config.n_agents, 2), np.nan)
         self.target_history = [self.targets.copy()]
+        self.mask_history = []
+        self.heading_history = [self.headings()]
+        self.stopped_history = [self.stopped()]
         self.frames = []
         self.frame_count = 0
         self.wall_s = time.perf_counter() - started
@@ -385,6 +395,23 @@ class LiveEpisode:
     def positions(self) -> NDArray[np.float64]:
         """Current (x, y) of every robot (N × 2, m)."""
         return np.stack([np.asarray(self._obs[n][:2], dtype=np.float64) for n in self.names])
+
+    def headings(self) -> NDArray[np.float64]:
+        """Current heading of every robot (N, rad); NaN for holonomic ones (their moves are world-frame)."""
+        out = np.full(len(self.names), np.nan)
+        for kind, rows in self._rows.items():
+            if "theta" in SPECS[kind].observation:
+                column = SPECS[kind].observation.index("theta")
+                out[rows] = [float(self._obs[self.names[i]][column]) for i in rows]
+        return out
+
+    def masks(self) -> NDArray[np.int8]:
+        """The action masks the next actions are chosen under (N × A, padded with 0)."""
+        rows = [self._infos[name]["action_mask"] for name in self.names]
+        out = np.zeros((len(rows), max(len(m) for m in rows)), dtype=np.int8)
+        for i, m in enumerate(rows):
+            out[i, : len(m)] = m
+        return out
 
     def stopped(self) -> NDArray[np.bool_]:
         """Which robots are stopped: slower than :data:`STOPPED_SPEED` and, where the type turns,
@@ -421,6 +448,7 @@ class LiveEpisode:
             actions[rows] = self.controllers[kind].act(states, self.targets[rows], masks)
         for i, action in (overrides or {}).items():
             actions[i] = action
+        self.mask_history.append(self.masks())
         self._obs, _, _, _, self._infos = self.env.step(dict(zip(self.names, actions.tolist())))
         if not self._obs:
             raise RuntimeError(f"the {self.config.sim} simulation diverged at period {self.steps}")
@@ -429,6 +457,8 @@ class LiveEpisode:
         self.steps += 1
         self.paths.append(self.positions())
         self.target_history.append(self.targets.copy())
+        self.heading_history.append(self.headings())
+        self.stopped_history.append(self.stopped())
         if self.config.render:
             self._record_frame()
         self.wall_s += time.perf_counter() - started
@@ -615,6 +645,25 @@ class EpisodeResult:
     """Which checkpoint file controlled each agent type."""
     planner: dict[str, dict[str, Any]] = field(default_factory=dict)
     """The planner options (``PlannerOptions`` fields) each agent type's controller planned with."""
+    masks: NDArray[np.int8] | None = None
+    """Action masks each period's actions were chosen under (N × steps × A; 1 = permitted)."""
+    headings: NDArray[np.float64] | None = None
+    """Headings at every period (N × (steps + 1), rad; NaN for holonomic robots)."""
+    stopped: NDArray[np.bool_] | None = None
+    """Whether each robot was stopped at every period (N × (steps + 1))."""
+
+    def missed(self, segment: Segment) -> list[diagnosis.Miss]:
+        """The robots that missed ``segment``'s formation, and why (:mod:`nlswarm_mj.app.diagnosis`);
+        empty when it was reached."""
+        if segment.reached:
+            return []
+        targets = self.targets.copy()  # the next command's first targets overwrite its last period's
+        end = segment.start_step + segment.steps
+        targets[:, end] = segment.formation.targets
+        return diagnosis.missed_robots(
+            self.paths, targets, self.agent_types, segment.success_radius, segment.start_step,
+            segment.steps, self.masks if self.config.gating else None, self.headings, self.stopped,
+            self.control_dt)  # fmt: skip
 
     @property
     def last(self) -> Segment:
@@ -651,7 +700,9 @@ class EpisodeResult:
             "checkpoints": self.checkpoints,
             "planner": self.planner,
             "config": self.config.to_dict(),
-            "segments": [s.as_dict(self.control_dt) for s in self.segments],
+            "segments": [{**s.as_dict(self.control_dt), "missed": [m.as_dict() for m in self.missed(s)]}
+                         for s in self.segments],
+            "missed": [{"segment": k, **m.as_dict()} for k, s in enumerate(self.segments) for m in self.missed(s)],
             "start_positions": self.paths[:, 0].tolist(),
             "final_positions": self.paths[:, -1].tolist(),
             "frames": self.frame_count,
@@ -722,6 +773,8 @@ def run_commands(
             frames=swarm.frames, frame_count=swarm.frame_count, control_dt=swarm.control_dt,
             wall_s=swarm.wall_s,
             checkpoints=swarm.checkpoints,
+            masks=np.stack(swarm.mask_history, axis=1) if swarm.mask_history else None,
+            headings=np.stack(swarm.heading_history, axis=1), stopped=np.stack(swarm.stopped_history, axis=1),
             planner={kind: asdict(c.options) for kind, c in swarm.controllers.items()},
         )  # fmt: skip
     finally:

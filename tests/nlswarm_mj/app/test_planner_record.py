@@ -29,7 +29,7 @@ def test_run_records_each_agent_types_planner(tmp_path: Path) -> None:
     out = tmp_path / "run.json"
     code = cli.main(["run", "form a line at the top", "--agents", "6", "--agent-type", "mixed", "--sim", "kinematic",
                      "--steps", "10", "--no-video", "--no-plot", "--json", str(out)])  # fmt: skip
-    assert code == 0
+    assert code == cli.EXIT_NOT_REACHED  # 1 s is too short to form: the run says so, and still records
     planner = json.loads(out.read_text())["planner"]
     assert set(planner) == {"holonomic", "tank", "bicycle"}
     for kind, options in planner.items():
