@@ -26,34 +26,47 @@ refused rather than completed (:func:`_formation_evidence`; docs/nlp.md, steps 3
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 from nlp.command_vectors import MAX_AGENT_NUMBER, command_space
 from nlp.errors import ParseError
 from nlp.lexicon import (
+    ABILITY_WORDS,
+    COMPASS_ABBREVIATIONS,
     CORNER_OF,
     FORMATION_NOUNS,
     FORMATION_VERBS,
+    INDEFINITES,
     LEXICON,
-    REQUEST_WORDS,
+    NUMBER_HOMOPHONES,
     PARTICLES,
     POSSESSIVES,
+    PRONOUNS,
+    REFLEXIVES,
+    REGULAR_SHAPES,
+    REQUEST_WORDS,
+    RIGHT_HOMOPHONES,
     SIDE_TO_RELATION,
     SIDED_SHAPES,
     STATEMENT_WORDS,
+    SUBORDINATORS,
     WEAK_SHAPE_WORDS,
+    Entry,
     Kind,
 )
-from nlp.tokens import MAX_TEXT_LENGTH, TokenType, tokenize
+from nlp.tokens import MAX_TEXT_LENGTH, Token, TokenType, tokenize
 from nlp.word_memory import (
     CONTEXT_THRESHOLD,
     SHAPE_THRESHOLD,
     SHORT_SHAPE_THRESHOLD,
     SUGGEST_THRESHOLD,
     VERIFY_BELOW,
+    abbreviation_of,
     keystrokes,
     nearest_of_kinds,
     one_keystroke,
     read_word,
+    sound_key,
 )
 from tasks.command import SHAPES, Command
 
@@ -115,17 +128,141 @@ class _Cues:
     shape_nouns: list[str] = field(default_factory=list)  # "polygon", "shape": no shape yet
     negated: list[str] = field(default_factory=list)  # "no circle", "not a line"
     placed_exactly: bool = False  # a relation or object read from words typed exactly
+    shape_clauses: list[int] = field(default_factory=list)  # the clause of each shape cue
+    object_clauses: list[int] = field(default_factory=list)  # the clause of each object cue
+    coordinated: bool = False  # a shape after "or"/"and": "a circle, or a square at the top"
 
 
 def _quote(text: str) -> str:
     return repr(text if len(text) <= 80 else text[:77] + "...")
 
 
-def _concepts(text: str) -> list[_Item]:
-    """Stage 1: the sentence as concept items (unknown words kept as "unknown" items)."""
-    tokens = tokenize(text)
+HEARD = 0.9
+"""Similarity of a word read by its sound or as an abbreviation ("agent for", "ctr"): a reading,
+not a spelling, so it is graded like a typo (:func:`_formation_evidence`)."""
+
+_SOUND_SHAPES: dict[str, str] = {
+    sound_key(shape): shape for shape in SHAPES if len(sound_key(shape)) >= 4
+}
+"""Shape names by sound key ("srkl": circle); keys of under four sounds ("str", "ln") would
+match too many pairs of short words."""
+
+
+def _join_heard(tokens: list[Token]) -> tuple[list[Token], set[int]]:
+    """Join neighbours that a dictation split out of one shape word: "sir cull", "try angle".
+
+    Two or three words of one clause, one of them not a word the parser knows, whose sound key
+    is a shape name's and whose spelling is at most three keystrokes from it ("pent a gone",
+    "hex a gone"), none of them most of the word already ("hexagon e of agent 3" is no split).
+    Returns the tokens and the indices of the joined ones.
+    """
+    out: list[Token] = []
+    heard: set[int] = set()
+    if all(t.text in LEXICON or t.type is not TokenType.WORD for t in tokens):
+        return tokens, heard  # the common case: nothing to join
+    i = 0
+    while i < len(tokens):
+        for n in (3, 2):
+            window = tokens[i:i + n]
+            if len(window) < n or any(
+                t.type is not TokenType.WORD or t.clause != window[0].clause for t in window
+            ) or all(t.text in LEXICON for t in window):
+                continue
+            joined = "".join(t.text for t in window)
+            if not 5 <= len(joined) <= 11:  # shape names of four sounds or more: 6 to 8 letters
+                continue
+            shape = _SOUND_SHAPES.get(sound_key(joined))
+            if shape is not None and keystrokes(joined, shape) <= 3 and all(
+                len(t.text) <= len(shape) - 2 for t in window  # "hexagon e" is no split
+            ):
+                heard.add(len(out))
+                out.append(Token(shape, TokenType.WORD, clause=window[0].clause))
+                i += n
+                break
+        else:
+            out.append(tokens[i])
+            i += 1
+    return out, heard
+
+
+_NOT_A_NUMBER_NEXT = frozenset({
+    "the", "a", "an", "my", "our", "your", "its", "his", "her", "their", "me", "us", "him",
+    "them", "it", "this", "that", "these", "those",
+})
+"""After "agent to" these make "to" the preposition ("send agent to the top"), not two."""
+
+
+def _entry(word: str) -> Entry | None:
+    return read_word(word).entry
+
+
+def _number_expected(tokens: list[Token], i: int) -> bool:
+    """True where only a number can stand: after an agent noun, or before "sided"/"sides"."""
+    nxt = tokens[i + 1] if i + 1 < len(tokens) else None
+    if nxt is not None and nxt.type is TokenType.WORD:
+        entry = _entry(nxt.text)
+        if entry is not None and (entry.kind is Kind.SIDED or entry.word == "corners") and (
+            entry.word != "gon"
+        ):
+            return True  # "for sided", "a shape with for sides", "for corners"
+    j = i - 1
+    while j >= 0 and (tokens[j].type is TokenType.HASH or tokens[j].text in ("number", "no")):
+        j -= 1
+    if j < 0 or tokens[j].type is not TokenType.WORD:
+        return False
+    noun = _entry(tokens[j].text)
+    if noun is None or noun.kind is not Kind.AGENT:
+        return False
+    if nxt is None or nxt.clause != tokens[i].clause:
+        return True  # "below agent to", "circle left of agent won, please"
+    if nxt.type is not TokenType.WORD or nxt.text in _NOT_A_NUMBER_NEXT:
+        return False
+    entry = _entry(nxt.text)
+    return not (_is_formation_verb(nxt.text) or (entry is not None and entry.kind in (
+        Kind.SIDE, Kind.CORNER, Kind.CENTER, Kind.CORNER_WORD, Kind.AGENT, Kind.COLLECTIVE,
+        Kind.ARENA, Kind.PLACE_NOUN, Kind.CARDINAL, Kind.ORDINAL,
+    )))
+
+
+_SIDE_SLOT_NEXT = frozenset({"of", "off", "side", "hand", "handside", "sided"})
+"""After a word these make it a side ("write of agent 6", "on the rite side of agent 2")."""
+
+_COMPASS_NEXT = (Kind.CORNER_WORD, Kind.PLACE_NOUN, Kind.OF)
+
+
+def _concepts(tokens: list[Token], heard: set[int] = frozenset()) -> list[_Item]:
+    """Stage 1: the sentence as concept items (unknown words kept as "unknown" items).
+
+    Words a dictation or a terse operator writes for a slot word are read only in that slot:
+    a number homophone where a number must stand ("agent for", "for sided"), "write"/"rite"
+    before "of" or "side", "off" after a side ("the right side off agent 7"), compass letters
+    before "corner" or "of" ("the NW corner"). Elsewhere they stay what they are.
+    """
     items: list[_Item] = []
     for i, token in enumerate(tokens):
+        text = token.text
+        nxt = tokens[i + 1].text if i + 1 < len(tokens) else ""
+        if token.type is TokenType.WORD:
+            if text in NUMBER_HOMOPHONES and _number_expected(tokens, i):
+                items.append(_Item(Kind.CARDINAL, NUMBER_HOMOPHONES[text], text, HEARD, i))
+                continue
+            if text in RIGHT_HOMOPHONES and nxt in _SIDE_SLOT_NEXT:
+                items.append(_Item(Kind.SIDE, "right", text, HEARD, i))
+                continue
+            if text == "off" and items and items[-1].position == i - 1 and nxt and (
+                items[-1].kind in (Kind.SIDE, Kind.PLACE_NOUN, Kind.CORNER_WORD)
+            ):
+                items.append(_Item(Kind.OF, None, text, HEARD, i))
+                continue
+            compass = COMPASS_ABBREVIATIONS.get(text)
+            following = _entry(nxt) if compass is not None and nxt.isalpha() else None
+            if compass is not None and following is not None and following.kind in _COMPASS_NEXT:
+                kind, value = compass
+                items.append(_Item(kind, value, text, HEARD, i))
+                continue
+            if (text == "right" and token.clause == 0 and i == 0 and nxt
+                    and tokens[1].clause != 0):
+                continue  # "Right, to the left of agent 8, ...": an interjection
         if token.type is TokenType.INTEGER:
             items.append(_Item("integer", token.value, token.text, position=i))
         elif token.type is TokenType.ORDINAL:
@@ -140,7 +277,7 @@ def _concepts(text: str) -> list[_Item]:
                 items.append(_Item("unknown", None, token.text, position=i))
                 continue
             kind = reading.entry.kind
-            nxt = tokens[i + 1].text if i + 1 < len(tokens) else ""
+            similarity = min(reading.similarity, HEARD) if i in heard else reading.similarity
             if kind is Kind.SIDE and reading.entry.word == "right" and (
                 nxt in _NOT_RIGHT or (nxt and _is_relation_word(nxt))
             ):
@@ -149,13 +286,11 @@ def _concepts(text: str) -> list[_Item]:
                 continue  # only an opening wh-word makes a question; "what I want is" is none
             if kind is Kind.RELATION and nxt in _ADVERB_BEFORE:
                 continue  # "over at the bottom right corner", "over on the right side"
-            if kind is Kind.UP and nxt == "of":  # "a hexagon up of agent 2"
-                items.append(_Item(Kind.RELATION, "above", token.text, reading.similarity, i))
+            if kind is Kind.UP and nxt in ("of", "from"):  # "a hexagon up of agent 2"
+                items.append(_Item(Kind.RELATION, "above", token.text, similarity, i))
                 continue
             if kind not in (Kind.FILLER, Kind.NEAR_MISS):
-                items.append(
-                    _Item(kind, reading.entry.value, token.text, reading.similarity, i)
-                )
+                items.append(_Item(kind, reading.entry.value, token.text, similarity, i))
     return items
 
 
@@ -201,6 +336,11 @@ def _context_kinds(prev: Kind | str | None, nxt: Kind | str | None) -> frozenset
     return frozenset()
 
 
+_ABBREVIATED = frozenset({Kind.SHAPE, Kind.CENTER})
+"""What an abbreviation outside any slot's context may stand for ("pls ctr circle", "form a
+sqr"): a side there ("sth": south or something?) is too often another word."""
+
+
 def _read_as(text: str, kinds: frozenset, threshold: float) -> tuple[str | None, float]:
     """The word of ``kinds`` that ``text`` is a typo of, or None (short words: one keystroke)."""
     word, sim = nearest_of_kinds(text, kinds)
@@ -244,6 +384,22 @@ def _read_in_context(items: list[_Item]) -> tuple[list[_Item], list[str]]:
                     entry = LEXICON[word]
                     items[i] = _Item(entry.kind, entry.value, item.text, sim, item.position)
                     continue
+    for i in range(len(items) - 1, -1, -1):
+        # "ctr", "top rt corner", "agt 9": the slot's vocabulary, else a shape or the centre;
+        # right to left, so that "abv agt 5" first reads "agt" (before a number), then "abv"
+        item = items[i]
+        if item.kind != "unknown":
+            continue
+        prev = items[i - 1].kind if i > 0 else None
+        nxt = items[i + 1].kind if i + 1 < len(items) else None
+        kinds = _context_kinds(prev, nxt)
+        word = abbreviation_of(item.text, kinds, 2) if kinds else None
+        if word is None and nxt not in _NUMBERISH:
+            word = abbreviation_of(item.text, _ABBREVIATED, 3)
+        if word is not None:
+            entry = LEXICON[word]
+            items[i] = _Item(entry.kind, entry.value, item.text, HEARD, item.position)
+    has_shape = any(it.kind in _SHAPE_KINDS for it in items)
     for i, item in enumerate(items):
         if item.kind != "unknown" or has_shape or len(item.text) < 3:
             continue
@@ -435,14 +591,19 @@ def _place_of_run(run: list[_Item], text: str) -> str:
     return "center"
 
 
-def _group_places(items: list[_Item], text: str) -> list[_Item]:
-    """Replace each run of place words by one ``place`` item (value: its place and the run)."""
+def _group_places(items: list[_Item], text: str, clauses: list[int]) -> list[_Item]:
+    """Replace each run of place words by one ``place`` item (value: its place and the run).
+
+    A run ends at a clause break: "right, to the left of agent 8" is two phrases.
+    """
     out: list[_Item] = []
     i = 0
     while i < len(items):
         if items[i].kind in _PLACE_KINDS:
             j = i
-            while j < len(items) and items[j].kind in _PLACE_KINDS:
+            while j < len(items) and items[j].kind in _PLACE_KINDS and (
+                clauses[items[j].position] == clauses[items[i].position]
+            ):
                 j += 1
             run = items[i:j]
             has_side = any(it.kind in (Kind.SIDE, Kind.CORNER) for it in run)
@@ -508,17 +669,21 @@ _PHRASAL_OBJECTS = frozenset({"the", "them", "us", "yourselves", "yourself", "th
 
 
 def _phrasal(words: list[str], position: int) -> bool:
-    """True if the word at ``position`` is the verb of a phrasal verb ("line up", "circle back")."""
+    """True if the word at ``position`` is a verb: "line up", "circle back", "line themselves
+    into a triangle", "line the bots into a square" (a noun takes no object of its own)."""
     for q in range(position + 1, min(position + 4, len(words))):
         word = words[q]
         if word in PARTICLES:
-            return not (word == "up" and q + 1 < len(words) and words[q + 1] == "of")
+            return not (word == "up" and q + 1 < len(words) and words[q + 1] in ("of", "from"))
+        if word in REFLEXIVES or (word == "into" and q > position + 1):
+            return True
         entry = LEXICON.get(word)
         if word not in _PHRASAL_OBJECTS and (entry is None or entry.kind is not Kind.COLLECTIVE):
             return False
     return False
 
 
+@lru_cache(maxsize=4096)
 def _is_formation_verb(word: str) -> bool:
     """ "form", "make", "arrange" ... as typed, typos included ("fomr", "mkae")."""
     return word in FORMATION_VERBS or (word not in LEXICON and len(word) >= 4 and any(
@@ -540,14 +705,46 @@ def _introduced(words: list[str], start: int) -> bool:
     return False
 
 
-def _cues(items: list[_Item], text: str, words: list[str]) -> _Cues:
+_PARTICIPLES = frozenset({"centered", "centred", "centering", "centring"})
+""""centred 2 m east of unit 3": a centre that a relation after it places; alone ("centred on
+agent 4") it implies `around`."""
+
+_ARTICLES = frozenset({"a", "an", "the"})
+
+
+def _opens_reason(words: list[str], clauses: list[int], position: int) -> bool:
+    """True if the word's clause opens with "because", "since", ... (a reason, not the command)."""
+    clause = clauses[position]
+    first = next(q for q in range(len(words)) if clauses[q] == clause)
+    return words[first] in SUBORDINATORS
+
+
+def _agent_follows(words: list[str], start: int, end: int) -> bool:
+    """True if only an agent phrase's own words stand between ``start`` and ``end``."""
+    for q in range(start, end):
+        entry = _entry(words[q])
+        if words[q] not in ("the", "#") and not words[q].isdigit() and (
+            entry is None or entry.kind not in (Kind.AGENT, Kind.NUMBER_MARK, Kind.ORDINAL,
+                                                Kind.CARDINAL)
+        ):
+            return False
+    return True
+
+
+def _cues(items: list[_Item], text: str, words: list[str], clauses: list[int],
+          unknown: frozenset[str] = frozenset()) -> _Cues:
     """Stage 2: shapes, relations and objects, with the weight of their evidence.
 
     Each word is weighed by how it is used, so that a person's reading wins over a tie: a
     shape word as a verb ("line up", "circle agent 3", "round everybody up") only implies
     its shape; "no circle" names none; a place at the start without a preposition ("Top
     priority: ...") is BARE; a relation with no object ("Above all, ...") counts only if
-    nothing else says the relation.
+    nothing else says the relation; a relation before "it" has the agent named elsewhere
+    ("can you see robot two? ... a star right above it"); "around" before "and" or a comma is
+    an adverb ("turn around and make a square"); "round" after "something" is circular; a
+    shape word before a word the parser does not know may qualify that thing ("a square
+    house"), so it needs a formation verb; a negation in a clause of reason ("because agent 4
+    can't move, ...") does not negate the command.
     """
     cues = _Cues()
     has_agent = any(it.kind == "ref" for it in items)
@@ -564,8 +761,19 @@ def _cues(items: list[_Item], text: str, words: list[str]) -> _Cues:
             return j
         return None
 
+    def push_shape(shape: str, weight: float, word: str, grade: str, position: int) -> None:
+        cues.shapes.append((shape, weight, word, grade))
+        cues.shape_clauses.append(clauses[position])
+
+    def push_object(value: str | int, weight: float, word: str, position: int) -> None:
+        cues.objects.append((value, weight, word))
+        cues.object_clauses.append(clauses[min(position, len(clauses) - 1)])
+
     def add_shape(shape: str, item: _Item, weight: float | None = None) -> None:
         p = item.position
+        coordinated = p > 0 and (words[p - 1] in _COORDINATORS or (
+            p > 1 and words[p - 2] in _COORDINATORS and words[p - 1] in _ARTICLES))
+        cues.coordinated |= coordinated
         if weight is None:
             weight = EXPLICIT if _introduced(words, p) else BARE
             if p > 0 and words[p - 1] in _COORDINATORS and cues.shapes:
@@ -577,7 +785,11 @@ def _cues(items: list[_Item], text: str, words: list[str]) -> _Cues:
             or (p + 1 < len(words) and words[p + 1] in FORMATION_NOUNS)
         ):
             grade = "weak"
-        cues.shapes.append((shape, weight, item.text, grade))
+        qualified = p + 1 < len(words) and words[p + 1] in unknown and (
+            clauses[p + 1] == clauses[p] and len(words[p + 1]) >= 3)
+        if qualified and grade != "weak":
+            grade = "modifier"  # "i live in a square house": a square what?
+        push_shape(shape, weight, item.text, grade, p)
 
     def handle(i: int, item: _Item) -> None:  # noqa: C901 (one branch per kind)
         kind = item.kind
@@ -593,7 +805,7 @@ def _cues(items: list[_Item], text: str, words: list[str]) -> _Cues:
             opens = all(it.kind is Kind.COLLECTIVE for it in items[:i])
             if (opens and i + 1 < len(items) and items[i + 1].kind == "ref"
                     and before_word not in ("a", "an", "the") and p + 1 < len(words)
-                    and words[p + 1] not in _INTRODUCERS - {"the"}):
+                    and _agent_follows(words, p + 1, items[i + 1].position)):
                 # "circle agent 3", "ring agent 6 with a pentagon": the verb 'surround'
                 cues.relations.append(("around", EXPLICIT, item.text))
                 add_shape(str(item.value), item, IMPLIED)
@@ -602,7 +814,9 @@ def _cues(items: list[_Item], text: str, words: list[str]) -> _Cues:
             else:
                 add_shape(str(item.value), item)
         elif kind is Kind.UNKNOWN_SHAPE:
-            if i + 1 < len(items) and items[i + 1].kind is Kind.OF and item.similarity < 1.0:
+            if item.text in REGULAR_SHAPES and before_word == "regular":
+                add_shape(REGULAR_SHAPES[item.text], item)  # "a regular quadrilateral"
+            elif i + 1 < len(items) and items[i + 1].kind is Kind.OF and item.similarity < 1.0:
                 unread.append(item.text)
             else:
                 unknown_shapes.append(item)
@@ -613,16 +827,26 @@ def _cues(items: list[_Item], text: str, words: list[str]) -> _Cues:
                 unread.append(item.text)
         elif kind is Kind.AROUND:
             following = words[p + 1:p + 3]
+            adverb = item.text in ("around", "round", "about") and p + 1 < len(words) and (
+                words[p + 1] in _COORDINATORS | {"then", "but"} or clauses[p + 1] != clauses[p])
             if item.text == "round" and (
                 any(w in FORMATION_NOUNS for w in following)
                 or (i + 1 < len(items) and items[i + 1].kind is Kind.SHAPE
                     and items[i + 1].position == p + 1)
+                or before_word in INDEFINITES
             ):
-                cues.shapes.append(("circle", EXPLICIT, item.text, "firm"))  # "a round shape"
+                push_shape("circle", EXPLICIT, item.text, "firm", p)  # "a round shape"
+            elif adverb:
+                return  # "turn around and make a square": no relation, no circle
             elif not _phrasal(words, p):  # "round up the robots" gathers; it is no relation
                 cues.relations.append(("around", EXPLICIT, item.text))
-                cues.shapes.append(("circle", DEFAULT, item.text, "firm"))
+                push_shape("circle", DEFAULT, item.text, "firm", p)
         elif kind is Kind.RELATION:
+            if next_object(i + 1) is None and has_agent and p + 1 < len(words) and (
+                words[p + 1] in PRONOUNS
+            ):
+                cues.relations.append((str(item.value), EXPLICIT, item.text))  # "above it"
+                return
             if next_object(i + 1) is None:
                 no_object.append(
                     f"{item.text!r} of what? Name an agent or a place, e.g. "
@@ -634,6 +858,12 @@ def _cues(items: list[_Item], text: str, words: list[str]) -> _Cues:
             place, has_side, start = item.value
             of_next = i + 1 < len(items) and items[i + 1].kind is Kind.OF
             target = next_object(i + 1)
+            of_at = items[i + 1].position if of_next else -1
+            if (has_side and of_next and target is None and has_agent
+                    and place in SIDE_TO_RELATION and of_at + 1 < len(words)
+                    and words[of_at + 1] in PRONOUNS):
+                cues.relations.append((SIDE_TO_RELATION[place], EXPLICIT, f"{item.text} of"))
+                return  # "to the left of it": the agent named elsewhere
             if has_side and of_next and i + 2 >= len(items):
                 raise ParseError(
                     f"'{item.text} of' what? Name an agent or a place, e.g. "
@@ -657,17 +887,18 @@ def _cues(items: list[_Item], text: str, words: list[str]) -> _Cues:
             if not has_side:
                 # the middle: of a shape or next to an agent, "agent K is in the middle"
                 if has_agent and not (target is not None and items[target].kind == "place"):
-                    cues.relations.append(("around", EXPLICIT, item.text))
+                    centred = any(w in _PARTICIPLES for w in item.text.split())
+                    cues.relations.append(("around", IMPLIED if centred else EXPLICIT, item.text))
                     return
                 if target is not None and items[target].kind == "place" and of_next:
                     return  # "the middle of the top edge": the inner place decides
             weight = EXPLICIT if _introduced(words, start) else BARE
-            cues.objects.append((place, weight, item.text))
+            push_object(place, weight, item.text, start)
         elif kind is Kind.INSIDE:
             if has_agent:
                 cues.relations.append(("around", EXPLICIT, item.text))
         elif kind == "ref":
-            cues.objects.append((int(item.value), EXPLICIT, item.text))
+            push_object(int(item.value), EXPLICIT, item.text, p)
         elif kind == "described":
             count, pointed = item.value
             if pointed and "star" in named:
@@ -678,8 +909,10 @@ def _cues(items: list[_Item], text: str, words: list[str]) -> _Cues:
                     f"no shape has {item.text}; allowed: {', '.join(SHAPES)} "
                     f"(3 to 6 sides) (in {_quote(text)})"
                 )
-            cues.shapes.append((shape, EXPLICIT, item.text, "firm"))
+            push_shape(shape, EXPLICIT, item.text, "firm", p)
         elif kind in (Kind.NEGATION,):
+            if _opens_reason(words, clauses, p):
+                return  # "because agent 4 can't move, ...": the reason, not the command
             if item.text == "not" and any(
                 it.kind is Kind.SHAPE and 0 < it.position - p <= 2 for it in items[i + 1:i + 2]
             ):
@@ -737,7 +970,8 @@ def _cues(items: list[_Item], text: str, words: list[str]) -> _Cues:
     return cues
 
 
-def _formation_evidence(cues: _Cues, unknown: list[str], words: list[str], text: str) -> None:
+def _formation_evidence(cues: _Cues, unknown: list[str], words: list[str], clauses: list[int],
+                        text: str) -> None:
     """Refuse a sentence that names a shape but asks for no formation.
 
     A shape word alone is not intent: "erase all the files", "define pentagon", "that triangle
@@ -746,13 +980,21 @@ def _formation_evidence(cues: _Cues, unknown: list[str], words: list[str], text:
     as a shape needs a verb, a placement said outright, or a request in known words ("a
     diamnd please"; "fine, thanks" is no line); an everyday noun ("file", "box") outside a
     formation frame a placement said outright in known words ("send the file to agent 2" is
-    none; "slower file" — "lower" read from a typo — is none either). A sentence with a linking or past-tense verb ("was", "looked") and no
-    formation verb describes, it does not ask.
+    none; "slower file" — "lower" read from a typo — is none either). A shape that qualifies a
+    word the parser does not know ("a square house") needs a formation verb typed as such
+    ("i live in a square house": "live" is one keystroke from "like"). A shape named
+    with a formation noun in a request ("just a plain star formation please, nothing fancy")
+    asks for it. A sentence with a linking, possessive or past-tense verb ("was", "has",
+    "looked") and no formation verb describes, it does not ask ("a square has four equal
+    sides"), unless the verb only describes the shape ("a shape that has five sides") or a
+    reason ("since agent 2 is our leader, ...").
     """
     shape_words = {word for _, _, word, _ in cues.shapes}
     verb = any(_is_formation_verb(w) for w in words if w not in shape_words)
     if not verb and not any(w in REQUEST_WORDS for w in words):
-        statement = next((w for w in words if w in STATEMENT_WORDS), None)
+        statement = next((w for q, w in enumerate(words) if w in STATEMENT_WORDS and not (
+            (q > 0 and words[q - 1] in ("that", "which", "who"))
+            or _opens_reason(words, clauses, q))), None)
         if statement is not None:
             raise ParseError(
                 f"{_quote(text)} reads as a statement ({statement!r}), not a command; say e.g. "
@@ -763,10 +1005,15 @@ def _formation_evidence(cues: _Cues, unknown: list[str], words: list[str], text:
         w >= EXPLICIT for _, w, _ in cues.relations + cues.objects
     )
     asked = any(w in REQUEST_WORDS for w in words)
+    framed = any(
+        w in FORMATION_NOUNS and q > 0 and (_entry(words[q - 1]) or _NO_ENTRY).kind is Kind.SHAPE
+        for q, w in enumerate(words)
+    )
     enough = {
-        "firm": placed or verb or not unknown,
+        "firm": placed or verb or not unknown or (asked and framed),
         "fuzzy": placed_firmly or verb or (asked and not unknown),
         "weak": placed_firmly and not unknown,
+        "modifier": any(w in FORMATION_VERBS for w in words if w not in shape_words),
     }
     top = max(w for _, w, _, _ in cues.shapes)
     if any(weight == top and enough[grade] for _, weight, _, grade in cues.shapes):
@@ -776,6 +1023,9 @@ def _formation_evidence(cues: _Cues, unknown: list[str], words: list[str], text:
         f"no formation asked for in {_quote(text)}: {word!r} is named, but no verb (form, "
         f"make, ...) or place says to form it; say e.g. 'form a {shape}'"
     )
+
+
+_NO_ENTRY = Entry("", Kind.FILLER)
 
 
 def _suggest_shape(unknown: list[str]) -> str:
@@ -788,6 +1038,42 @@ def _suggest_shape(unknown: list[str]) -> str:
     if best_word is None:
         return ""
     return f"; did you mean {LEXICON[best_word].value!r} for {best_of!r}?"
+
+
+def _polite_question(words: list[str]) -> bool:
+    """ "is it possible to make ...", "are you able to form ...": a request, not a question."""
+    return any(
+        words[k] in ABILITY_WORDS and words[k + 1] == "to" and _is_formation_verb(words[k + 2])
+        for k in range(1, min(4, len(words) - 2))
+    )
+
+
+def _prefer_the_object_clause(cues: _Cues) -> None:
+    """Of shapes said equally strongly in different clauses, the one beside the object wins.
+
+    "back to square one: form a pentagon left of agent 1", "down the line we'll need more, but
+    for now a star below agent 5": the clause that places the formation names its shape; a
+    shape in another clause is an idiom or an aside. Shapes joined by "or"/"and" stay a tie
+    ("a circle, or a square at the top" is two shapes), as do two shapes in the object's clause.
+    """
+    if not cues.shapes or not cues.objects or cues.coordinated:
+        return
+    top = max(w for _, w, _, _ in cues.shapes)
+    leaders = [k for k, c in enumerate(cues.shapes) if c[1] == top]
+    if len({cues.shapes[k][0] for k in leaders}) < 2:
+        return
+    strongest = max(w for _, w, _ in cues.objects)
+    where = {cues.object_clauses[k] for k, o in enumerate(cues.objects) if o[1] == strongest}
+    if len(where) != 1:
+        return
+    clause = where.pop()
+    beside = {cues.shapes[k][0] for k in leaders if cues.shape_clauses[k] == clause}
+    if len(beside) != 1:
+        return
+    for k in leaders:
+        if cues.shape_clauses[k] != clause:
+            shape, _, word, grade = cues.shapes[k]
+            cues.shapes[k] = (shape, IMPLIED, word, grade)
 
 
 def load() -> None:
@@ -817,18 +1103,22 @@ def parse_hdc(text: str) -> Command:
         raise ParseError(f"a command is at most {MAX_TEXT_LENGTH} characters, got {len(text)}")
     if not text.strip():
         raise ParseError("empty command: say e.g. 'form a circle around agent 1'")
-    items = _concepts(text)
-    opening = tokenize(text)[0].text if tokenize(text) else ""
-    if (items and items[0].kind is Kind.QUESTION) or opening in _YES_NO:
+    tokens, heard = _join_heard(tokenize(text))
+    words = [t.text for t in tokens]
+    clauses = [t.clause for t in tokens]
+    items = _concepts(tokens, heard)
+    opening = words[0] if words else ""
+    if (items and items[0].kind is Kind.QUESTION) or (
+        opening in _YES_NO and not _polite_question(words)
+    ):
         raise ParseError(f"this is a question, not a command: {_quote(text)}")
     items, unknown = _read_in_context(items)
     items = _merge_numbers(items)
-    words = [t.text for t in tokenize(text)]
     items = _agent_references(items, text, words)
     items = _bare_agent_numbers(items, words)
     items = _describe_shapes(items)
-    items = _group_places(items, text)
-    cues = _cues(items, text, words)
+    items = _group_places(items, text, clauses)
+    cues = _cues(items, text, words, clauses, frozenset(unknown))
 
     strongest = max((w for _, w, _, _ in cues.shapes), default=0.0)
     if strongest <= DEFAULT and cues.shape_nouns:
@@ -842,7 +1132,8 @@ def parse_hdc(text: str) -> Command:
     if not cues.shapes or (suggestion and strongest <= DEFAULT):
         # no shape, or only a default one while an unknown word looks like a shape ("satr")
         raise ParseError(f"no shape in {_quote(text)}; allowed: {', '.join(SHAPES)}{suggestion}")
-    _formation_evidence(cues, unknown, words, text)
+    _prefer_the_object_clause(cues)
+    _formation_evidence(cues, unknown, words, clauses, text)
     if not cues.objects and cues.relations:
         relation = next((r for r in cues.relations if r[0] != "around"), cues.relations[0])
         raise ParseError(

@@ -76,12 +76,13 @@ _SHAPE_WORDS: dict[str, tuple[str, ...]] = {
     "pentagon": ("pentagon", "pentagons", "pentagonal"),
     "hexagon": ("hexagon", "hexagons", "hexagonal", "hex"),
     "diamond": ("diamond", "diamonds", "rhombus", "rhomb", "rhombic", "lozenge"),
-    "star": ("star", "stars", "starry"),
+    "star": ("star", "stars", "starry", "pentagram", "pentagrams"),  # the star is a pentagram
 }
 
 _UNKNOWN_SHAPES: dict[str, str] = {
     "rectangle": "square", "rectangular": "square", "oblong": "square", "cube": "square",
     "trapezoid": "square", "trapezium": "square", "quadrilateral": "square",
+    "quadrangle": "square", "tetragon": "square",
     "oval": "circle", "ellipse": "circle", "elliptical": "circle", "sphere": "circle",
     "semicircle": "circle", "arc": "circle", "crescent": "circle", "donut": "circle",
     "spiral": "circle", "cylinder": "circle", "globe": "circle",
@@ -89,11 +90,17 @@ _UNKNOWN_SHAPES: dict[str, str] = {
     "decagon": "hexagon", "dodecagon": "hexagon", "dodecahedron": "hexagon",
     "octahedron": "diamond", "parallelogram": "diamond",
     "kite": "diamond", "rhomboid": "diamond", "pyramid": "triangle", "cone": "triangle",
-    "tetrahedron": "triangle", "wedge": "triangle", "pentagram": "star", "hexagram": "star",
+    "tetrahedron": "triangle", "wedge": "triangle", "hexagram": "star",
     "asterisk": "star", "heart": "circle", "cross": "star", "arrow": "triangle",
     "zigzag": "line", "wave": "line", "curve": "line", "helix": "circle",
     "cuboid": "square", "prism": "triangle", "blob": "circle", "smiley": "circle",
 }
+
+REGULAR_SHAPES: dict[str, str] = {
+    "quadrilateral": "square", "quadrangle": "square", "tetragon": "square",
+}
+"""Polygons the controller cannot build in general but can when "regular" (equal sides and
+angles): "a regular quadrilateral" is a square; a quadrilateral alone is refused."""
 
 _SHAPE_NOUNS = ("polygon", "polygons", "shape", "shapes", "figure", "figures")
 """Nouns that ask for a shape without naming it: "a polygon with five sides", "a round shape"."""
@@ -127,10 +134,36 @@ be in a circle"), but ask for no formation on their own ("please delete the circ
 
 STATEMENT_WORDS = frozenset({
     "was", "were", "is", "are", "isnt", "arent", "looked", "looks", "seemed", "seems",
-    "appeared", "appears", "had",
+    "appeared", "appears", "had", "has", "hasnt",
 })
-"""Linking and past-tense verbs: a sentence with one of these and no formation verb describes
-("the star of the show was agent 6", "that triangle looked crooked"); it asks for nothing."""
+"""Linking, possessive and past-tense verbs: a sentence with one of these and no formation verb
+describes ("the star of the show was agent 6", "a square has four equal sides"); it asks for
+nothing. After "that"/"which" they describe the shape asked for ("a shape that has 5 sides")."""
+
+SUBORDINATORS = frozenset({
+    "because", "since", "as", "although", "though", "while", "whereas", "given", "cause",
+    "cuz", "coz", "bc",
+})
+"""Opening a clause, these give a reason or background ("because agent 4 can't move, ..."):
+a negation or a statement in that clause is about the reason, not the command."""
+
+ABILITY_WORDS = frozenset({"possible", "able", "ok", "okay", "way", "chance"})
+""""is it possible to make ...", "are you able to form ...": a yes/no question that is a polite
+request, like "can you make ..."."""
+
+NUMBER_HOMOPHONES: dict[str, int] = {"won": 1, "to": 2, "too": 2, "for": 4, "fore": 4, "ate": 8}
+"""Words a dictation hears for a number word ("agent for", "below agent to", "for sided"):
+read as the number only where a number must stand (after an agent noun, before "sided")."""
+
+RIGHT_HOMOPHONES = frozenset({"write", "rite", "wright"})
+"""Dictation's spellings of "right": the side only where a side must stand ("write of agent 6",
+"the rite side of"), so "write a file" stays a verb."""
+
+PRONOUNS = frozenset({"it", "him", "her", "them"})
+""""make a star right above it": the object is the one agent the sentence names."""
+
+INDEFINITES = frozenset({"something", "anything", "everything", "nothing"})
+""""something round": "round" is the adjective circular, not the relation."""
 
 WEAK_SHAPE_WORDS = frozenset({
     "file", "files", "row", "rows", "column", "columns", "queue", "box", "boxes", "loop", "ring",
@@ -143,6 +176,9 @@ formation noun ("box formation"), or with a place or an agent to put it at."""
 PARTICLES = frozenset({"up", "off", "back", "out"})
 """After a shape word these make it a phrasal verb ("line up", "circle back", "square off"):
 the verb implies its shape at most, and a shape named in the object decides."""
+
+REFLEXIVES = frozenset({"themselves", "yourselves", "yourself", "ourselves", "itself"})
+"""After a shape word these make it a verb too ("line themselves into a triangle")."""
 
 POSSESSIVES = frozenset({"its", "his", "her", "their"})
 """"on its left": the side of the agent the sentence names."""
@@ -381,6 +417,15 @@ SIDED_SHAPES: dict[int, str] = {3: "triangle", 4: "square", 5: "pentagon", 6: "h
 """"five-sided" names a pentagon; "five-pointed" only decorates a star and names nothing."""
 
 
+COMPASS_ABBREVIATIONS: dict[str, tuple[Kind, str]] = {
+    "n": (Kind.SIDE, "top"), "s": (Kind.SIDE, "bottom"), "e": (Kind.SIDE, "right"),
+    "w": (Kind.SIDE, "left"), "nw": (Kind.CORNER, "top_left"), "ne": (Kind.CORNER, "top_right"),
+    "sw": (Kind.CORNER, "bottom_left"), "se": (Kind.CORNER, "bottom_right"),
+}
+"""Compass letters ("the NW corner", "e of agent 3"): read only before "corner", "side", "of"
+and the like, where no other word fits."""
+
+
 def _check_values() -> None:
     """Every canonical value in the tables is one the task controller knows."""
     for entry in LEXICON.values():
@@ -394,8 +439,10 @@ def _check_values() -> None:
         assert relation in PREPOSITIONS
     for place in CORNER_OF.values():
         assert place in PLACES
-    for shape in SIDED_SHAPES.values():
+    for shape in (*SIDED_SHAPES.values(), *REGULAR_SHAPES.values()):
         assert shape in SHAPES
+    for kind, place in COMPASS_ABBREVIATIONS.values():
+        assert kind in (Kind.SIDE, Kind.CORNER) and place in PLACES
     missing = set(SHAPES) - {e.value for e in LEXICON.values() if e.kind is Kind.SHAPE}
     assert not missing, f"shapes without words: {missing}"
 

@@ -2,7 +2,9 @@
 
 Numbers are recognised here, before any similarity lookup, because a digit typo is a different
 number: "agent 3" and "agent 8" must never be "similar". Malformed numbers ("-2", "2.5",
-"1e9", "3a") are kept as one token so that the parser can refuse them by name.
+"1e9", "3a") are kept as one token so that the parser can refuse them by name. Each token
+also carries the index of its clause (punctuation , ; : . ! ? separates clauses), because a
+word's role often ends at a comma: "Right, to the left of agent 8" is no place "right left".
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ class Token:
     text: str
     type: TokenType
     value: int | None = None
+    clause: int = 0  # how many clause breaks (, ; : . ! ?) come before it
 
 
 _TOKEN = re.compile(
@@ -45,6 +48,8 @@ _TOKEN = re.compile(
 _ORDINAL_SUFFIX = re.compile(r"(\d+)(st|nd|rd|th)")
 _APOSTROPHE_S = re.compile(r"['’]s\b")
 _APOSTROPHES = re.compile(r"['’`]")
+_CLAUSE_BREAK = re.compile(r"[,;:!?]|\.(?!\s*\d)|--")
+"""Clause breaks; a full stop before a number is an abbreviation ("unit no. 4"), not one."""
 
 
 def normalize(text: str) -> str:
@@ -59,19 +64,25 @@ def normalize(text: str) -> str:
 def tokenize(text: str) -> list[Token]:
     """Split normalised text into tokens; punctuation other than '#' separates and is dropped."""
     tokens: list[Token] = []
-    for match in _TOKEN.finditer(normalize(text)):
+    normal = normalize(text)
+    clause, end = 0, 0
+    for match in _TOKEN.finditer(normal):
+        found = _CLAUSE_BREAK.search(normal, end) if tokens else None
+        if found is not None and found.start() < match.start():
+            clause += 1
+        end = match.end()
         kind = match.lastgroup
         raw = match.group()
         if kind == "malformed":
             ordinal = _ORDINAL_SUFFIX.fullmatch(raw)
             if ordinal:
-                tokens.append(Token(raw, TokenType.ORDINAL, int(ordinal.group(1))))
+                tokens.append(Token(raw, TokenType.ORDINAL, int(ordinal.group(1)), clause))
             else:
-                tokens.append(Token(raw, TokenType.MALFORMED_NUMBER))
+                tokens.append(Token(raw, TokenType.MALFORMED_NUMBER, clause=clause))
         elif kind == "integer":
-            tokens.append(Token(raw, TokenType.INTEGER, int(raw.replace(",", ""))))
+            tokens.append(Token(raw, TokenType.INTEGER, int(raw.replace(",", "")), clause))
         elif kind == "word":
-            tokens.append(Token(raw, TokenType.WORD))
+            tokens.append(Token(raw, TokenType.WORD, clause=clause))
         else:
-            tokens.append(Token(raw, TokenType.HASH))
+            tokens.append(Token(raw, TokenType.HASH, clause=clause))
     return tokens

@@ -218,3 +218,76 @@ def _kind_mask(kinds: frozenset) -> np.ndarray:
     """Which stored words are of one of ``kinds``."""
     _, memory = _memory()
     return np.array([LEXICON[w].kind in kinds for w in memory.labels])
+
+
+_VOWELS = frozenset("aeiouy")
+
+
+def _collapse(word: str) -> str:
+    """Doubled letters as one ("bttm" → "btm", "middle" → "midle")."""
+    return "".join(ch for i, ch in enumerate(word) if i == 0 or ch != word[i - 1])
+
+
+def _skeleton(word: str) -> str:
+    """The first letter and the consonants after it: "center" → "cntr", "bottom" → "bttm"."""
+    return word[0] + "".join(ch for ch in word[1:] if ch not in _VOWELS)
+
+
+def _subsequence(short: str, long_: str) -> bool:
+    letters = iter(long_)
+    return all(ch in letters for ch in short)
+
+
+@lru_cache(maxsize=4096)
+def abbreviation_of(word: str, kinds: frozenset, min_length: int = 3) -> str | None:
+    """The lexicon word of ``kinds`` that ``word`` abbreviates by dropping vowels, or None.
+
+    Terse operators write "ctr", "rt", "btm", "agt", "sqr": the first letter and some of the
+    consonants, in order, ending on the word's last consonant and keeping at least half of
+    them. The words it keeps most of compete ("lft": left, not lowerleft); it is read only if
+    they all mean the same ("rt" is right or robot: in a place phrase only the side fits). A
+    word with a vowel after its first letter is no such abbreviation, so no English word
+    ("pen", "cent") is read as one, nor is a word one keystroke from a lexicon word: that is a
+    typo, and "est" may be east or west.
+    """
+    short = word  # as typed: "bbt" has a letter "bot" lacks
+    if not (min_length <= len(short) <= 5 and word.isalpha()) or any(
+        ch in _VOWELS for ch in short[1:]
+    ) or any(one_keystroke(word, known) for known in LEXICON):
+        return None
+    found: list[tuple[float, str]] = []
+    for known, entry in LEXICON.items():
+        if entry.kind not in kinds or known[0] != short[0] or len(known) < len(short) + 1:
+            continue
+        skeleton = _skeleton(known)
+        if (skeleton[-1] == short[-1] and _subsequence(short, skeleton)
+                and 2 * len(short) >= len(skeleton)):
+            found.append((len(short) / len(skeleton), known))
+    best = max((kept for kept, _ in found), default=0.0)
+    closest = [w for kept, w in found if kept == best]
+    if len({(LEXICON[w].kind, LEXICON[w].value) for w in closest}) != 1:
+        return None
+    return min(closest, key=len)
+
+
+_SOUNDS = (("ph", "f"), ("ck", "k"), ("qu", "kw"), ("wr", "r"), ("kn", "n"), ("gh", ""),
+           ("x", "ks"), ("z", "s"), ("q", "k"))
+
+
+@lru_cache(maxsize=4096)
+def sound_key(word: str) -> str:
+    """A rough English sound key: consonants as heard, vowels dropped ("sircull" ~ "circle").
+
+    Dictation splits a long word into short ones that sound like it ("sir cull", "try angle",
+    "pent a gone"); the parser joins neighbours whose key is a shape word's key.
+    """
+    for spelled, heard in _SOUNDS:
+        word = word.replace(spelled, heard)
+    out = []
+    for i, ch in enumerate(word):
+        if ch == "c":
+            ch = "s" if i + 1 < len(word) and word[i + 1] in "eiy" else "k"
+        if ch in _VOWELS or (ch in "hw" and i > 0):
+            continue
+        out.append(ch)
+    return _collapse("".join(out))

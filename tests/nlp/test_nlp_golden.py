@@ -129,6 +129,66 @@ REPORTED: list[tuple[str, tuple[str, str, str]]] = [
     ("lnie bleow agent 0", ("line", "below", "agent 0")),
 ]
 
+# blind_r2's misses, each category as its general rule: sentences of our own that exercise the
+# rule, and a few of the set's (marked r2)
+BLIND_R2: list[tuple[str, tuple[str, str, str]]] = [
+    # dictation: number homophones where a number must stand, "write"/"rite" where a side must
+    ("line to the left of agent for", ("line", "left_of", "agent 4")),
+    ("square around agent too", ("square", "around", "agent 2")),
+    ("a dye mond below agent ate", ("diamond", "below", "agent 8")),
+    ("a shape with for corners above agent 6", ("square", "above", "agent 6")),
+    ("star write of agent 3", ("star", "right_of", "agent 3")),
+    ("a square on the rite side of bot 4", ("square", "right_of", "agent 4")),
+    ("hexagon rite of agent 8", ("hexagon", "right_of", "agent 8")),
+    ("circle on the right side off agent 9", ("circle", "right_of", "agent 9")),
+    ("hex a gone below agent to", ("hexagon", "below", "agent 2")),  # r2
+    ("circle to the write of agent won", ("circle", "right_of", "agent 1")),  # r2
+    # dictation: neighbours that sound like one shape name
+    ("sir cull around agent 3", ("circle", "around", "agent 3")),
+    ("make a try angle at the top", ("triangle", "at", "top")),
+    ("form a pent a gone left of agent won", ("pentagon", "left_of", "agent 1")),
+    ("hexagon e of agent 3", ("hexagon", "right_of", "agent 3")),  # no split: compass "e"
+    # terse operators: vowels dropped, compass letters before "corner"/"of"
+    ("make a crcl abv agt 5", ("circle", "above", "agent 5")),
+    ("square ctr pls", ("square", "at", "center")),
+    ("line btm left", ("line", "at", "bottom_left")),
+    ("form a sqr", ("square", "at", "center")),
+    ("triangle in the SE corner", ("triangle", "at", "bottom_right")),
+    ("circle s of agent 2", ("circle", "below", "agent 2")),
+    ("need circle top rt corner, thx", ("circle", "at", "top_right")),  # r2
+    # long, polite sentences with reasons: the reason clause neither negates nor states
+    ("since agent 2 is our leader, surround it with a square please",
+     ("square", "around", "agent 2")),
+    ("as robot 3 cannot move, form a line below it", ("line", "below", "agent 3")),
+    ("the robots can see agent 7, make a pentagon to the right of it",
+     ("pentagon", "right_of", "agent 7")),
+    ("is it possible to form a hexagon at the top?", ("hexagon", "at", "top")),
+    ("are you able to make a line left of agent 2?", ("line", "left_of", "agent 2")),
+    ("a plain hexagon pattern please, nothing else", ("hexagon", "at", "center")),
+    ("a shape that has five sides at the top", ("pentagon", "at", "top")),
+    ("Is possible to make the star at down right corner?", ("star", "at", "bottom_right")),  # r2
+    # words by their use: a centre a relation places, adverbs, adjectives, shape words as verbs
+    ("put a hexagon centered 2 m north of agent 6", ("hexagon", "above", "agent 6")),
+    ("a diamond centred on agent 4", ("diamond", "around", "agent 4")),
+    ("robots form something round below agent 3", ("circle", "below", "agent 3")),
+    ("spin around, then form a star at the top", ("star", "at", "top")),
+    ("look around and make a circle", ("circle", "at", "center")),
+    ("circle the robots into a star", ("star", "at", "center")),
+    ("have the drones line themselves up below agent 1", ("line", "below", "agent 1")),
+    ("diamond located on agent 0's eastern side", ("diamond", "right_of", "agent 0")),  # r2
+    # a clause break ends a phrase; the clause that places the formation names its shape
+    ("ok, left of agent 2, a hexagon please", ("hexagon", "left_of", "agent 2")),
+    ("Right, circle at the top", ("circle", "at", "top")),
+    ("forget the square, make a triangle at the top left", ("triangle", "at", "top_left")),
+    ("full circle: a hexagon around agent 2", ("hexagon", "around", "agent 2")),
+    ("back to square one: form a pentagon left of agent 1", ("pentagon", "left_of", "agent 1")),
+    # names of the buildable shapes: the star is a pentagram, a regular quadrilateral a square
+    ("a pentagram at the top", ("star", "at", "top")),
+    ("a regular quadrilateral below agent 2", ("square", "below", "agent 2")),
+    # the swarm's size is not the parser's to know
+    ("make a square around agent 12", ("square", "around", "agent 12")),
+]
+
 REFUSALS: list[tuple[str, str]] = [
     ("", "empty"),
     ("    ", "empty"),
@@ -136,7 +196,7 @@ REFUSALS: list[tuple[str, str]] = [
     ("the cat sat on the mat", "no shape"),
     ("form a dodecahedron", "unknown shape 'dodecahedron'"),
     ("form a rectangle around agent 2", "did you mean 'square'"),
-    ("form a sqr", "did you mean 'square'"),
+    ("form a sq", "did you mean 'square'"),
     ("around agent", "missing agent number"),
     ("form a circle around the robot", "missing agent number"),
     ("form a circle around agent -2", "'-2' is not a whole number"),
@@ -183,12 +243,30 @@ REFUSALS: list[tuple[str, str]] = [
     ("a circle or square", "two different shapes"),
     ("circle or square", "two different shapes"),
     ("form a rectangle", "unknown shape 'rectangle'"),
-    ("hexagon rite of agent 8", "'rite of' names no relation"),
+    ("hexagon ryte of agent 8", "'ryte of' names no relation"),
     ("form a circl est of agent 4", "'est of' names no relation"),  # east or west?
+    # blind_r2: statements about shapes, a shape qualifying something else, homophones
+    # outside their slot, reasons that do not make a command, ties that stay ties
+    ("a square has four equal sides", "statement ('has')"),
+    ("a triangle has three corners", "statement ('has')"),
+    ("i live in a square house near the center of town", "no formation asked for"),
+    ("a star sticker on agent 3", "no formation asked for"),
+    ("please write a circle", "no formation asked for"),
+    ("send agent to the top", "missing agent number"),
+    ("tell agent to form a circle", "missing agent number"),
+    ("is it hard to make a circle?", "question"),
+    ("form a quadrilateral at the top", "unknown shape 'quadrilateral'"),
+    ("don't form a circle because agent 5 is busy", "negates"),
+    ("because agent 5 isn't ready, don't form a circle", "negates"),
+    ("form a circle, or a square at the top", "two different shapes"),
+    ("a circle at the top, a square at the bottom", "two different shapes"),
+    ("a star right above it", "of what"),
+    ("form a line to the left of it", "of' what"),
+    ("form a circle around", "around' what"),
 ]
 
 
-@pytest.mark.parametrize(("text", "expected"), GOLDEN + REPORTED)
+@pytest.mark.parametrize(("text", "expected"), GOLDEN + REPORTED + BLIND_R2)
 def test_golden_command(text: str, expected: tuple[str, str, str]) -> None:
     assert nlp.parse(text) == Command(*expected)
 
@@ -198,6 +276,15 @@ def test_golden_refusal(text: str, message: str) -> None:
     with pytest.raises(nlp.ParseError) as info:
         nlp.parse(text)
     assert message in str(info.value)
+
+
+def test_an_agent_beyond_the_swarm_is_refused_by_the_task_layer() -> None:
+    # the parser cannot know the swarm's size; tasks refuses agent 12 in a swarm of 10
+    from tasks.formation import check_object_agent
+
+    command = nlp.parse("make a square around agent 12")
+    with pytest.raises(ValueError, match="agent 12 does not exist: agents are numbered 0..9"):
+        check_object_agent(command, 10)
 
 
 def test_parse_error_is_a_value_error() -> None:
