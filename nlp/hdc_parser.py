@@ -685,9 +685,16 @@ def _phrasal(words: list[str], position: int) -> bool:
 
 @lru_cache(maxsize=4096)
 def _is_formation_verb(word: str) -> bool:
-    """ "form", "make", "arrange" ... as typed, typos included ("fomr", "mkae")."""
+    """ "form", "make", "arrange" ... as typed, typos included ("fomr", "mkae").
+
+    A four-letter word is a typo of a verb only by two letters swapped: one letter changed,
+    dropped or added there mostly spells another word ("live", "sand", "fell": like, stand,
+    fall).
+    """
     return word in FORMATION_VERBS or (word not in LEXICON and len(word) >= 4 and any(
-        len(verb) >= 4 and one_keystroke(word, verb) for verb in FORMATION_VERBS
+        len(verb) >= 4 and one_keystroke(word, verb) and (
+            len(word) > 4 or sorted(word) == sorted(verb))
+        for verb in FORMATION_VERBS
     ))
 
 
@@ -990,7 +997,8 @@ def _formation_evidence(cues: _Cues, unknown: list[str], words: list[str], claus
     reason ("since agent 2 is our leader, ...").
     """
     shape_words = {word for _, _, word, _ in cues.shapes}
-    verb = any(_is_formation_verb(w) for w in words if w not in shape_words)
+    verb = any(_is_formation_verb(w) for w in words
+               if w not in shape_words and w not in STATEMENT_WORDS)
     if not verb and not any(w in REQUEST_WORDS for w in words):
         statement = next((w for q, w in enumerate(words) if w in STATEMENT_WORDS and not (
             (q > 0 and words[q - 1] in ("that", "which", "who"))

@@ -135,6 +135,8 @@ be in a circle"), but ask for no formation on their own ("please delete the circ
 STATEMENT_WORDS = frozenset({
     "was", "were", "is", "are", "isnt", "arent", "looked", "looks", "seemed", "seems",
     "appeared", "appears", "had", "has", "hasnt",
+    # pasts of formation verbs, which a typo reading would take for the verb ("drew": draw)
+    "drew", "fell", "held", "came", "went", "took", "made", "formed", "built", "stood",
 })
 """Linking, possessive and past-tense verbs: a sentence with one of these and no formation verb
 describes ("the star of the show was agent 6", "a square has four equal sides"); it asks for

@@ -263,6 +263,10 @@ REFUSALS: list[tuple[str, str]] = [
     ("a star right above it", "of what"),
     ("form a line to the left of it", "of' what"),
     ("form a circle around", "around' what"),
+    # a past tense describes; a four-letter word is a typo of a verb only by a swap
+    ("he drew a line in the sand", "statement ('drew')"),
+    ("something round fell off the table", "statement ('fell')"),
+    ("a square meal at the center of the table", "no formation asked for"),
 ]
 
 
