@@ -21,6 +21,10 @@ literal ("left of center" → left_of center).
 A shape word alone is no command: the sentence must also ask for a formation (a verb, a place
 or an agent, or nothing unknown around it), so "erase all the files" and "define pentagon" are
 refused rather than completed (:func:`_formation_evidence`; docs/nlp.md, steps 3 to 6).
+Words a dictation or a terse operator writes for a slot word ("agent for", "write of", "sir
+cull", "ctr") are read only where that slot can stand, and punctuation splits the sentence into
+clauses, so a reason ("because agent 4 can't move, ...") or an aside ("back to square one:")
+is not the command.
 """
 
 from __future__ import annotations

@@ -25,8 +25,11 @@ _EVERYDAY = (
     "forward", "backward", "faster", "slower", "battery", "charge", "report", "status",
     "camera", "photo", "picture", "restart", "shutdown", "update", "install", "password",
     "login", "account", "window", "door", "kitchen", "coffee", "tea", "hello", "why", "crash",
+    # a dictation's homophones and terse abbreviations: slot words only where a slot is
+    "won", "ate", "too", "fore", "rite", "wright", "ctr", "rt", "agt", "btm", "nw", "se", "e",
 )
-"""Everyday words of other tasks (files, devices, talk): none is a formation word."""
+"""Everyday words of other tasks (files, devices, talk, dictation, chat): none is a formation
+word."""
 
 _NON_FORMATION = sorted(
     {w for w, e in LEXICON.items() if e.kind not in _FORMATION_KINDS} | set(_EVERYDAY)
