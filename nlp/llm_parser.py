@@ -15,6 +15,14 @@ load and cut back to it after each command: a command costs a forward pass over 
 tokens, one over the few tokens of each slot's JSON, and one single-token pass for each
 branching step inside a value ("top" → "_" → "left") or digit of an agent number.
 
+The 135M default model cannot learn the task from 15 examples, so it ships with a LoRA adapter
+(``nlp/data/llm_adapter/``, trained by ``python -m nlp.llm_adapter`` on commands generated from
+the schema), merged into its weights at load. An adapted model needs no examples: it reads
+``Command: <text>`` and answers ``Answer: circle; around; agent 6`` (the compact format it was
+trained on), decoded with the same trie, then built into the same JSON and validated the same
+way. A model the adapter was not trained for (the paper's 8B LLaMA from a local folder) gets the
+few-shot JSON prompt as before.
+
 Models load from disk only (``local_files_only``; ``HF_HUB_OFFLINE`` is set): a Hugging Face
 folder, or a GGUF file. A GGUF file is read with transformers' own GGUF reader
 (``load_gguf_checkpoint``) into a model built from its config, because
@@ -48,6 +56,12 @@ NONE = "none"
 
 CONTENT_FREE = "N/A"
 """The content-free command whose answers calibrate the preposition and object slots."""
+
+AUTO = "auto"
+"""Adapter choice: the shipped adapter if it was trained for the loaded model, else none."""
+
+ADAPTER_ENV_VAR = "NLSWARM_LLM_ADAPTER"
+"""Environment variable with an adapter path for ``AUTO``; "none" loads the bare model."""
 
 MAX_TEXT_LENGTH = 500
 """Longer text is refused before it reaches the model (it bounds the time of one call)."""
@@ -162,6 +176,33 @@ def load_causal_lm(path: Path):
     return tokenizer, model.eval()
 
 
+def normalise(text: str) -> str:
+    """Lower case, single spaces: the adapter's training text had every case and spacing, but
+    case carries nothing in the schema and upper-case words split into many odd tokens."""
+    return " ".join(text.lower().split())
+
+
+def _resolve_adapter(adapter, model) -> Path | None:
+    """The adapter to merge into ``model``: a path, None, or ``AUTO`` (see :data:`AUTO`).
+
+    Raises:
+        FileNotFoundError: an adapter path that does not exist.
+    """
+    from nlp.llm_adapter import DEFAULT_ADAPTER, matches
+
+    if adapter == AUTO:
+        adapter = os.environ.get(ADAPTER_ENV_VAR) or AUTO
+        if adapter == AUTO:
+            ok = DEFAULT_ADAPTER.is_file() and matches(DEFAULT_ADAPTER, model)
+            return DEFAULT_ADAPTER if ok else None
+    if adapter is None or str(adapter).lower() == "none":
+        return None
+    path = Path(adapter)
+    if not path.is_file():
+        raise FileNotFoundError(f"LLM adapter {str(path)!r} does not exist")
+    return path
+
+
 def _answer(shape: str, preposition: str, obj: str) -> str:
     return json.dumps({"shape": shape, "preposition": preposition, "object": obj})
 
@@ -174,12 +215,25 @@ class LLMParser:
             SmolLM2 default.
     """
 
-    def __init__(self, model: str | os.PathLike | None = None) -> None:
+    def __init__(self, model: str | os.PathLike | None = None,
+                 adapter: str | os.PathLike | None = AUTO, compact: bool | None = None) -> None:
         import torch
 
         self._torch = torch
         self.path = resolve_model_path(model)
         self.tokenizer, self.model = load_causal_lm(self.path)
+        self.adapter = _resolve_adapter(adapter, self.model)
+        if self.adapter is not None:
+            from nlp.llm_adapter import merge
+
+            merge(self.model, self.adapter)
+        # an adapted model answers in the compact format it was trained on, with no examples
+        self.compact = self.adapter is not None if compact is None else compact
+        if self.compact:
+            self._leads, self._ends, self._value_prefix = ("", "", ""), (";", ";", "\n"), " "
+        else:
+            self._leads = ('{"shape": "', ' "preposition": "', ' "object": "')
+            self._ends, self._value_prefix = ('",', '",', '"}'), ""
         messages = [{"role": "system", "content": _SYSTEM}]
         for text, (shape, preposition, obj) in _EXAMPLES:
             messages.append({"role": "user", "content": text})
@@ -202,12 +256,18 @@ class LLMParser:
         self._prefix_len = len(ids)
         self._prefix_text = prefix
         self._digits = [self._single_token(str(d)) for d in range(10)]
-        self._object_end = self._ids('"}')
+        self._object_end = self._ids(self._ends[2])
 
     # -- text and tokens ---------------------------------------------------------------------
 
     def _conversation_text(self, text: str | None) -> str:
-        """The few-shot conversation, and the user's turn plus the answer's start if given."""
+        """The few-shot conversation, and the user's turn plus the answer's start if given.
+
+        In the compact format (an adapted model) there are no examples: ``Command: <text>``
+        and ``Answer:``; the text is lower-cased and its spaces collapsed, as in training.
+        """
+        if self.compact:
+            return "Command:" if text is None else f"Command: {normalise(text)}\nAnswer:"
         if self._chat:
             messages = list(self._messages)
             if text is not None:
@@ -230,6 +290,11 @@ class LLMParser:
         if len(ids) != 1:
             raise ValueError(f"the tokenizer splits {text!r} into {len(ids)} tokens")
         return ids[0]
+
+    def _value_tokens(self, answer_so_far: str, value: str, end: str) -> list[int]:
+        """The tokens of one slot value (and its ``end``) as the decoder feeds them."""
+        value = self._value_prefix + value
+        return self._continuation(answer_so_far, value if value.endswith(" ") else value + end)
 
     def _continuation(self, answer_so_far: str, value: str) -> list[int]:
         """Tokens of ``value`` as they appear after ``answer_so_far`` in one tokenization."""
@@ -297,9 +362,7 @@ class LLMParser:
         torch = self._torch
         if calibrate:
             next_logp = next_logp - self._prior(answer_so_far)
-        sequences = [
-            self._continuation(answer_so_far, v if v.endswith(" ") else v + end) for v in values
-        ]
+        sequences = [self._value_tokens(answer_so_far, v, end) for v in values]
         alive = list(range(len(values)))
         fed: list[int] = []
         while len(alive) > 1:
@@ -341,19 +404,21 @@ class LLMParser:
         full = self._conversation_text(text)
         if not full.startswith(self._prefix_text):
             raise ParseError("the chat template does not extend the few-shot prompt")
-        answer = '{"shape": "'
+        leads, ends, pre = self._leads, self._ends, self._value_prefix
+        answer = leads[0]
         logp = self._feed(self._ids(full[len(self._prefix_text):]) + self._ids(answer))
-        shape, pending = self._decode(logp, answer, [*SHAPES, NONE], '",')
+        shape, pending = self._decode(logp, answer, [*SHAPES, NONE], ends[0])
         if shape == NONE:
             raise ParseError(f"the language model found no formation command in {text!r}")
-        answer += f'{shape}",'
-        logp = self._feed(pending + self._continuation(answer, ' "preposition": "'))
-        answer += ' "preposition": "'
-        preposition, pending = self._decode(logp, answer, list(PREPOSITIONS), '",')
-        answer += f'{preposition}",'
-        logp = self._feed(pending + self._continuation(answer, ' "object": "'))
-        answer += ' "object": "'
-        obj, pending = self._decode(logp, answer, [*PLACES, "agent "], '"}', calibrate=True)
+        answer += pre + shape + ends[0]
+        logp = self._feed(pending + self._continuation(answer, leads[1]))
+        answer += leads[1]
+        preposition, pending = self._decode(logp, answer, list(PREPOSITIONS), ends[1])
+        answer += pre + preposition + ends[1]
+        logp = self._feed(pending + self._continuation(answer, leads[2]))
+        answer += leads[2]
+        obj, pending = self._decode(logp, answer, [*PLACES, "agent "], ends[2],
+                                    calibrate=not self.compact)
         if obj == "agent ":
             obj = "agent " + self._agent_number(self._feed(pending))
         command_json = _answer(shape, preposition, obj)
@@ -362,30 +427,61 @@ class LLMParser:
         except ValueError as error:
             raise ParseError(f"the language model's answer is no valid command: {error}") from None
 
+    def teacher_ids(self, text: str, command: Command | None) -> tuple[list[int], list[int]]:
+        """The tokens :meth:`parse` feeds for ``text`` and, if it answered ``command`` (None: a
+        refusal), the answer's tokens — the training pairs of the adapter (nlp/llm_adapter.py),
+        tokenized exactly as parsing will see them.
+        """
+        full = self._conversation_text(text)
+        prompt = self._ids(full[len(self._prefix_text):])
+        leads, ends, pre = self._leads, self._ends, self._value_prefix
+        answer = leads[0]
+        ids = self._ids(answer)
+        if command is None:
+            return prompt, ids + self._value_tokens(answer, NONE, ends[0])
+        for slot, value in enumerate(command.values()):
+            if slot:
+                ids += self._continuation(answer, leads[slot])
+                answer += leads[slot]
+            if slot == 2 and command.agent is not None:
+                ids += self._value_tokens(answer, "agent ", ends[2])
+                ids += [self._digits[int(d)] for d in str(command.agent)] + self._object_end[:1]
+            else:
+                ids += self._value_tokens(answer, value, ends[slot])
+            answer += pre + value + ends[slot]
+        return prompt, ids
+
     def _agent_number(self, logp) -> str:
         """Digits of the agent number, each the most likely digit; stops at the closing quote."""
         torch = self._torch
         digits = ""
         end = self._object_end[0]
         max_digits = len(str(MAX_AGENT_NUMBER))
-        while len(digits) < max_digits:
+        while len(digits) <= max_digits:  # one digit more than allowed is a refusal
             allowed = self._digits + ([end] if digits else [])
             choice = allowed[int(torch.argmax(logp[torch.tensor(allowed)]))]
             if choice == end:
                 break
             digits += str(self._digits.index(choice))
             logp = self._feed([choice])
+        if int(digits) > MAX_AGENT_NUMBER:
+            raise ParseError(f"agent number {digits}... is larger than {MAX_AGENT_NUMBER}")
         return str(int(digits))
 
 
 @cache
-def _parser_for(path: str) -> LLMParser:
-    return LLMParser(path)
+def _parser_for(path: str, adapter: str) -> LLMParser:
+    return LLMParser(path, adapter=adapter)
 
 
-def get_parser(model: str | os.PathLike | None = None) -> LLMParser:
-    """The LLM parser for ``model`` (see :func:`resolve_model_path`), loaded once and cached."""
-    return _parser_for(str(resolve_model_path(model)))
+def get_parser(model: str | os.PathLike | None = None,
+               adapter: str | os.PathLike | None = AUTO) -> LLMParser:
+    """The LLM parser for ``model`` (see :func:`resolve_model_path`) and ``adapter`` (a path,
+    None, or ``AUTO``: ``NLSWARM_LLM_ADAPTER``, else the shipped adapter if it fits), loaded
+    once and cached."""
+    if adapter == AUTO:
+        adapter = os.environ.get(ADAPTER_ENV_VAR) or AUTO
+    return _parser_for(str(resolve_model_path(model)), str(adapter))
 
 
 def parse_llm(text: str, model: str | os.PathLike | None = None) -> Command:

@@ -1,0 +1,459 @@
+"""Training commands for the LLM backend's adapter, generated from the command schema.
+
+The adapter must learn the schema, not the project's labelled sets, so its examples are drawn
+here from the vocabulary of ``tasks/command.py``: for each slot value a few ways people say it
+(synonyms, phrases, number words and ordinals), sentence templates that put them in different
+orders, politeness, case and punctuation, keyboard typos, and the kinds of text the schema has
+no command for (chatter, unknown shapes, an agent without its number, malformed numbers, two
+shapes or objects, diagonals, "behind", negations, questions, a relation with no object).
+The decisions where the schema is silent follow docs/nlp.md ("Decisions where the schema is
+silent"). Nothing here is read from ``nlp/data``; the training command only passes the reported
+sets' texts as ``exclude``, so that no template output that happens to equal one is trained on.
+A seed makes a set reproducible.
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Iterable
+
+from nlp.command_vectors import MAX_AGENT_NUMBER
+from tasks.command import PLACES, PREPOSITIONS, SHAPES, Command
+
+SHAPE_WORDS: dict[str, tuple[str, ...]] = {
+    "circle": ("circle", "ring", "round formation", "circular formation", "circle formation",
+               "loop", "round shape"),
+    "square": ("square", "box", "box formation", "square formation", "four-sided square"),
+    "triangle": ("triangle", "triangular formation", "three-sided shape", "triangle shape",
+                 "shape with three sides", "polygon with three corners", "wedge"),
+    "line": ("line", "row", "column", "single file", "straight line", "line formation", "queue"),
+    "pentagon": ("pentagon", "five-sided shape", "5-sided polygon", "shape with five sides",
+                 "polygon with 5 corners", "pentagonal formation"),
+    "hexagon": ("hexagon", "hex", "six-sided shape", "6-sided figure", "shape with six sides",
+                "hexagonal formation", "polygon with six vertices"),
+    "diamond": ("diamond", "rhombus", "lozenge", "diamond shape", "diamond formation"),
+    "star": ("star", "five-pointed star", "star shape", "star pattern", "star formation"),
+}
+"""Ways of naming each shape of ``tasks.command.SHAPES``."""
+
+UNKNOWN_SHAPES: tuple[str, ...] = (
+    "octagon", "heptagon", "rectangle", "oval", "ellipse", "dodecahedron", "cube", "sphere",
+    "spiral", "cross", "arrow", "heart outline", "crescent", "trapezoid", "parallelogram", "zigzag",
+    "kite", "nonagon", "decagon", "pyramid", "cone", "helix", "figure eight", "wave", "grid",
+    "crown", "moon", "letter x", "spiral galaxy", "u shape", "v shape", "octagram",
+)
+"""Shapes the task controller cannot build: a command naming one is refused."""
+
+AGENT_NOUNS: tuple[str, ...] = (
+    "agent", "robot", "bot", "drone", "unit", "vehicle", "rover", "member", "machine",
+    "agent", "robot", "agent",
+)
+
+_ONES = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
+         "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen",
+         "eighteen", "nineteen")
+_TENS = ("", "", "twenty", "thirty", "forty", "fifty", "sixty", "seventy", "eighty", "ninety")
+_ORD_ONES = {"one": "first", "two": "second", "three": "third", "five": "fifth",
+             "eight": "eighth", "nine": "ninth", "twelve": "twelfth"}
+
+
+def number_words(k: int, rng: random.Random | None = None) -> str:
+    """English words for 0..999 ("one hundred and five")."""
+    rng = rng or random.Random(k)
+    if k < 20:
+        return _ONES[k]
+    if k < 100:
+        tens, ones = divmod(k, 10)
+        return _TENS[tens] + ((" " if rng.random() < 0.6 else "-") + _ONES[ones] if ones else "")
+    hundreds, rest = divmod(k, 100)
+    head = _ONES[hundreds] + " hundred"
+    if not rest:
+        return head
+    return head + (" and " if rng.random() < 0.6 else " ") + number_words(rest, rng)
+
+
+def ordinal_words(k: int, rng: random.Random | None = None) -> str:
+    """English ordinal words for 1..999 ("twenty-first")."""
+    words = number_words(k, rng)
+    last = words.replace("-", " ").split()[-1]
+    if last in _ORD_ONES:
+        new = _ORD_ONES[last]
+    elif last.endswith("y"):
+        new = last[:-1] + "ieth"
+    else:
+        new = last + "th"
+    return words[: len(words) - len(last)] + new
+
+
+def ordinal_digits(k: int) -> str:
+    """"1st", "22nd", "13th"."""
+    if k % 100 in (11, 12, 13):
+        return f"{k}th"
+    return f"{k}" + {1: "st", 2: "nd", 3: "rd"}.get(k % 10, "th")
+
+
+def _agent_number(rng: random.Random) -> int:
+    roll = rng.random()
+    if roll < 0.6:
+        return rng.randint(0, 12)
+    if roll < 0.85:
+        return rng.randint(13, 99)
+    return rng.randint(100, MAX_AGENT_NUMBER)
+
+
+def agent_phrase(rng: random.Random, k: int) -> str:
+    """One way of referring to agent K."""
+    noun = rng.choice(AGENT_NOUNS)
+    the = rng.choice(("the ", "the ", ""))
+    forms = [
+        f"{noun} {k}", f"{noun} {k}", f"{noun} {k}", f"{noun} #{k}", f"{noun} number {k}",
+        f"{noun} no. {k}", f"{noun}{k}", f"{noun} {number_words(k, rng)}",
+        f"{noun} number {number_words(k, rng)}", f"{noun}-{k}",
+    ]
+    if k >= 1:
+        forms += [f"the {ordinal_words(k, rng)} {noun}", f"the {ordinal_digits(k)} {noun}",
+                  f"{the}{noun} {k}"]
+    return rng.choice(forms)
+
+
+PLACE_PHRASES: dict[str, tuple[str, ...]] = {
+    "center": ("the center", "the centre", "the middle", "the middle of the arena", "center",
+               "the center of the map", "the origin", "the middle of the field", "centre",
+               "the central point", "mid arena"),
+    "top_left": ("the top left", "the top left corner", "the upper left", "the upper-left corner",
+                 "the north-west", "the northwest corner", "top-left", "the top left of the arena",
+                 "the upper left-hand corner"),
+    "top_right": ("the top right", "the top right corner", "the upper right", "the north-east",
+                  "the northeast corner", "top-right", "the upper right-hand corner",
+                  "the top right of the map"),
+    "bottom_left": ("the bottom left", "the bottom left corner", "the lower left",
+                    "the south-west", "the southwest corner", "bottom-left",
+                    "the lower left-hand corner"),
+    "bottom_right": ("the bottom right", "the bottom right corner", "the lower right",
+                     "the south-east", "the southeast corner", "bottom-right",
+                     "the lower right-hand corner"),
+    "top": ("the top", "the top edge", "the upper side", "the north", "the top of the arena",
+            "the upper half", "the north side", "the top side of the map"),
+    "bottom": ("the bottom", "the bottom edge", "the lower side", "the south", "the lower half",
+               "the bottom of the field", "the south side"),
+    "left": ("the left", "the left side", "the left edge", "the west", "the left-hand side",
+             "the west side of the arena", "the left half"),
+    "right": ("the right", "the right side", "the right edge", "the east", "the right-hand side",
+              "the east side of the map", "the right half"),
+}
+"""Ways of naming each place of ``tasks.command.PLACES``, as the object of "at"."""
+
+_AT_WORDS = ("at", "in", "on", "at", "in", "over at", "toward", "near")
+
+RELATION_WORDS: dict[str, tuple[str, ...]] = {
+    "around": ("around", "round", "surrounding", "encircling", "circling", "centered on",
+               "centred on", "about"),
+    "left_of": ("left of", "to the left of", "west of", "on the left of", "left side of",
+                "to the west of", "on the left-hand side of"),
+    "right_of": ("right of", "to the right of", "east of", "on the right of", "right side of",
+                 "to the east of", "on the right-hand side of"),
+    "above": ("above", "north of", "over", "on top of", "up from", "to the north of",
+              "just above", "higher than"),
+    "below": ("below", "under", "beneath", "underneath", "south of", "down from",
+              "to the south of", "just below", "lower than"),
+}
+"""Ways of saying each preposition but "at" before an object."""
+
+_VERBS = ("form", "make", "create", "build", "arrange yourselves in", "arrange the swarm in",
+          "get into", "assemble into", "move into", "set up", "organize into", "spread out in",
+          "put together", "go into", "position yourselves in", "form up in", "please form",
+          "everyone make", "robots, form", "swarm, make", "all robots form", "I want",
+          "can you make", "could you form", "let's make", "draw", "shape up into")
+_ARTICLES = ("a ", "a ", "an ", "the ", "")
+_OPENERS = ("", "", "", "", "please ", "hey, ", "ok ", "now ", "swarm: ", "team, ", "alright, ",
+            "could you ", "I'd like you to ", "go ahead and ", "quickly ")
+_CLOSERS = ("", "", "", "", " please", " now", " thanks", " asap", " right away", ", thx",
+            " immediately", " if you can")
+_CHATTER = (
+    "hello there", "hi", "how are you doing today", "what's the time", "tell me a story",
+    "play a song", "open the door", "go home", "turn left", "turn right", "drive forward",
+    "go backwards", "please stop", "halt", "wait", "thank you", 
+    "what's the weather like", "good evening", "I like turtles", "the cat sat on the mat", "lorem ipsum dolor",
+    "delete the folder", "rename the document", "back up the disk", "delete everything",
+    "power off", "restart the computer", "run the tests", "print the logs", "save the map",
+    "who made you", "what are you able to do", "help me please", "charge your batteries", "return to base",
+    "follow me", "move to the top left", "drive to the corner", "move up", "go down",
+    "fly to agent 3", "follow robot 6", "agent 7", "robot 4", "bottom right", "center",
+    "surround", "circulate", "squash the bug", "ring the bell", "box the package", "line dance",
+    "the starting line", "I am a star", "square the numbers", "circle back later",
+    "make coffee", "order some food", "write an email",
+    "dance", "sing a song", "explore the room", "scan the area", "look around",
+    "wander around", "spin in place", "turn back", "come here", "go away", "land",
+    "take off", "recharge", "sleep", "what is a circle?", "count the robots",
+    "why is the sky blue", "where is robot 5 right now?", "which robot is closest",
+    "what shapes can you make", "is agent 2 moving", "nice work", "good job",
+    "asdf", "qwerty", "xyzzy", "hjkl uiop", "blah blah", "test", "ok", "yes", "no",
+)
+"""Text with no formation command in it (chatter, other robot orders, questions, noise)."""
+
+_NEGATIONS = ("don't", "do not", "never", "stop trying to", "no need to", "please don't",
+              "you shouldn't", "cancel the order to", "don't ever")
+_WH = ("what is", "why would you", "how do you", "where should we", "who can", "when will you",
+       "which robot will", "what happens if you", "how long does it take to")
+_DIAGONALS = ("northwest of", "north-west of", "northeast of", "north-east of", "southwest of",
+              "south-west of", "southeast of", "south-east of", "diagonally above",
+              "up and to the left of")
+_HEADING = ("behind", "in front of", "ahead of", "at the back of", "facing", "in the wake of")
+_CORNERLESS = ("the top corner", "the corner", "a corner", "the bottom corner", "some corner",
+               "one of the corners", "the left corner", "the side")
+_NO_NUMBER = ("the robot", "the agent", "a robot", "the last robot", "the next drone",
+              "the other bot", "some unit", "the leader", "my robot", "the closest robot",
+              "the robots", "that drone", "robot number", "the previous agent", "the biggest bot")
+
+_KEYBOARD = "qwertyuiop asdfghjkl zxcvbnm"
+
+
+def _neighbours(ch: str) -> str:
+    rows = _KEYBOARD.split()
+    for row in rows:
+        i = row.find(ch)
+        if i >= 0:
+            return row[max(i - 1, 0): i] + row[i + 1: i + 2]
+    return ""
+
+
+def typo(rng: random.Random, word: str) -> str:
+    """One keyboard typo in a word of three letters or more (digits are left alone)."""
+    if len(word) < 3 or not word.isalpha():
+        return word
+    i = rng.randrange(1, len(word)) if len(word) > 3 else rng.randrange(len(word))
+    kind = rng.random()
+    if kind < 0.3 and i < len(word) - 1:  # transposition
+        return word[:i] + word[i + 1] + word[i] + word[i + 2:]
+    if kind < 0.5:  # deletion
+        return word[:i] + word[i + 1:]
+    if kind < 0.65:  # doubling
+        return word[:i] + word[i] + word[i:]
+    near = _neighbours(word[i].lower())
+    if kind < 0.85 and near:  # a neighbouring key instead
+        return word[:i] + rng.choice(near) + word[i + 1:]
+    if near:  # a neighbouring key inserted
+        return word[:i] + rng.choice(near) + word[i:]
+    return word
+
+
+def add_typos(rng: random.Random, text: str, rate: float) -> str:
+    words = text.split(" ")
+    return " ".join(typo(rng, w) if rng.random() < rate else w for w in words)
+
+
+def _surface(rng: random.Random, text: str) -> str:
+    """Case, punctuation and typo noise on a clean sentence."""
+    roll = rng.random()
+    if roll < 0.25:
+        text = add_typos(rng, text, rng.choice((0.1, 0.2, 0.3)))
+    roll = rng.random()
+    if roll < 0.08:
+        text = text.upper()
+    elif roll < 0.2:
+        text = text[:1].upper() + text[1:]
+    elif roll < 0.24:
+        text = text.title()
+    roll = rng.random()
+    if roll < 0.25:
+        text += rng.choice(("!", ".", "!!", "!!!", "?", "...", " :)", ";"))
+    return text
+
+
+def _shape_np(rng: random.Random, shape: str) -> str:
+    word = rng.choice(SHAPE_WORDS[shape])
+    article = rng.choice(_ARTICLES)
+    if article == "a " and word[0] in "aeiou":
+        article = "an "
+    if article == "an " and word[0] not in "aeiou":
+        article = "a "
+    adjective = rng.choice(("", "", "", "", "nice ", "big ", "small ", "tight ", "perfect ",
+                            "regular ", "wide "))
+    return f"{article}{adjective}{word}" if article else f"{adjective}{word}"
+
+
+def _command_text(rng: random.Random, command: Command, agent: str | None) -> str:
+    """A sentence that says ``command``; ``agent`` is its phrase for an agent object."""
+    shape, prep, obj = command.shape, command.preposition, command.object
+    np_ = _shape_np(rng, shape)
+    verb = rng.choice(_VERBS)
+    if agent is None:
+        place = rng.choice(PLACE_PHRASES[obj])
+        if prep == "at":
+            if obj == "center" and rng.random() < 0.3:
+                target = rng.choice(("", "", " in the middle", " at the center", " centrally"))
+            else:
+                target = f" {rng.choice(_AT_WORDS)} {place}"
+            if place.startswith("the ") and rng.random() < 0.15:
+                target = target.replace(" the ", " ", 1)
+        else:  # "left of the arena" is the place itself; a relation takes a plain place
+            place = rng.choice([p for p in PLACE_PHRASES[obj] if " of the " not in p])
+            target = f" {rng.choice(RELATION_WORDS[prep])} {place}"
+    elif prep == "around" and rng.random() < 0.35:
+        templates = (
+            f"put {agent} in the middle of {np_}", f"surround {agent} with {np_}",
+            f"{agent} should be surrounded by {np_}", f"{np_} with {agent} in the centre",
+            f"{np_} with {agent} in the middle", f"encircle {agent} with {np_}",
+            f"{np_} centered on {agent}", f"{verb} {np_}, {agent} in the middle",
+            f"{np_} around {agent}", f"{agent} in the center of {np_}",
+            f"{verb} {np_} at {agent}", f"{verb} {np_} with {agent} at its center",
+        )
+        text = rng.choice(templates)
+        return rng.choice(_OPENERS) + text + rng.choice(_CLOSERS)
+    else:
+        target = f" {rng.choice(RELATION_WORDS[prep])} {agent}"
+    roll = rng.random()
+    if roll < 0.55:
+        text = f"{verb} {np_}{target}"
+    elif roll < 0.8:
+        text = f"{np_}{target}"
+    elif target:
+        text = f"{target.strip()}, {verb} {np_}" if rng.random() < 0.5 else f"{target.strip()} {np_}"
+    else:
+        text = f"{verb} {np_}"
+    return rng.choice(_OPENERS) + text + rng.choice(_CLOSERS)
+
+
+def _special_command(rng: random.Random) -> tuple[str, Command]:
+    """Verbs that imply a shape: "surround agent 4", "line up ...", "gather around ..."."""
+    k = _agent_number(rng)
+    agent = agent_phrase(rng, k)
+    roll = rng.random()
+    if roll < 0.35:
+        verb = rng.choice(("surround", "encircle", "circle", "gather around", "gather round",
+                           "orbit", "ring", "circle around", "everyone surround", "guard"))
+        return f"{verb} {agent}", Command("circle", "around", f"agent {k}")
+    if roll < 0.7:
+        prep = rng.choice(PREPOSITIONS)
+        if prep == "at":
+            obj = rng.choice(PLACES)
+            place = rng.choice(PLACE_PHRASES[obj])
+            tail = "" if obj == "center" and rng.random() < 0.3 else f" {rng.choice(_AT_WORDS)} {place}"
+            verb = rng.choice(("line up", "get in line", "form a line", "queue up", "fall in line"))
+            return f"{verb}{tail}", Command("line", "at", obj)
+        verb = rng.choice(("line up", "get in line", "queue up", "everyone line up"))
+        if rng.random() < 0.5:
+            return f"{verb} {rng.choice(RELATION_WORDS[prep])} {agent}", Command(
+                "line", prep, f"agent {k}")
+        obj = rng.choice(PLACES)
+        return f"{verb} {rng.choice(RELATION_WORDS[prep])} {rng.choice(PLACE_PHRASES[obj])}", \
+            Command("line", prep, obj)
+    shape = rng.choice(SHAPES)
+    verb = rng.choice(("line up in", "get in line as", "line up to make"))
+    if rng.random() < 0.5:
+        return f"{verb} {_shape_np(rng, shape)} around {agent}", Command(shape, "around",
+                                                                       f"agent {k}")
+    return f"{verb} {_shape_np(rng, shape)}", Command(shape, "at", "center")
+
+
+def random_command(rng: random.Random) -> tuple[str, Command]:
+    """One generated command and its text."""
+    if rng.random() < 0.1:
+        text, command = _special_command(rng)
+        return _surface(rng, text), command
+    shape = rng.choice(SHAPES)
+    if rng.random() < 0.5:
+        k = _agent_number(rng)
+        prep = rng.choice(("around", "around", "left_of", "right_of", "above", "below"))
+        command = Command(shape, prep, f"agent {k}")
+        text = _command_text(rng, command, agent_phrase(rng, k))
+    else:
+        obj = rng.choice(PLACES)
+        prep = "at" if rng.random() < 0.8 else rng.choice(
+            ("around", "left_of", "right_of", "above", "below"))
+        command = Command(shape, prep, obj)
+        text = _command_text(rng, command, None)
+    return _surface(rng, text), command
+
+
+def _bad_number(rng: random.Random) -> str:
+    k = rng.randint(1, 99)
+    return rng.choice((
+        f"-{k}", f"{k}.5", f"{k}.{rng.randint(1, 9)}", f"1e{rng.randint(3, 12)}",
+        f"{rng.randint(MAX_AGENT_NUMBER + 1, 99999)}", "one million", "twelve thousand",
+        f"{k}/{k + 1}", "three and a half", "minus two", "a billion", f"{k},5",
+        f"{rng.randint(1, 9)} thousand", "infinity", "pi", "-1",
+    ))
+
+
+def random_refusal(rng: random.Random) -> str:
+    """One generated text that is not a formation command."""
+    k = _agent_number(rng)
+    agent = agent_phrase(rng, k)
+    shape = rng.choice(SHAPES)
+    np_ = _shape_np(rng, shape)
+    verb = rng.choice(_VERBS[:12])
+    place = rng.choice(PLACE_PHRASES[rng.choice(PLACES)])
+    roll = rng.random()
+    if roll < 0.22:
+        text = rng.choice(_CHATTER)
+    elif roll < 0.34:
+        bad = rng.choice(UNKNOWN_SHAPES)
+        article = "an" if bad[0] in "aeiou" else "a"
+        text = rng.choice((f"{verb} {article} {bad}", f"{verb} {article} {bad} around {agent}",
+                           f"{article} {bad} at {place}", f"{bad} formation {rng.choice(RELATION_WORDS['left_of'])} {agent}",
+                           f"{verb} {article} {bad} shape"))
+    elif roll < 0.44:
+        text = rng.choice((f"{verb} {np_} around {rng.choice(_NO_NUMBER)}",
+                           f"{np_} {rng.choice(RELATION_WORDS[rng.choice(PREPOSITIONS[2:])])} {rng.choice(_NO_NUMBER)}",
+                           f"surround {rng.choice(_NO_NUMBER)}"))
+    elif roll < 0.54:
+        noun = rng.choice(AGENT_NOUNS)
+        text = rng.choice((f"{verb} {np_} around {noun} {_bad_number(rng)}",
+                           f"{np_} {rng.choice(RELATION_WORDS['above'])} {noun} {_bad_number(rng)}"))
+    elif roll < 0.61:
+        other = rng.choice([s for s in SHAPES if s != shape])
+        text = rng.choice((f"{verb} {np_} or {_shape_np(rng, other)}",
+                           f"{verb} {np_} and {_shape_np(rng, other)}",
+                           f"{shape} {other} {rng.choice([s for s in SHAPES if s not in (shape, other)])}",
+                           f"{np_} or {_shape_np(rng, other)} around {agent}"))
+    elif roll < 0.68:
+        k2 = _agent_number(rng)
+        text = rng.choice((f"{verb} {np_} around {agent} and {agent_phrase(rng, k2)}",
+                           f"{verb} {np_} between {agent} and {agent_phrase(rng, k2)}",
+                           f"{np_} between {place} and {agent}",
+                           f"{verb} {np_} around {agent} or {agent_phrase(rng, k2)}"))
+    elif roll < 0.74:
+        text = f"{verb} {np_} {rng.choice(_DIAGONALS)} {agent}"
+    elif roll < 0.79:
+        text = f"{verb} {np_} {rng.choice(_HEADING)} {agent}"
+    elif roll < 0.86:
+        text = f"{rng.choice(_NEGATIONS)} {verb} {np_} {rng.choice(RELATION_WORDS['around'][:2])} {agent}"
+        if rng.random() < 0.4:
+            text = f"{rng.choice(_NEGATIONS)} {rng.choice(('form', 'make', 'build'))} {np_}"
+    elif roll < 0.91:
+        text = f"{rng.choice(_WH)} {rng.choice(('form', 'make', 'build'))} {np_}" + rng.choice(
+            ("?", "", f" around {agent}?", f" at {place}?"))
+    elif roll < 0.95:
+        relation = rng.choice(("above", "below", "left of", "right of", "to the left of",
+                               "north of", "under", "next to", "near"))
+        text = f"{verb} {np_} {relation}"
+    elif roll < 0.98:
+        text = f"{verb} {np_} in {rng.choice(_CORNERLESS)}"
+    else:
+        text = " ".join("".join(rng.choice("abcdefghijklmnopqrstuvwxyz")
+                                for _ in range(rng.randint(2, 8))) for _ in range(rng.randint(1, 4)))
+    return _surface(rng, text)
+
+
+def generate(n: int, seed: int = 0, refusal_share: float = 0.25,
+             exclude: Iterable[str] = ()) -> list[tuple[str, Command | None]]:
+    """``n`` distinct (text, Command or None) pairs; None means the text must be refused.
+
+    ``exclude``: texts never to yield (compared lower-cased), e.g. those of the reported sets,
+    which a template can happen to write word for word ("form a line").
+    """
+    rng = random.Random(seed)
+    seen: set[str] = {text.lower() for text in exclude}
+    out: list[tuple[str, Command | None]] = []
+    while len(out) < n:
+        if rng.random() < refusal_share:
+            text, command = random_refusal(rng), None
+        else:
+            text, command = random_command(rng)
+        key = text.lower()
+        if key in seen or not text.strip():
+            continue
+        seen.add(key)
+        out.append((text, command))
+    return out
