@@ -23,7 +23,7 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from PIL import ImageDraw, ImageFont
+from PIL import Image, ImageDraw, ImageFont
 
 Color = tuple[int, int, int]
 
@@ -225,11 +225,29 @@ def draw_text(
 ) -> None:
     """Write ``text`` at pixel ``xy`` in DejaVu Sans, ``size`` px, outlined so that it reads on
     any background (``anchor`` as Pillow's: "mm" centred, "md" centred above, "lm" left...)."""
-    stroke = max(1, size // 7) if outline is not None else 0
-    draw.text(
-        xy, text, fill=color, font=font(size, bold), anchor=anchor,
-        stroke_width=stroke, stroke_fill=outline,
-    )  # fmt: skip
+    if outline is None:
+        draw.text(xy, text, fill=color, font=font(size, bold), anchor=anchor)
+        return
+    outer, inner, (left, top) = _outlined_masks(text, size, anchor, bold)
+    at = (round(xy[0]) + left, round(xy[1]) + top)
+    draw.bitmap(at, outer, fill=outline)
+    draw.bitmap(at, inner, fill=color)
+
+
+@functools.lru_cache(maxsize=256)
+def _outlined_masks(text: str, size: int, anchor: str, bold: bool) -> tuple[Image.Image, Image.Image, tuple[int, int]]:
+    """The outline and the fill of an outlined text as two masks, and their offset from the
+    anchor point. Rasterising a stroked glyph is most of a frame's drawing time (about 1.6 ms a
+    label); the few texts a video shows (robot numbers) are rasterised once and stamped after."""
+    face, stroke = font(size, bold), max(1, size // 7)
+    left, top, right, bottom = face.getbbox(text, anchor=anchor, stroke_width=stroke)
+    masks = []
+    for stroke_fill in (255, 0):  # everything the text covers; then its fill alone
+        mask = Image.new("L", (max(1, right - left), max(1, bottom - top)), 0)
+        ImageDraw.Draw(mask).text((-left, -top), text, fill=255, font=face, anchor=anchor,
+                                  stroke_width=stroke, stroke_fill=stroke_fill)  # fmt: skip
+        masks.append(mask)
+    return masks[0], masks[1], (left, top)
 
 
 def draw_disc(draw: ImageDraw.ImageDraw, cx: float, cy: float, radius: float, color: Color) -> None:
