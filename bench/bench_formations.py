@@ -12,7 +12,9 @@ commands and seeds. Per cell and pooled:
 
 - **formations reached**: episodes in which every command's formation was reached (every robot
   within one cell of its target and stopped), k/n with the Wilson 95 % interval
-  (``nlswarm_mj.app.seeds``); an episode whose object agent found no room counts as not reached;
+  (``nlswarm_mj.app.seeds``); an episode that ended before forming counts as not reached: its
+  object agent found no room, or the shape did not fit beside the object agent where it stood
+  (``nlswarm run`` refuses that as a user error; here it is a place the task controller fails);
 - **placed per robot type**: of every (command, formation robot) of that type, the share within
   one cell of its target when the command ended;
 - **time to formation**: median over the reached episodes of the simulated time from the start
@@ -73,9 +75,11 @@ def episode_record(sim: str, swarm: str, text: str, seed: int) -> dict[str, Any]
     record: dict[str, Any] = {"sim": sim, "swarm": swarm, "command": text, "seed": seed}
     try:
         result = run_commands(text, parse_sequence(text), config)
-    except RoomNotReached as failure:
+    except (RoomNotReached, ValueError) as failure:  # no room for the object agent, or no fit beside it
         types = config.agent_types()
+        kind = "room not reached" if isinstance(failure, RoomNotReached) else "does not fit"
         record.update(reached=False, time_to_formation_s=None, collisions=None, wall_s=None, error=str(failure),
+                      failure=kind,
                       placed={t: 0 for t in TYPES}, targets={t: sum(k == t for k in types) for t in TYPES},
                       missed=[])  # fmt: skip
         return record
@@ -123,7 +127,8 @@ def summarise(episodes: list[dict[str, Any]]) -> dict[str, Any]:
         "placed": placed,
         "median_time_to_formation_s": float(np.median(times)) if times else None,
         "collisions_per_episode": float(np.mean(collisions)) if collisions else None,
-        "room_not_reached": sum("error" in e for e in episodes),
+        "failed_before_forming": {kind: sum(e.get("failure") == kind for e in episodes)
+                                  for kind in ("room not reached", "does not fit")},
         "missed": diagnosis.counts(misses),
         "missed_by_type": {t: diagnosis.counts([m for m in misses if m.type == t]) for t in TYPES},
     }  # fmt: skip
@@ -179,9 +184,13 @@ def markdown(data: dict[str, Any]) -> str:
             row = s["by_cell"].get(f"{g} / {text}")
             cells.append("—" if row is None else f"{row['reached']}/{row['episodes']}")
         lines.append(f"| {text} | " + " | ".join(cells) + " |")
-    room = sum(r["room_not_reached"] for r in s["by_sim"].values())
-    if room:
-        lines += ["", f"{room} episode(s) ended before forming: the object agent found no room (counted not reached)."]
+    for sim, row in s["by_sim"].items():
+        for kind, count in row["failed_before_forming"].items():
+            if count:
+                why = ("the object agent found no room" if kind == "room not reached"
+                       else "the shape did not fit beside the object agent where it stood")
+                lines += ["", f"{sim}: {count} episode(s) ended before forming, {kind}: {why} (counted not reached; "
+                              "their robots count as not placed)."]
     return "\n".join(lines) + "\n"
 
 
