@@ -20,9 +20,11 @@ from tasks.command import Command
 
 BACKENDS: tuple[str, ...] = ("hdc", "llm")
 """The parser backends ``parse`` accepts."""
+DEFAULT_BACKEND: str = "hdc"
+"""The embedded parser: no download, a millisecond a command."""
 
 
-def parse(text: str, backend: str = "hdc") -> Command:
+def parse(text: str, backend: str = DEFAULT_BACKEND) -> Command:
     """Parse one formation command.
 
     Args:

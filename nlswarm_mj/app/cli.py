@@ -433,24 +433,23 @@ def _subcommand(sub, name: str, help: str, **kwargs) -> argparse.ArgumentParser:
                                            formatter_class=_HelpFormatter, **kwargs))
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with all subcommands (exposed for the docs and tests)."""
-    from nlswarm_mj.app.compare import CompareConfig
-    from nlswarm_mj.app.pipeline import RunConfig
-    from nlswarm_mj.app.training import LearnConfig
 
-    parser = _one_line_errors(argparse.ArgumentParser(prog="nlswarm", description=DESCRIPTION, epilog=EPILOG))
-    sub = parser.add_subparsers(dest="subcommand", required=True, metavar="SUBCOMMAND")
-
-    p = _subcommand(sub, "parse", "text -> Command JSON: an object for one command, a list for several (\"..., then ...\")")
+def _parse_flags(sub) -> None:
+    """The ``parse`` subcommand and its flags."""
+    p = _subcommand(sub, "parse", SUBCOMMANDS["parse"])
     p.add_argument("text", help='e.g. "form a circle around agent 1"; several: "..., then ..."')
-    p.add_argument("--backend", default=RunConfig.parser, choices=nlp.BACKENDS,
+    p.add_argument("--backend", default=nlp.DEFAULT_BACKEND, choices=nlp.BACKENDS,
                    help="parser backend: hdc is embedded, llm loads a local language model")
     p.add_argument("--json", metavar="PATH",
                    help="also write {text, backend, command} (one command) or {..., commands} (several)")
     p.set_defaults(func=_cmd_parse)
 
-    p = _subcommand(sub, "train", "train a CML controller on a simulator")
+
+def _train_flags(sub) -> None:
+    """The ``train`` subcommand and its flags."""
+    from nlswarm_mj.app.training import LearnConfig
+
+    p = _subcommand(sub, "train", SUBCOMMANDS["train"])
     _add_world_flags(p)
     p.add_argument("--out", metavar="PATH", help="checkpoint to write (default: the shipped one for this type/sim)")
     p.add_argument("--coding", default=LearnConfig.coding, choices=("plain", "heading"), help="CML action coding")
@@ -480,10 +479,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_cmd_train)
 
+
+def _evaluate_flags(sub) -> None:
+    """The ``evaluate`` subcommand and its flags."""
     env_clearance, env_cone_deg, run_clearance, run_cone_deg = _gate_defaults()
     epilog = EVALUATE_EPILOG.format(env_cone=env_cone_deg, env_clearance=env_clearance,
                                     run_cone=run_cone_deg, run_clearance=run_clearance)
-    p = _subcommand(sub, "evaluate", "measure a controller toward random targets", epilog=epilog)
+    p = _subcommand(sub, "evaluate", SUBCOMMANDS["evaluate"], epilog=epilog)
     p.add_argument("--checkpoint", metavar="PATH", help="checkpoint (default: the shipped one for --agent-type/--sim)")
     _add_world_flags(p, checkpoint_defaults=True, seeds=True)
     p.add_argument("--episodes", type=int, default=10, help="episodes per seed (each with --agents robots)")
@@ -502,14 +504,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", metavar="PATH", help="write the figures as JSON")
     p.set_defaults(func=_cmd_evaluate)
 
-    p = _subcommand(sub, "run", "text -> formation: one episode, with video, paths plot and JSON")
+
+def _run_flags(sub) -> None:
+    """The ``run`` subcommand and its flags."""
+    p = _subcommand(sub, "run", SUBCOMMANDS["run"])
     p.add_argument("text", help='e.g. "form a circle around agent 1"; several: "..., then ..."')
     _add_episode_flags(p)
     p.add_argument("--train-missing", dest="train_missing", action="store_true",
                    help="train and save the default checkpoint of an agent type that has none (minutes)")
     p.set_defaults(func=_cmd_run)
 
-    p = _subcommand(sub, "play", "player mode: you drive one robot, the formation follows it")
+
+def _play_flags(sub) -> None:
+    """The ``play`` subcommand and its flags."""
+    p = _subcommand(sub, "play", SUBCOMMANDS["play"])
     p.add_argument("text", help='a formation around or beside the player, e.g. "form a circle around agent 0"')
     _add_episode_flags(p, steps_help="most control periods (default: the --path script's length, else 3000)")
     how = p.add_mutually_exclusive_group()
@@ -518,7 +526,12 @@ def build_parser() -> argparse.ArgumentParser:
     how.add_argument("--viewer", action="store_true", help="keys in a mujoco.viewer window (needs a display)")
     p.set_defaults(func=_cmd_play, steps=None)
 
-    p = _subcommand(sub, "compare", "MuJoCo vs kinematic baseline: same commands and seeds, side by side")
+
+def _compare_flags(sub) -> None:
+    """The ``compare`` subcommand and its flags."""
+    from nlswarm_mj.app.compare import CompareConfig
+
+    p = _subcommand(sub, "compare", SUBCOMMANDS["compare"])
     p.add_argument("--agent-types", nargs="+", default=list(CompareConfig.agent_types), choices=AGENT_TYPES,
                    help="robot types, one row per type and simulator")
     p.add_argument("--sims", nargs="+", default=list(CompareConfig.sims), choices=BACKENDS,
@@ -540,7 +553,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="PATH", help="the figure (.png, .pdf, .svg)")
     p.set_defaults(func=_cmd_compare)
 
-    p = _subcommand(sub, "figures", "reproduce the paper's Fig. 2 (paths), 3 (training), 4 (gating)")
+
+def _figures_flags(sub) -> None:
+    """The ``figures`` subcommand and its flags."""
+    from nlswarm_mj.app.pipeline import RunConfig
+
+    p = _subcommand(sub, "figures", SUBCOMMANDS["figures"])
     p.add_argument("--out", required=True, metavar="DIR", help="folder for fig2_paths.png, fig3_training.png, fig4_gated.png")
     p.add_argument("--agent-type", default=RunConfig.agent_type, choices=AGENT_TYPES, help="robot type")
     p.add_argument("--sim", default=RunConfig.sim, choices=BACKENDS, help="simulator")
@@ -550,7 +568,49 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--log", metavar="PATH", help="training log for Fig. 3 (default: <checkpoint>.log.json)")
     p.set_defaults(func=_cmd_figures)
 
+
+SUBCOMMANDS: dict[str, str] = {
+    "parse": "text -> Command JSON: an object for one command, a list for several (\"..., then ...\")",
+    "train": "train a CML controller on a simulator",
+    "evaluate": "measure a controller toward random targets",
+    "run": "text -> formation: one episode, with video, paths plot and JSON",
+    "play": "player mode: you drive one robot, the formation follows it",
+    "compare": "MuJoCo vs kinematic baseline: same commands and seeds, side by side",
+    "figures": "reproduce the paper's Fig. 2 (paths), 3 (training), 4 (gating)",
+}
+"""Each subcommand and its one-line help (the top-level --help lists them without importing torch)."""
+
+_FLAGS = {
+    "parse": _parse_flags,
+    "train": _train_flags,
+    "evaluate": _evaluate_flags,
+    "run": _run_flags,
+    "play": _play_flags,
+    "compare": _compare_flags,
+    "figures": _figures_flags,
+}
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser (exposed for the docs and tests).
+
+    Every subcommand is listed; only ``only``'s flags are added when it is given (``""``: none),
+    because their defaults come from configs whose modules import torch: ``nlswarm --help`` and
+    ``nlswarm parse`` need none of them and start in a fraction of the time.
+    """
+    parser = _one_line_errors(argparse.ArgumentParser(prog="nlswarm", description=DESCRIPTION, epilog=EPILOG))
+    sub = parser.add_subparsers(dest="subcommand", required=True, metavar="SUBCOMMAND")
+    for name, help in SUBCOMMANDS.items():
+        if only is None or only == name:
+            _FLAGS[name](sub)
+        else:
+            sub.add_parser(name, help=help)
     return parser
+
+
+def _chosen_subcommand(argv: Sequence[str]) -> str:
+    """The subcommand named in ``argv`` (the first word that is one), or "" for none."""
+    return next((a for a in argv if a in SUBCOMMANDS), "")
 
 
 def _one_line_errors(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
@@ -597,7 +657,8 @@ def _add_episode_flags(p: argparse.ArgumentParser, steps_help: str | None = None
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``nlswarm`` program."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(only=_chosen_subcommand(argv))
     args = parser.parse_args(argv)
     if args.subcommand != "parse":
         # The CML's matrices are small: a second torch thread only contends for the CPU (20× slower

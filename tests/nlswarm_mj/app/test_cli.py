@@ -109,3 +109,28 @@ def test_evaluate_help_says_which_gate_it_uses_and_why_run_differs(
     assert f"(default: the env's {env_cone:g}; nlswarm run uses {RunConfig.gate_cone_deg:g})" in text
     assert f"--gating --gate-cone {RunConfig.gate_cone_deg:g} --clearance {RunConfig.clearance:g}" in text
     assert env_cone != RunConfig.gate_cone_deg  # else the explanation is stale: make them one
+
+
+def test_help_and_parse_start_without_torch() -> None:
+    """`nlswarm --help` and `nlswarm parse` build only what they need: neither imports torch (whose
+    import is most of a cold start), while `run --help` still shows RunConfig's defaults."""
+    import subprocess
+    import sys
+
+    probe = (
+        "import sys, contextlib, io\n"
+        "from nlswarm_mj.app import cli\n"
+        "out = io.StringIO()\n"
+        "with contextlib.redirect_stdout(out):\n"
+        "    code = cli.main(['parse', 'form a circle around agent 1'])\n"
+        "    try:\n"
+        "        cli.main(['--help'])\n"
+        "    except SystemExit:\n"
+        "        pass\n"
+        "print(code, 'torch' in sys.modules, out.getvalue().splitlines()[0])\n"
+    )
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    assert done.stdout.split(" ", 2) == ["0", "False", '{"shape": "circle", "preposition": "around", "object": "agent 1"}\n']
+    help_text = subprocess.run([sys.executable, "-m", "nlswarm_mj.app.cli", "run", "--help"],
+                               capture_output=True, text=True, check=True).stdout
+    assert "--agent-type" in help_text and "(default: holonomic)" in help_text
