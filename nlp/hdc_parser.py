@@ -38,14 +38,21 @@ from nlp.lexicon import (
     ABILITY_WORDS,
     COMPASS_ABBREVIATIONS,
     CORNER_OF,
+    CORRECTION_CLAUSES,
+    CORRECTION_PHRASES,
+    CORRECTION_WORDS,
+    DEPICTION_VERBS,
     FORMATION_NOUNS,
     FORMATION_VERBS,
     INDEFINITES,
     LEXICON,
+    MEDIA_NOUNS,
     NUMBER_HOMOPHONES,
+    OPINION_VERBS,
     PARTICLES,
     POSSESSIVES,
     PRONOUNS,
+    QUANTITY_UNITS,
     REFLEXIVES,
     REGULAR_SHAPES,
     REQUEST_WORDS,
@@ -53,6 +60,7 @@ from nlp.lexicon import (
     SIDE_TO_RELATION,
     SIDED_SHAPES,
     STATEMENT_WORDS,
+    SUBJECTS,
     SUBORDINATORS,
     WEAK_SHAPE_WORDS,
     Entry,
@@ -135,6 +143,11 @@ class _Cues:
     shape_clauses: list[int] = field(default_factory=list)  # the clause of each shape cue
     object_clauses: list[int] = field(default_factory=list)  # the clause of each object cue
     coordinated: bool = False  # a shape after "or"/"and": "a circle, or a square at the top"
+    # the token position each shape, relation and object cue came from (for corrections)
+    shape_at: list[int] = field(default_factory=list)
+    relation_at: list[int] = field(default_factory=list)
+    object_at: list[int] = field(default_factory=list)
+    measured: list[str] = field(default_factory=list)  # "around 7 m": a relation then a size
 
 
 def _quote(text: str) -> str:
@@ -282,7 +295,8 @@ def _concepts(tokens: list[Token], heard: set[int] = frozenset()) -> list[_Item]
                 continue
             kind = reading.entry.kind
             similarity = min(reading.similarity, HEARD) if i in heard else reading.similarity
-            if kind is Kind.SIDE and reading.entry.word == "right" and (
+            span = i >= 2 and tokens[i - 1].text in _SPAN_WORDS and tokens[i - 2].text == "left"
+            if kind is Kind.SIDE and reading.entry.word == "right" and not span and (
                 nxt in _NOT_RIGHT or (nxt and _is_relation_word(nxt))
             ):
                 continue  # "right now", "right above agent 2"
@@ -468,6 +482,36 @@ def _merge_numbers(items: list[_Item]) -> list[_Item]:
     return out
 
 
+def _is_unit_after(words: list[str], position: int) -> bool:
+    """True if a size, distance or time unit follows the number at ``position`` ("3 m")."""
+    return position + 1 < len(words) and words[position + 1] in QUANTITY_UNITS
+
+
+_COUNTED = frozenset(w for w, e in LEXICON.items() if e.kind is Kind.COLLECTIVE and w.endswith("s")
+                     and w not in ("yourselves", "others", "guys", "folks"))
+"""Plural agent nouns: after a number they count robots ("a line of 9 robots")."""
+
+
+def _quantities(items: list[_Item], words: list[str]) -> list[_Item]:
+    """Numbers that measure or count are no agent numbers: "a 3 m wide circle", "in 2
+    minutes", "a line of 9 robots", "use all 10 bots". They become ``quantity`` items (which
+    no slot reads) and their unit is dropped, so "agent 9 in 2 minutes" is agent 9."""
+    out: list[_Item] = []
+    units: set[int] = set()
+    for item in items:
+        if item.kind in ("integer", "malformed") and item.position + 1 < len(words) and (
+            _is_unit_after(words, item.position) or words[item.position + 1] in _COUNTED
+        ) and not (out and out[-1].kind in (Kind.AGENT, Kind.NUMBER_MARK)):
+            out.append(_Item("quantity", item.value, item.text, position=item.position))
+            if words[item.position + 1] in QUANTITY_UNITS:
+                units.add(item.position + 1)
+            continue
+        if item.position in units:
+            continue
+        out.append(item)
+    return out
+
+
 def _number_problem(item: _Item) -> str | None:
     """Why a number item cannot be an agent number, or None if it can."""
     if item.kind == "malformed":
@@ -595,11 +639,15 @@ def _place_of_run(run: list[_Item], text: str) -> str:
     return "center"
 
 
-def _group_places(items: list[_Item], text: str, clauses: list[int]) -> list[_Item]:
+def _group_places(items: list[_Item], text: str, clauses: list[int],
+                  words: list[str]) -> list[_Item]:
     """Replace each run of place words by one ``place`` item (value: its place and the run).
 
-    A run ends at a clause break: "right, to the left of agent 8" is two phrases.
+    A run ends at a clause break: "right, to the left of agent 8" is two phrases. Two opposite
+    sides joined by "to" ("a line, left to right, across the bottom", "from top to bottom") say
+    which way the formation runs, not where it goes: they are dropped.
     """
+    items = _drop_spans(items, words)
     out: list[_Item] = []
     i = 0
     while i < len(items):
@@ -618,6 +666,28 @@ def _group_places(items: list[_Item], text: str, clauses: list[int]) -> list[_It
         else:
             out.append(items[i])
             i += 1
+    return out
+
+
+_OPPOSITE = ({"left", "right"}, {"top", "bottom"})
+_SPAN_WORDS = frozenset({"to", "through", "till", "until"})
+
+
+def _drop_spans(items: list[_Item], words: list[str]) -> list[_Item]:
+    """Remove "left to right", "top to bottom": a direction of the formation, not a place."""
+    out: list[_Item] = []
+    skip = -1
+    for k, item in enumerate(items):
+        if k <= skip:
+            continue
+        after = items[k + 1] if k + 1 < len(items) else None
+        if (after is not None and item.kind is Kind.SIDE and after.kind is Kind.SIDE
+                and {item.value, after.value} in _OPPOSITE
+                and after.position == item.position + 2
+                and words[item.position + 1] in _SPAN_WORDS):
+            skip = k + 1
+            continue
+        out.append(item)
     return out
 
 
@@ -820,8 +890,12 @@ def _cues(items: list[_Item], text: str, words: list[str], clauses: list[int],
                 # "circle agent 3", "ring agent 6 with a pentagon": the verb 'surround'
                 cues.relations.append(("around", EXPLICIT, item.text))
                 add_shape(str(item.value), item, IMPLIED)
-            elif _phrasal(words, p) or (item.value == "line" and before_word == "in"):
-                add_shape(str(item.value), item, IMPLIED)  # "line up", "fall in line"
+            elif _phrasal(words, p) or (item.value == "line" and before_word == "in") or (
+                item.similarity >= 1.0 and (before_word in _COUNTED
+                                             or before_word in ("they", "we", "everyone"))
+            ):
+                # "line up", "fall in line", "have the bots circle around agent 5 in a star"
+                add_shape(str(item.value), item, IMPLIED)
             else:
                 add_shape(str(item.value), item)
         elif kind is Kind.UNKNOWN_SHAPE:
@@ -952,15 +1026,33 @@ def _cues(items: list[_Item], text: str, words: list[str], clauses: list[int],
                     f"{before.text} {item.text!r}: a number alone is not an object; "
                     f"did you mean 'agent {item.value}'? (in {_quote(text)})"
                 )
+        elif kind == "quantity" and not has_agent and i > 0 and (
+            items[i - 1].kind in (Kind.AROUND, Kind.RELATION)
+        ):
+            unit = words[p + 1] if p + 1 < len(words) else ""
+            cues.measured.append(
+                f"'{items[i - 1].text} {item.text} {unit}' is a size or a distance, not an "
+                f"object; did you mean 'agent {item.value}'? "
+                f"(in {_quote(text)})"
+            )
         elif kind in ("malformed", Kind.TOO_BIG) and not has_agent:
             before = items[i - 1] if i > 0 else None
             if before is not None and before.kind in (Kind.AROUND, Kind.RELATION, Kind.OF):
                 raise ParseError(f"{_number_problem(item)} (in {_quote(text)})")
+    retracted = _retraction(words, clauses, items)
     for i, item in enumerate(items):
         said = len(cues.relations) + len(cues.objects)
+        counts = (len(cues.shapes), len(cues.relations), len(cues.objects))
+        if item.kind is Kind.NEGATION and retracted is not None and item.position < retracted:
+            continue  # "don't do a circle, do a star ...": the choice after it replaces it
         handle(i, item)
+        cues.shape_at += [item.position] * (len(cues.shapes) - counts[0])
+        cues.relation_at += [item.position] * (len(cues.relations) - counts[1])
+        cues.object_at += [item.position] * (len(cues.objects) - counts[2])
         if len(cues.relations) + len(cues.objects) > said and item.similarity >= 1.0:
             cues.placed_exactly = True
+    if retracted is not None:
+        _apply_correction(cues, retracted)
     if unknown_shapes and not any(w > DEFAULT for _, w, _, _ in cues.shapes):
         # an unbuildable shape is refused, unless it only qualifies one named ("kite-like diamond")
         item = unknown_shapes[0]
@@ -979,6 +1071,106 @@ def _cues(items: list[_Item], text: str, words: list[str], clauses: list[int],
             f"(in {_quote(text)})"
         )
     return cues
+
+
+_CHOICES = {Kind.SHAPE: "shape", "place": "object", "ref": "object", Kind.RELATION: "relation",
+            Kind.AROUND: "relation"}
+"""The slot each kind of item chooses: a negated choice is replaced by a later one of its slot."""
+
+
+def _retraction(words: list[str], clauses: list[int], items: list[_Item]) -> int | None:
+    """Where the last correction starts: what is said after it replaces what came before.
+
+    A correction word ("actually", "sorry", "correction"), a phrase ("no wait", "I meant",
+    "scratch that", "make that", "on second thought"), a clause of only "no"/"wait", or a
+    negated choice followed by another clause that chooses ("don't do a circle, do a star").
+    """
+    marker = None
+    for q, word in enumerate(words):
+        first = q == 0 or clauses[q - 1] != clauses[q]
+        if word in CORRECTION_WORDS and (word != "rather" or (q > 0 and words[q - 1] == "or")):
+            marker = q
+        elif q + 1 < len(words) and (word, words[q + 1]) in CORRECTION_PHRASES:
+            marker = q
+        elif first and word in CORRECTION_CLAUSES:
+            end = q
+            while end + 1 < len(words) and clauses[end + 1] == clauses[q]:
+                end += 1
+            if all(w in CORRECTION_CLAUSES for w in words[q:end + 1]) and end + 1 < len(words):
+                marker = q
+    for item in items:
+        if item.kind is not Kind.NEGATION or (marker is not None and item.position < marker):
+            continue
+        clause = clauses[item.position]
+        negated = {_CHOICES[it.kind] for it in items if it.kind in _CHOICES
+                   and it.position > item.position and clauses[it.position] == clause}
+        later = {_CHOICES[it.kind] for it in items
+                 if it.kind in _CHOICES and clauses[it.position] > clause}
+        if negated and negated <= later:
+            marker = next(q for q in range(len(words)) if clauses[q] > clause)
+    return marker
+
+
+def _apply_correction(cues: _Cues, marker: int) -> None:
+    """Keep, in each slot that is said again after ``marker``, only what is said after it.
+
+    A default after the correction ("no, around agent 8" implies a circle) replaces nothing:
+    "star around agent 6, no, around agent 8" is still a star.
+    """
+    def keep(cue_list: list, at: list[int], *parallel: list) -> None:
+        if not any(q > marker and cue[1] > DEFAULT for cue, q in zip(cue_list, at)):
+            return
+        chosen = [k for k, q in enumerate(at) if q > marker]
+        for values in (cue_list, at, *parallel):
+            values[:] = [values[k] for k in chosen]
+
+    keep(cues.shapes, cues.shape_at, cues.shape_clauses)
+    keep(cues.relations, cues.relation_at)
+    keep(cues.objects, cues.object_at, cues.object_clauses)
+
+
+def _has_verb(words: list[str], skip: set[str]) -> bool:
+    """True if a formation verb is typed, other than the words in ``skip``; "like" after a
+    linking verb ("the robots look like a diamond") is a comparison, not the verb."""
+    return any(
+        _is_formation_verb(w) and w not in skip and w not in STATEMENT_WORDS
+        and not (w == "like" and q > 0 and words[q - 1] in _LINKING)
+        for q, w in enumerate(words)
+    )
+
+
+_LINKING = frozenset({"look", "looks", "looked", "seem", "seems", "seemed", "sound", "sounds",
+                      "feel", "feels", "is", "are", "was", "were"})
+"""Verbs before a "like" of comparison."""
+
+
+def _depicted(words: list[str], shape_words: set[str], text: str) -> None:
+    """Refuse a shape put on another medium or talked about, not asked of the robots.
+
+    "print the word circle", "draw a circle on the whiteboard", "can you draw me a picture of
+    a star" (a depiction verb or a thing drawn on or of), "I hate pentagons" (a subject and an
+    opinion verb, at most a word apart — "we really love hexagons" — and not after a modal as
+    in "I'd like" or "I would like", with no formation verb besides).
+    """
+    for q, word in enumerate(words):
+        nxt = words[q + 1] if q + 1 < len(words) else ""
+        if word in DEPICTION_VERBS and not (word == "write" and nxt in _SIDE_SLOT_NEXT):
+            raise ParseError(
+                f"{word!r} puts a shape on something else, not the arena, in {_quote(text)}; "
+                f"to move the robots say e.g. 'form a circle'"
+            )
+        if word in MEDIA_NOUNS:
+            raise ParseError(
+                f"{word!r}: the shape in {_quote(text)} is drawn, printed or named on something "
+                f"else, not formed by the robots; say e.g. 'form a circle'"
+            )
+        if word in OPINION_VERBS and SUBJECTS & set(words[max(q - 2, 0):q]) and not _has_verb(
+            words, shape_words | {word}
+        ):
+            raise ParseError(
+                f"{_quote(text)} states an opinion ({word!r}), not a command; say "
+                f"e.g. 'form a circle around agent 1'"
+            )
 
 
 def _formation_evidence(cues: _Cues, unknown: list[str], words: list[str], clauses: list[int],
@@ -1001,8 +1193,7 @@ def _formation_evidence(cues: _Cues, unknown: list[str], words: list[str], claus
     reason ("since agent 2 is our leader, ...").
     """
     shape_words = {word for _, _, word, _ in cues.shapes}
-    verb = any(_is_formation_verb(w) for w in words
-               if w not in shape_words and w not in STATEMENT_WORDS)
+    verb = _has_verb(words, shape_words)
     if not verb and not any(w in REQUEST_WORDS for w in words):
         statement = next((w for q, w in enumerate(words) if w in STATEMENT_WORDS and not (
             (q > 0 and words[q - 1] in ("that", "which", "who"))
@@ -1029,6 +1220,7 @@ def _formation_evidence(cues: _Cues, unknown: list[str], words: list[str], claus
     }
     top = max(w for _, w, _, _ in cues.shapes)
     if any(weight == top and enough[grade] for _, weight, _, grade in cues.shapes):
+        _depicted(words, shape_words, text)
         return
     shape, _, word, _ = next(c for c in cues.shapes if c[1] == top)
     raise ParseError(
@@ -1126,10 +1318,12 @@ def parse_hdc(text: str) -> Command:
         raise ParseError(f"this is a question, not a command: {_quote(text)}")
     items, unknown = _read_in_context(items)
     items = _merge_numbers(items)
+    items = _quantities(items, words)
+    unknown = [w for w in unknown if w not in QUANTITY_UNITS]
     items = _agent_references(items, text, words)
     items = _bare_agent_numbers(items, words)
     items = _describe_shapes(items)
-    items = _group_places(items, text, clauses)
+    items = _group_places(items, text, clauses, words)
     cues = _cues(items, text, words, clauses, frozenset(unknown))
 
     strongest = max((w for _, w, _, _ in cues.shapes), default=0.0)
@@ -1146,6 +1340,8 @@ def parse_hdc(text: str) -> Command:
         raise ParseError(f"no shape in {_quote(text)}; allowed: {', '.join(SHAPES)}{suggestion}")
     _prefer_the_object_clause(cues)
     _formation_evidence(cues, unknown, words, clauses, text)
+    if not cues.objects and cues.relations and cues.measured:
+        raise ParseError(cues.measured[0])
     if not cues.objects and cues.relations:
         relation = next((r for r in cues.relations if r[0] != "around"), cues.relations[0])
         raise ParseError(

@@ -134,7 +134,7 @@ be in a circle"), but ask for no formation on their own ("please delete the circ
 
 STATEMENT_WORDS = frozenset({
     "was", "were", "is", "are", "isnt", "arent", "looked", "looks", "seemed", "seems",
-    "appeared", "appears", "had", "has", "hasnt",
+    "appeared", "appears", "had", "has", "hasnt", "look", "seem", "resemble", "resembles",
     # pasts of formation verbs, which a typo reading would take for the verb ("drew": draw)
     "drew", "fell", "held", "came", "went", "took", "made", "formed", "built", "stood",
 })
@@ -152,6 +152,54 @@ a negation or a statement in that clause is about the reason, not the command.""
 ABILITY_WORDS = frozenset({"possible", "able", "ok", "okay", "way", "chance"})
 """"is it possible to make ...", "are you able to form ...": a yes/no question that is a polite
 request, like "can you make ..."."""
+
+DEPICTION_VERBS = frozenset({
+    "print", "prints", "printing", "write", "writes", "writing", "spell", "spelling", "paint", "painting", "sketch", "doodle", "colour", "color", "engrave", "carve",
+    "scribble", "tattoo", "stamp", "embroider", "knit", "bake",
+})
+"""Verbs that put a shape on something other than the arena ("print the word circle", "paint
+a star"): the robots are not asked to move."""
+
+MEDIA_NOUNS = frozenset({
+    "whiteboard", "blackboard", "chalkboard", "paper", "notebook", "napkin", "page", "sheet",
+    "poster", "picture", "pictures", "drawing", "image", "photo", "painting", "word", "words",
+    "letter", "letters", "logo", "emoji", "icon", "symbol", "sticker", "diagram", "slide",
+    "cake", "shirt", "tshirt", "card", "envelope", "sand", "snow", "chalk", "crayon", "pencil",
+    "pen", "marker", "ink", "font", "text",
+})
+"""Things a shape is drawn on, with or of ("draw a circle on the whiteboard", "a picture of a
+star", "the word circle"): a shape there is a depiction or a mention, not a formation."""
+
+OPINION_VERBS = frozenset({
+    "hate", "hates", "love", "loves", "like", "likes", "dislike", "dislikes", "adore", "adores",
+    "enjoy", "enjoys", "detest", "loathe", "fear",
+})
+"""After a subject ("I hate pentagons", "we love circles") these state an opinion; after a
+modal ("I'd like", "I would love") they ask."""
+
+SUBJECTS = frozenset({"i", "we", "you", "they", "he", "she", "everyone", "everybody", "nobody"})
+"""Subjects whose opinion verb states a view (:data:`OPINION_VERBS`)."""
+
+CORRECTION_WORDS = frozenset({"actually", "correction", "sorry", "oops", "whoops", "rather"})
+"""Words that retract what came before: the last choice said after them wins."""
+
+CORRECTION_PHRASES = frozenset({
+    ("no", "wait"), ("i", "mean"), ("i", "meant"), ("scratch", "that"), ("make", "that"),
+    ("second", "thought"), ("second", "thoughts"), ("change", "that"), ("strike", "that"),
+})
+"""Two-word retractions ("a square, no wait, a pentagon", "make that a hexagon")."""
+
+CORRECTION_CLAUSES = frozenset({"no", "wait", "nope", "nah", "sorry", "correction", "oops"})
+"""A clause of only these words retracts ("hexagon below rover 4, wait, rover 9")."""
+
+QUANTITY_UNITS = frozenset({
+    "m", "metre", "metres", "meter", "meters", "cm", "mm", "km", "ft", "feet", "foot", "inch",
+    "inches", "yard", "yards", "s", "sec", "secs", "second", "seconds", "min", "mins", "minute",
+    "minutes", "hour", "hours", "step", "steps", "degree", "degrees", "wide", "long", "tall",
+    "apart", "across",
+})
+"""After a number these make it a size, a distance or a time ("a 3 m wide circle", "in 2
+minutes"), never an agent number."""
 
 NUMBER_HOMOPHONES: dict[str, int] = {"won": 1, "to": 2, "too": 2, "for": 4, "fore": 4, "ate": 8}
 """Words a dictation hears for a number word ("agent for", "below agent to", "for sided"):
@@ -279,6 +327,16 @@ _NEAR_MISSES = (
     "equilateral", "isosceles", "scalene", "regular", "perfectly", "cornerstone", "often",
     "sevens", "roundabout", "surroundings", "abovementioned", "starting", "started",
     "mother", "brother", "flower", "power", "tower", "forest", "spring", "sound",
+    # words of the depiction, opinion, correction and quantity rules (hdc_parser), read as
+    # themselves: "print" is no "point", "hate" no "have", "wait" no "want", "minutes" no "minus"
+    "print", "prints", "printing", "spell", "spelling", "paint", "painting", "sketch", "doodle",
+    "colour", "color", "engrave", "carve", "scribble", "tattoo", "stamp", "whiteboard",
+    "blackboard", "chalkboard", "paper", "notebook", "napkin", "page", "sheet", "poster",
+    "picture", "pictures", "drawing", "image", "photo", "word", "words", "letter", "letters",
+    "logo", "emoji", "icon", "symbol", "sticker", "diagram", "slide", "hate", "hates", "loves",
+    "likes", "dislike", "adore", "enjoy", "detest", "loathe", "wait", "actually",
+    "correction", "sorry", "oops", "scratch", "minute", "minutes", "second", "seconds",
+    "metre", "metres", "meter", "meters", "feet", "inches", "degrees", "apart", "look",
 )
 _LAST = ("last", "final", "penultimate", "next", "previous", "nearest", "closest",
          "farthest", "furthest", "random", "some", "another")

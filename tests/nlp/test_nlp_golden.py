@@ -189,6 +189,36 @@ BLIND_R2: list[tuple[str, tuple[str, str, str]]] = [
     ("make a square around agent 12", ("square", "around", "agent 12")),
 ]
 
+# blind_r3's categories, each a general rule, in sentences of our own
+BLIND_R3: list[tuple[str, tuple[str, str, str]]] = [
+    # a correction: in each slot said again after it, the last choice wins
+    ("form a triangle, no wait, a hexagon, around agent 2", ("hexagon", "around", "agent 2")),
+    ("make a square above agent 3, actually below agent 3", ("square", "below", "agent 3")),
+    ("put a line at the bottom, I mean the top", ("line", "at", "top")),
+    ("circle around robot 2, sorry, robot 7", ("circle", "around", "agent 7")),
+    ("form a star, make that a diamond, on the right side", ("diamond", "at", "right")),
+    ("a pentagon left of unit 4 - scratch that - right of unit 4",
+     ("pentagon", "right_of", "agent 4")),
+    ("hexagon at the top left, wait, bottom right", ("hexagon", "at", "bottom_right")),
+    # a negated choice, then another of the same slot
+    ("do not make a square, make a triangle around agent 6", ("triangle", "around", "agent 6")),
+    ("not above agent 3, put the star below agent 3", ("star", "below", "agent 3")),
+    ("don't form a line, form a circle at the center", ("circle", "at", "center")),
+    # numbers that count robots or measure are no agent numbers
+    ("use all 8 robots to form a circle around agent 2", ("circle", "around", "agent 2")),
+    ("form a square 4 m wide at the top", ("square", "at", "top")),
+    ("a line of five bots left of agent 3", ("line", "left_of", "agent 3")),
+    ("form a pentagon around agent 4 in 3 minutes", ("pentagon", "around", "agent 4")),
+    # "left to right", "top to bottom": which way it runs, not where it goes
+    ("form a line from top to bottom on the left side", ("line", "at", "left")),
+    ("a line left to right at the top", ("line", "at", "top")),
+    # a shape word after the robots is their verb; the shape named decides
+    ("let the robots circle around agent 3 in a hexagon", ("hexagon", "around", "agent 3")),
+    # an opinion with a formation verb besides is a command
+    ("i love circles, make one around agent 2", ("circle", "around", "agent 2")),
+    ("i would really like a circle around agent 3", ("circle", "around", "agent 3")),
+]
+
 REFUSALS: list[tuple[str, str]] = [
     ("", "empty"),
     ("    ", "empty"),
@@ -250,7 +280,7 @@ REFUSALS: list[tuple[str, str]] = [
     ("a square has four equal sides", "statement ('has')"),
     ("a triangle has three corners", "statement ('has')"),
     ("i live in a square house near the center of town", "no formation asked for"),
-    ("a star sticker on agent 3", "no formation asked for"),
+    ("a star sticker on agent 3", "drawn, printed or named"),
     ("please write a circle", "no formation asked for"),
     ("send agent to the top", "missing agent number"),
     ("tell agent to form a circle", "missing agent number"),
@@ -267,10 +297,22 @@ REFUSALS: list[tuple[str, str]] = [
     ("he drew a line in the sand", "statement ('drew')"),
     ("something round fell off the table", "statement ('fell')"),
     ("a square meal at the center of the table", "no formation asked for"),
+    # blind_r3: a shape on another medium or in an opinion is no formation; a correction to
+    # two shapes is still two; a negation with nothing chosen instead still negates
+    ("paint a star on the wall", "'paint' puts a shape on something else"),
+    ("sketch a hexagon for me", "'sketch' puts a shape"),
+    ("show me an image of a pentagon", "drawn, printed or named"),
+    ("draw a square on the paper", "drawn, printed or named"),
+    ("we love hexagons", "states an opinion ('love')"),
+    ("i really hate circles", "states an opinion ('hate')"),
+    ("the robots seem like a triangle", "statement ('seem')"),
+    ("form a circle, no wait, a square or a star", "two different shapes"),
+    ("don't form a circle, agent 5 is busy", "negates"),
+    ("don't form a circle, form it at the top", "negates"),
 ]
 
 
-@pytest.mark.parametrize(("text", "expected"), GOLDEN + REPORTED + BLIND_R2)
+@pytest.mark.parametrize(("text", "expected"), GOLDEN + REPORTED + BLIND_R2 + BLIND_R3)
 def test_golden_command(text: str, expected: tuple[str, str, str]) -> None:
     assert nlp.parse(text) == Command(*expected)
 
