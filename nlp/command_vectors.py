@@ -18,7 +18,7 @@ from functools import cache
 import numpy as np
 from numpy.typing import NDArray
 
-from nlp.hypervectors import ItemMemory, bind, cosine, permute, random_bipolar
+from nlp.hypervectors import ItemMemory, bind, permute, random_bipolar
 from tasks.command import PLACES, PREPOSITIONS, SHAPES
 
 DIM = 4096
@@ -75,6 +75,28 @@ class CommandSpace:
             "preposition": dict(zip(PREPOSITIONS, self.prepositions.vectors)),
             "place": dict(zip(PLACES, self.places.vectors)),
         }
+        # Everything a parse needs is precomputed, with the roles folded in, since
+        # cos(bind(R, c), x) = cos(c, bind(R, x)) and a permutation keeps dot products: encoding
+        # adds stored rows, and each slot is read with one matrix product of the command vector
+        # (the object slot's places and the three places of the agent digits in one).
+        role = {name: vector.astype(np.float32) for name, vector in self.roles.items()}
+        self._role = role
+        self._bound = {
+            name: {value: role[name] * vector for value, vector in self._fillers[kind].items()}
+            for name, kind in (("shape", "shape"), ("preposition", "preposition"),
+                               ("object", "place"))
+        }
+        self._shape_rows = _Rows(list(SHAPES), role["shape"] * self.shapes.vectors)
+        self._preposition_rows = _Rows(
+            list(PREPOSITIONS), role["preposition"] * self.prepositions.vectors
+        )
+        unbind_digits = role["object"] * self.agent_tag
+        self._object_rows = _Rows(
+            list(PLACES) + [d for _ in range(DIGITS) for d in range(10)],
+            np.vstack([role["object"] * self.places.vectors]
+                      + [unbind_digits * permute(self.digits.vectors, i) for i in range(DIGITS)]),
+        )
+        self._agents: dict[int, NDArray[np.float32]] = {}  # agent K's object vector
 
     def number_vector(self, k: int) -> NDArray[np.float32]:
         """K as the bundle of its digits, digit i (from the right) permuted i places."""
@@ -88,7 +110,12 @@ class CommandSpace:
     def object_vector(self, obj: str | int) -> NDArray[np.float32]:
         """The filler of the object slot: a place's atom, or AGENT⊗digits for agent K."""
         if isinstance(obj, int):
-            return bind(self.agent_tag.astype(np.float32), self.number_vector(obj))
+            vector = self._agents.get(obj)
+            if vector is None:
+                vector = bind(self.agent_tag.astype(np.float32), self.number_vector(obj))
+                if len(self._agents) < 4096:
+                    self._agents[obj] = vector
+            return vector
         return self._fillers["place"][obj]
 
     def filler(self, role: str, value: str | int) -> NDArray[np.float32]:
@@ -97,30 +124,25 @@ class CommandSpace:
             return self.object_vector(value)
         return self._fillers[role][value]
 
+    def _bound_filler(self, role: str, value: str | int) -> NDArray[np.float32]:
+        if role == "object" and isinstance(value, int):
+            return self._role["object"] * self.object_vector(value)
+        return self._bound[role][value]
+
     def encode(self, evidence: list[tuple[str, str | int, float]]) -> NDArray[np.float32]:
         """Bundle ``(role, value, weight)`` cues into one command hypervector."""
         total = np.zeros(self.dim, dtype=np.float32)
         for role, value, weight in evidence:
-            total += weight * bind(self.roles[role].astype(np.float32), self.filler(role, value))
+            total += weight * self._bound_filler(role, value)
         return total
-
-    def _read(self, memory: ItemMemory, query: NDArray) -> SlotReading:
-        sims = memory.similarities(query)[0]
-        order = np.argsort(-sims)
-        first, second = int(order[0]), int(order[1]) if len(order) > 1 else None
-        return SlotReading(
-            memory.labels[first], float(sims[first]),
-            memory.labels[second] if second is not None else None,
-            float(sims[second]) if second is not None else 0.0,
-        )
 
     def read_shape(self, command: NDArray) -> SlotReading:
         """Unbind the shape role and clean up against the shapes."""
-        return self._read(self.shapes, bind(self.roles["shape"], command))
+        return self._shape_rows.read(command)
 
     def read_preposition(self, command: NDArray) -> SlotReading:
         """Unbind the preposition role and clean up against the prepositions."""
-        return self._read(self.prepositions, bind(self.roles["preposition"], command))
+        return self._preposition_rows.read(command)
 
     def read_object(self, command: NDArray) -> SlotReading:
         """Unbind the object role; read it as a place or as AGENT⊗digits, whichever is stronger.
@@ -128,12 +150,16 @@ class CommandSpace:
         Returns:
             The reading; an agent comes back as ``"agent K"``.
         """
-        query = bind(self.roles["object"], command)
-        place = self._read(self.places, query)
-        digits_query = bind(self.agent_tag, query)
-        digit_readings = [self._read(self.digits, permute(digits_query, -i)) for i in range(DIGITS)]
+        norm = float(np.linalg.norm(command))
+        sims = self._object_rows.similarities(command, norm).tolist()
+        n = len(PLACES)
+        place = _reading(self._object_rows.labels[:n], sims[:n])
+        digit_readings = [
+            _reading(list(range(10)), sims[n + 10 * i:n + 10 * (i + 1)]) for i in range(DIGITS)
+        ]
         k = sum(int(r.value) * 10**i for i, r in enumerate(digit_readings))
-        agent_sim = float(cosine(query, self.object_vector(k))[0, 0])
+        agent = self._role["object"] * self.object_vector(k)
+        agent_sim = float(agent @ command) / max(float(np.linalg.norm(agent)) * norm, 1e-12)
         digit_tie = next((r for r in digit_readings if r.ambiguous), None)
         if agent_sim > place.similarity:
             if digit_tie is not None:
@@ -146,6 +172,35 @@ class CommandSpace:
             return SlotReading(f"agent {k}", agent_sim, runner, place.similarity)
         return SlotReading(place.value, place.similarity, place.runner_up, max(
             place.runner_up_similarity, agent_sim))
+
+
+def _reading(labels: list, sims: NDArray | list[float]) -> SlotReading:
+    """The best and second-best label of one slot's similarities (the first of equals wins).
+
+    In plain Python: a slot has at most a dozen labels, where numpy's per-call cost dominates.
+    """
+    values = sims.tolist() if isinstance(sims, np.ndarray) else sims
+    first = max(range(len(values)), key=values.__getitem__)
+    rest = [k for k in range(len(values)) if k != first]
+    if not rest:
+        return SlotReading(labels[first], values[first], None, 0.0)
+    second = max(rest, key=values.__getitem__)
+    return SlotReading(labels[first], values[first], labels[second], values[second])
+
+
+class _Rows:
+    """Stored rows (a slot's atoms with its role folded in) and their norms, for cosine reads."""
+
+    def __init__(self, labels: list, rows: NDArray) -> None:
+        self.labels = labels
+        self.rows = np.ascontiguousarray(rows, dtype=np.float32)
+        self.norms = np.maximum(np.linalg.norm(self.rows, axis=1), 1e-12)
+
+    def similarities(self, command: NDArray, norm: float) -> NDArray:
+        return (self.rows @ command) / (self.norms * max(norm, 1e-12))
+
+    def read(self, command: NDArray) -> SlotReading:
+        return _reading(self.labels, self.similarities(command, float(np.linalg.norm(command))))
 
 
 @cache

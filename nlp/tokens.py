@@ -54,8 +54,9 @@ _CLAUSE_BREAK = re.compile(r"[,;:!?]|\.(?!\s*\d)|--")
 
 def normalize(text: str) -> str:
     """Lower-case, strip accents, unify dashes, drop possessive "'s" and other apostrophes."""
-    text = unicodedata.normalize("NFKD", text)
-    text = "".join(ch for ch in text if not unicodedata.combining(ch))
+    if not text.isascii():  # accents and other dashes; plain ASCII has none
+        text = unicodedata.normalize("NFKD", text)
+        text = "".join(ch for ch in text if not unicodedata.combining(ch))
     text = text.lower().replace("\u2212", "-").replace("\u2013", "-").replace("\u2014", "-")
     text = _APOSTROPHE_S.sub("", text)
     return _APOSTROPHES.sub("", text)
@@ -65,10 +66,13 @@ def tokenize(text: str) -> list[Token]:
     """Split normalised text into tokens; punctuation other than '#' separates and is dropped."""
     tokens: list[Token] = []
     normal = normalize(text)
-    clause, end = 0, 0
+    breaks = [found.start() for found in _CLAUSE_BREAK.finditer(normal)]
+    clause, end, b = 0, 0, 0
     for match in _TOKEN.finditer(normal):
-        found = _CLAUSE_BREAK.search(normal, end) if tokens else None
-        if found is not None and found.start() < match.start():
+        # breaks between the last token and this one make one new clause, as before
+        while b < len(breaks) and breaks[b] < end:
+            b += 1
+        if tokens and b < len(breaks) and breaks[b] < match.start():
             clause += 1
         end = match.end()
         kind = match.lastgroup
