@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nlp
-from nlp.lexicon import LEXICON, Kind
+from nlp.lexicon import DEPICTION_VERBS, LEXICON, MEDIA_NOUNS, Kind
 from tasks.command import Command
 
 _VOCABULARY = sorted(LEXICON) + ["agent", "3", "#", "-2", "2.5", "1e9", "of", "12", "999", "1000"]
@@ -95,6 +95,26 @@ def test_no_sentence_without_a_formation_word_gives_a_command(text: str) -> None
 def test_everyday_requests_give_a_command_or_a_parse_error(text: str) -> None:
     # "erase all the files", "copy every file": an everyday noun is no formation intent
     assert isinstance(_parse_outcome(text), nlp.ParseError)
+
+
+_COMMANDS = ("form a circle around agent 1", "a square at the top left", "make a star",
+             "draw a hexagon below robot 3", "line up at the bottom")
+
+
+@settings(max_examples=200)
+@given(st.sampled_from(_COMMANDS), st.sampled_from(sorted(MEDIA_NOUNS)),
+       st.sampled_from(("on the", "of the", "in a", "with the", "like the")))
+def test_a_shape_on_another_medium_is_never_a_command(command: str, medium: str,
+                                                     link: str) -> None:
+    # "draw a circle on the whiteboard", "a picture of a star": the robots are not asked
+    assert isinstance(_parse_outcome(f"{command} {link} {medium}"), nlp.ParseError)
+
+
+@settings(max_examples=100)
+@given(st.sampled_from(sorted(DEPICTION_VERBS)), st.sampled_from(_COMMANDS))
+def test_a_depicted_shape_is_never_a_command(verb: str, command: str) -> None:
+    # "print the word circle", "paint a star at the top": a shape put on something else
+    assert isinstance(_parse_outcome(f"{verb} {command.split(' ', 1)[1]}"), nlp.ParseError)
 
 
 @given(st.sampled_from(["form a circle around agent 1", "a square at the top left"]))
