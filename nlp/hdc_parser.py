@@ -24,7 +24,10 @@ refused rather than completed (:func:`_formation_evidence`; docs/nlp.md, steps 3
 Words a dictation or a terse operator writes for a slot word ("agent for", "write of", "sir
 cull", "ctr") are read only where that slot can stand, and punctuation splits the sentence into
 clauses, so a reason ("because agent 4 can't move, ...") or an aside ("back to square one:")
-is not the command.
+is not the command. A correction ("no wait", "actually", "scratch that") lets the later choice
+win in each slot said again, numbers before a unit or "robots" measure or count, and a shape
+printed, drawn on something else or merely liked or hated is refused (docs/nlp.md, step 7):
+moving the robots on a misreading is the worst failure.
 """
 
 from __future__ import annotations
