@@ -18,8 +18,8 @@ Every departure is one named choice of :class:`PlannerOptions`. Three change a s
 composition: the goal state (``goal``) and the read-out s = W_q o (``readout``,
 ``nlswarm_mj.control.latent_goal``), and the planner's lookahead and revisit memory (``cml.Planner``).
 The others are pieces (``nlswarm_mj.control.piece``), built in the order of :data:`PIECE_ORDER`,
-whose hooks run in that order every period: arrival by distance, hold, approach, commit,
-unstick, detour.
+whose hooks run in that order every period: arrival by distance, settling, hold, approach,
+commit, unstick, detour.
 """
 
 from __future__ import annotations
@@ -39,13 +39,15 @@ from nlswarm_mj.control.detour import DetourPiece
 from nlswarm_mj.control.hold import Hold
 from nlswarm_mj.control.latent_goal import GOALS, READOUTS, LatentGoal
 from nlswarm_mj.control.piece import Decision, Period, Piece
+from nlswarm_mj.control.settle import Settle
+from nlswarm_mj.control.tank_detour import TankDetour
 from nlswarm_mj.control.unstick import Unstick
 
 __all__ = ["GOALS", "PIECE_ORDER", "READOUTS", "CMLController", "PlannerOptions"]
 
-PIECE_ORDER: tuple[str, ...] = ("arrive_radius", "hold", "approach", "commit", "unstick", "detour")
-"""The options that add a piece, in the order the pieces' hooks run: arrival must be known before
-the hold decides who asks the CML (approach and commit refine the hold's decision), and the
+PIECE_ORDER: tuple[str, ...] = ("arrive_radius", "settle", "hold", "approach", "commit", "unstick", "detour")
+"""The options that add a piece, in the order the pieces' hooks run: arrival (by distance, then
+settling, which widens it) must be known before the hold decides who asks the CML (approach and commit refine the hold's decision), and the
 unstick memory narrows the gate's mask before the detour narrows it to one move."""
 
 
@@ -69,6 +71,10 @@ class PlannerOptions:
     arrive_radius: float | None = None
     """Distance to the target (m) at which a robot stops; None = on entering the target's cell
     (``nlswarm_mj.control.arrive_within``)."""
+    settle: float | None = None
+    """Distance (m) to the target within which a robot has arrived wherever its cell; an arrived
+    robot then stays arrived until pushed ``settle.MARGIN`` beyond where it arrived
+    (``nlswarm_mj.control.settle``); None = off, the paper."""
     hold: bool = False
     """Decide once per node: hold each action until the node changes, as exploration does
     (``nlswarm_mj.control.hold``); False = re-plan every control period."""
@@ -84,8 +90,9 @@ class PlannerOptions:
     """Periods for which a motion that left the robot where it was stays ruled out at that node
     (``nlswarm_mj.control.unstick``; 0 = off)."""
     detour: bool = False
-    """Holonomic, gated: when the CML's best move is vetoed, follow the obstacle until the CML's
-    latent distance to the goal is below the hit's (``nlswarm_mj.control.detour``); False = the paper."""
+    """Gated: when the CML's best move is vetoed, follow the obstacle until the CML's latent distance
+    to the goal is below the hit's (holonomic: ``nlswarm_mj.control.detour``; tank, with ``hold`` and
+    4 heading bins: ``nlswarm_mj.control.tank_detour``); False = the paper."""
 
     def __post_init__(self) -> None:
         if self.goal not in GOALS:
@@ -96,6 +103,8 @@ class PlannerOptions:
             raise ValueError(f"unstick must be >= 0 control periods, got {self.unstick!r}")
         if self.arrive_radius is not None and not self.arrive_radius > 0:
             raise ValueError(f"arrive_radius must be > 0 m or None, got {self.arrive_radius!r}")
+        if self.settle is not None and not self.settle > 0:
+            raise ValueError(f"settle must be > 0 m or None, got {self.settle!r}")
 
     @classmethod
     def paper(cls) -> PlannerOptions:
@@ -152,17 +161,25 @@ class CMLController:
 
     def _build_pieces(self) -> tuple[Piece, ...]:
         o, d = self.options, self.discretiser
-        if o.detour and (d.agent_type != "holonomic" or self.coding.kind != "plain" or o.goal == "nearest"):
-            raise ValueError(f"detour needs holonomic robots, plain coding and one goal state per robot; got "
-                             f"{d.agent_type}, {self.coding.kind!r} coding, goal {o.goal!r}")
+        holonomic = d.agent_type == "holonomic" and self.coding.kind == "plain" and o.goal != "nearest"
+        tank = d.agent_type == "tank" and self.coding.kind == "heading" and o.hold and d.n_headings == 4
+        if o.detour and not (holonomic or tank):
+            raise ValueError(f"detour needs holonomic robots, plain coding and one goal state per robot, or tanks "
+                             f"with heading coding, hold and 4 heading bins; got {d.agent_type}, "
+                             f"{self.coding.kind!r} coding, goal {o.goal!r}, hold {o.hold}, {d.n_headings} headings")
         hold = Hold(d, o.align) if o.hold else None
         built = {
             "arrive_radius": None if o.arrive_radius is None else ArriveWithin(o.arrive_radius),
+            "settle": None if o.settle is None else Settle(o.settle),
             "hold": hold,
             "approach": Approach(hold) if hold is not None and o.approach else None,
             "commit": Commit(hold, self.model, self.coding, self.latent) if hold is not None and o.commit else None,
             "unstick": Unstick(o.unstick, self.coding.n_motion, d.agent_type != "holonomic") if o.unstick else None,
-            "detour": DetourPiece(self.model, min_distance=d.cell_size) if o.detour else None,
+            "detour": None if not o.detour else (
+                DetourPiece(self.model, min_distance=d.cell_size) if d.agent_type == "holonomic" else
+                TankDetour(hold, self.latent, self._ungated_scores, self.coding.codes,
+                           lambda codes: self.model.W_v[:, torch.as_tensor(codes)].T, d.n_headings,
+                           min_distance=d.cell_size)),
         }
         return tuple(built[name] for name in PIECE_ORDER if built[name] is not None)
 
@@ -222,6 +239,13 @@ class CMLController:
         for piece in self.pieces:
             piece.finish(period, rows)
         return period.actions
+
+    def _ungated_scores(self, nodes: NDArray[np.int64], goals: torch.Tensor, latent: torch.Tensor) -> NDArray[np.float64]:
+        """The planner's scores of every code (K, n_codes), no gate and no revisit memory (nothing remembered)."""
+        states = None if self.options.readout == "cell" else latent
+        node_t = self.model.node_indices(nodes)
+        goal_states = goals if goals.ndim == 3 else self.model.goal_states(goals, len(node_t))
+        return self.planner._scores(node_t, goal_states, states).numpy()
 
     def _decide(self, period: Period, rows: NDArray[np.int64]) -> None:
         """Eq. 5, gated, winner-take-all for ``rows``, under the mask the pieces narrowed."""

@@ -29,13 +29,17 @@ class Hold(Piece):
                               align, drives=tuple(i for i, a in enumerate(names) if a in ("forward", "backward")))
         """The held actions (shared with the pieces that refine the hold: approach, commit)."""
         self.due = np.zeros(0, dtype=bool)
-        """Robots that must ask the CML this period (B,), set by :meth:`start`."""
+        """Robots that must ask the CML this period (B,), set by :meth:`start` (commit may clear some)."""
+        self.scheduled = np.zeros(0, dtype=bool)
+        """Robots whose hold ended this period, before commit kept some drives (the tank detour
+        asks at every node)."""
 
     def reset(self) -> None:
         self.state.reset()
 
     def start(self, period: Period) -> None:
         self.due = self.state.due(period.nodes, period.states, period.targets, period.action_mask)
+        self.scheduled = self.due.copy()
 
     def ask(self, period: Period, rows: NDArray[np.int64]) -> NDArray[np.int64]:
         period.actions[rows] = self.state.held()[rows]

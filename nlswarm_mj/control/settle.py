@@ -1,0 +1,57 @@
+"""Settling: a robot near its target has arrived wherever its cell, and an arrived robot stays so.
+
+Why. Arrival by cell (the paper's) has two holes. A target on or near a cell edge may lie a few
+centimetres from a robot that sits in the neighbouring cell: not arrived, so the CML plans, and a
+tank in front of a gated drive spins on the spot 3 cm from its target. And an arrived robot that
+is nudged across a cell edge (a neighbour brushing past, MuJoCo's contact jiggle, a target that
+follows a jiggling object robot) is not arrived any more: it turns and drives to get back into
+the cell, and a formation of tanks and bicycles never stops correcting ("reached" needs every
+robot stopped).
+
+What. Arrived is also: within ``radius`` of the target; and once arrived (by any rule), staying
+within ``margin`` of the distance at which it arrived (at least ``radius``) — a robot pushed a few
+centimetres stays stopped; pushed out by more, it is active again and the CML takes it back. The
+success radius is not touched: a robot counts as arrived here only within a distance it already
+had, plus ``margin``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nlswarm_mj.control.piece import Period, Piece
+
+MARGIN = 0.05
+"""Metres an arrived robot may be pushed beyond the distance it arrived at and stay arrived."""
+
+
+class Settle(Piece):
+    """Arrived within ``radius`` (m); arrived robots stay so within ``margin`` (``PlannerOptions.settle``).
+
+    Raises:
+        ValueError: radius <= 0 or margin < 0.
+    """
+
+    def __init__(self, radius: float, margin: float = MARGIN) -> None:
+        if not radius > 0 or margin < 0:
+            raise ValueError(f"settle needs a radius > 0 m and a margin >= 0 m, got {radius!r}, {margin!r}")
+        self.radius, self.margin = float(radius), float(margin)
+        self.reset()
+
+    def reset(self) -> None:
+        self.keep = np.zeros(0)
+        """Per robot, the distance (m) to its target up to which it stays arrived; NaN = not arrived."""
+
+    def start(self, period: Period) -> None:
+        n = len(period.nodes)
+        if len(self.keep) != n:
+            self.keep = np.full(n, np.nan)
+        has = period.has_target
+        distance = np.full(n, np.inf)
+        distance[has] = np.hypot(*(period.states[has, :2] - period.targets[has, :2]).T)
+        held = distance <= self.keep  # NaN compares False
+        arrived = has & (period.arrived | (distance <= self.radius) | held)
+        newly = arrived & ~held
+        self.keep[newly] = np.maximum(distance[newly], self.radius) + self.margin
+        self.keep[~arrived] = np.nan
+        period.arrived[:] = arrived

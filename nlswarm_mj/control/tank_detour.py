@@ -1,0 +1,240 @@
+"""Detours for gated tanks: follow what blocks the CML's drive, probing with the gate, until the CML is closer.
+
+Why. A gated tank whose drive toward its target is vetoed (a neighbour parked at its own target,
+or two tanks face to face) takes eq. 5's next-best action, a turn (turns are never gated); in the
+headings whose drive is free the CML does not want to drive, so it turns back and spins in place
+for ever (bench/results/controllers-findings.md, "Gated tanks still spin"): the holonomic robots'
+"stuck behind an obstacle" in a tank's body.
+
+What. The holonomic boundary follower (``nlswarm_mj.control.detour``) on the tank's four world
+moves: with 4 heading bins a heading *is* a world move (bin h = east, north, west, south), driven
+forward when facing it or backward when facing away. The gate says only whether the two moves
+along the current heading are free (its forward and backward entries), so the follower uses it as
+a probing sensor: what it has seen in the current cell is remembered (free, blocked, unknown), and
+a move not seen yet is probed by turning to face it. Started and ended by the CML:
+
+- *hit*: at a decision, eq. 5's best action, ungated (the planner's own scores over the node's
+  codes), is a drive that the gate vetoes, farther than ``min_distance`` from the target. The
+  robot takes the side (a quarter turn right or left of the vetoed move) whose drive the CML's map
+  predicts to end closer to the goal, to its right on a tie (two tanks face to face pass each
+  other); every later hit for the same target keeps that side (Bug2 keeps its side), until a
+  detour times out, which flips it. It remembers its closest latent distance at a hit.
+- *follow*: at each decision it takes the first of: the move toward the obstacle's side (only
+  after a cell driven along the current move, else it circles one cell), the current move, the
+  move away, the reverse — before its first drive: its side, the other side (where a wall
+  blocks the side it took), back off — skipping moves seen blocked in this cell — driving it if it is along
+  its heading and free, else turning toward it (the turn is held to the bin centre by the hold's
+  ``align``; the next decision sees whether that way is free).
+- *wait*: within ``min_distance`` of the target a vetoed drive stops the robot instead (turning
+  away from it is the spin on the spot, next to its target).
+- *leave*: eq. 5's best action is permitted and the latent distance of the robot's cell to the
+  goal (nearest heading, nearest goal member, so turning on the spot is not progress) is below the
+  hit's; or the detour has lasted ``max_periods``. Then eq. 5 decides again.
+
+Every move is a tank primitive the CML was trained on (turn to a bin centre, drive one cell); the
+follower only narrows the mask the CML plans under to one action, and needs the hold piece, which
+asks it at every node (commit's "keep driving" would skip its checks).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from numpy.typing import NDArray
+
+from nlswarm_mj.control.hold import Hold
+from nlswarm_mj.control.latent_goal import LatentGoal
+from nlswarm_mj.control.node_hold import TARGET_MOVE
+from nlswarm_mj.control.piece import Decision, Period, Piece
+
+FORWARD, BACKWARD, LEFT, RIGHT = 0, 1, 2, 3
+"""The tank's motion actions (``agents.SPECS['tank']``: forward, backward, rotate_left, rotate_right, stop)."""
+UNKNOWN, BLOCKED, FREE = -1, 0, 1
+"""What the follower has seen of a world move in the current cell."""
+
+
+class TankDetour(Piece):
+    """Per-robot boundary following for gated tanks with 4 heading bins (``PlannerOptions.detour``).
+
+    Args:
+        hold: the hold piece (decide once per node); the follower asks at every node.
+        latent: s and s* of the controller (goal states, cell embeddings).
+        scores: eq. 5 scores of every code, ungated: (nodes, goals, latent states) -> (K, n_codes).
+        codes: (nodes, env actions) -> CML codes (the heading-conditioned coding).
+        predicted: code -> W_v column (dim,), the CML's predicted change of that code.
+        n_headings: heading bins of the discretiser; must be 4.
+        min_distance: no detour starts within this distance (m) of the target.
+        max_periods: periods after which a detour is abandoned (and the next takes the other side).
+
+    Raises:
+        ValueError: not 4 heading bins, max_periods < 1 or negative min_distance.
+    """
+
+    def __init__(self, hold: Hold, latent: LatentGoal, scores, codes, predicted, n_headings: int,
+                 min_distance: float = 0.5, max_periods: int = 150) -> None:
+        if n_headings != 4:
+            raise ValueError(f"the tank detour needs 4 heading bins (a heading is a world move), got {n_headings}")
+        if max_periods < 1 or min_distance < 0:
+            raise ValueError(f"need max_periods >= 1 and min_distance >= 0 m; got {max_periods}, {min_distance}")
+        self.hold, self.latent, self.scores, self.codes, self.predicted = hold, latent, scores, codes, predicted
+        self.min_distance, self.max_periods = float(min_distance), int(max_periods)
+        self.reset()
+
+    def reset(self) -> None:
+        self.move = np.full(0, -1, dtype=np.int64)
+        """World move (heading bin) the robot follows along, −1 = not detouring."""
+        self.side = np.zeros(0, dtype=np.int64)
+        """+1: the obstacle is counter-clockwise of the move (on the left), −1: clockwise, 0: no
+        hit yet for this target."""
+        self.hit_distance = np.zeros(0)
+        """Latent distance of the robot's cell at its closest hit since its target was set."""
+        self.periods = np.zeros(0, dtype=np.int64)
+        self.run = np.zeros(0, dtype=np.int64)
+        """Cells driven along the current move since the last change of move."""
+        self.seen = np.zeros((0, 4), dtype=np.int64)
+        """What the gate said of each world move in the robot's current cell."""
+        self.cell = np.zeros(0, dtype=np.int64)
+        self.driven = np.zeros(0, dtype=bool)
+        """The robot drove since its hit (before that, a blocked side gives way to the other)."""
+        self.target = np.zeros((0, 2))
+
+    @property
+    def active(self) -> NDArray[np.bool_]:
+        """Which robots are detouring."""
+        return self.move >= 0
+
+    def start(self, period: Period) -> None:
+        n = len(period.nodes)
+        self._grow(n)
+        moved = ~(np.hypot(*(period.targets[:, :2] - self.target[:n]).T) < TARGET_MOVE)  # NaN: moved
+        self.move[:n][moved | ~period.active] = -1
+        self.hit_distance[:n][moved] = np.inf
+        self.side[:n][moved] = 0
+        self.target[:n][moved] = period.targets[moved, :2]
+        cells = self.latent.cells(period.states)
+        new_cell = cells != self.cell[:n]
+        self.run[:n][new_cell & (self.move[:n] >= 0)] += 1
+        self.seen[:n][new_cell] = UNKNOWN
+        self.cell[:n] = cells
+        on = self.move[:n] >= 0
+        self.periods[:n][on] += 1
+        # the follower decides at every node, and again where its held drive became gated
+        self.hold.due |= on & self.hold.scheduled
+
+    def restrict(self, period: Period, decision: Decision,
+                 mask: NDArray[np.integer] | None) -> NDArray[np.integer] | None:
+        if mask is None:  # no gate: nothing vetoes the CML's choice
+            return None
+        ids, s, t = decision.rows, period.states, period.targets
+        out = np.array(mask, dtype=np.int8, copy=True)
+        nodes = period.nodes[ids]
+        heading = nodes % 4
+        rows = np.arange(len(ids))
+        fwd, bwd = out[:, FORWARD] != 0, out[:, BACKWARD] != 0
+        self.seen[ids, heading] = np.where(fwd, FREE, BLOCKED)
+        self.seen[ids, (heading + 2) % 4] = np.where(bwd, FREE, BLOCKED)
+        codes = self.codes(nodes[:, None].repeat(4, axis=1), np.arange(4)[None, :].repeat(len(ids), axis=0))
+        scores = self.scores(nodes, decision.goals, decision.latent)
+        best = np.argmax(np.take_along_axis(scores, codes, axis=1), axis=1)  # env action, ungated
+        distance = self._cell_distance(s[ids], decision.goals)
+        on = self.move[ids] >= 0
+        leave = on & (out[rows, best] != 0) & (distance < self.hit_distance[ids])
+        timed_out = on & (self.periods[ids] >= self.max_periods)
+        self.side[ids[timed_out]] *= -1  # that side led nowhere: the next detour takes the other
+        self.hit_distance[ids[timed_out]] = np.inf
+        leave |= timed_out
+        self.move[ids[leave]] = -1
+        on &= ~leave
+        far = np.hypot(*(s[ids, :2] - t[ids, :2]).T) > self.min_distance
+        hit = ~on & np.isin(best, (FORWARD, BACKWARD)) & (out[rows, best] == 0) & far
+        if hit.any():
+            self._hit(ids, np.flatnonzero(hit), heading, best, distance, s, decision.goals)
+            on |= hit
+        # within min_distance, a vetoed drive means waiting: turning instead is the spin on the spot
+        wait = ~on & np.isin(best, (FORWARD, BACKWARD)) & (out[rows, best] == 0) & ~far
+        out[wait, :4] = 0
+        if not on.any():
+            return out
+        r = np.flatnonzero(on)
+        choice = self._follow(ids[r], heading[r])
+        out[r, :4] = 0
+        go = choice >= 0  # every way seen blocked: the controller makes it wait
+        out[r[go], choice[go]] = 1
+        return out
+
+    def _hit(self, ids, h, heading, best, distance, states, goals) -> None:
+        """Start detours for rows ``h``: the vetoed move, the side, the hit distance."""
+        vetoed = np.where(best[h] == FORWARD, heading[h], (heading[h] + 2) % 4)
+        right, left = (vetoed - 1) % 4, (vetoed + 1) % 4
+        d_right = self._after_drive(states[ids[h]], right, goals[h])
+        d_left = self._after_drive(states[ids[h]], left, goals[h])
+        go_right = d_right <= d_left + 0.05
+        # the side is chosen once per target (Bug2 keeps its side: alternating sides between hits
+        # walks a tank back and forth along a row of parked robots); a timed-out detour flips it
+        go_right = np.where(self.side[ids[h]] != 0, self.side[ids[h]] > 0, go_right)
+        move = np.where(go_right, right, left)
+        self.move[ids[h]] = move
+        self.side[ids[h]] = np.where(go_right, 1, -1)  # going right of the vetoed move, it is on the left
+        self.hit_distance[ids[h]] = np.minimum(self.hit_distance[ids[h]], distance[h])
+        self.periods[ids[h]] = 0
+        self.run[ids[h]] = 0
+        self.driven[ids[h]] = False
+
+    def _follow(self, ids: NDArray[np.int64], heading: NDArray[np.int64]) -> NDArray[np.int64]:
+        """The one action of each detouring robot: drive along the first way not seen blocked, or turn to it."""
+        move, side = self.move[ids], self.side[ids]
+        toward, away, reverse = (move + side) % 4, (move - side) % 4, (move + 2) % 4
+        seen = self.seen[ids]
+        k = np.arange(len(ids))
+        choice = np.full(len(ids), -1, dtype=np.int64)
+        way = np.full(len(ids), -1, dtype=np.int64)
+        may_turn = ((self.run[ids] >= 1) | (seen[k, move] == BLOCKED)) & self.driven[ids]
+        # before its first drive, the side it took may be blocked too (a wall): then the other side
+        fresh = ~self.driven[ids]
+        other = np.where(fresh, reverse, away)
+        for option, allowed in ((toward, may_turn), (move, True), (other, True), (np.where(fresh, away, reverse), True)):
+            pick = (choice < 0) & allowed & (seen[k, option] != BLOCKED)
+            drive_on = pick & (option == heading) & (seen[k, option] == FREE)
+            back_on = pick & (option == (heading + 2) % 4) & (seen[k, option] == FREE)
+            turn = pick & ~drive_on & ~back_on
+            choice[drive_on], choice[back_on] = FORWARD, BACKWARD
+            # face the way: a quarter turn left (counter-clockwise) or right; half a turn: left
+            choice[turn] = np.where(option[turn] == (heading[turn] - 1) % 4, RIGHT, LEFT)
+            way[pick] = option[pick]
+        drives = np.isin(choice, (FORWARD, BACKWARD))
+        flipped = drives & fresh & (way == reverse)  # the other side: the obstacle is on the other hand
+        self.side[ids[flipped]] *= -1
+        self.driven[ids[drives]] = True
+        changed = drives & (way != move)
+        self.run[ids[changed]] = 0
+        self.move[ids[drives]] = way[drives]
+        return choice
+
+    def _cell_distance(self, states: NDArray[np.float64], goals: torch.Tensor) -> NDArray[np.float64]:
+        """min over the cell's headings and the goal's members of ‖s* − s‖: the CML's cost-to-go of the cell."""
+        cells = self.latent.cells(states)
+        every = self.latent._embeddings(self.latent._cell_nodes(cells))  # (K, H, dim)
+        g = goals if goals.ndim == 3 else goals[:, None, :]  # (K, G, dim)
+        return torch.cdist(every, g).amin(dim=(1, 2)).numpy()
+
+    def _after_drive(self, states: NDArray[np.float64], move: NDArray[np.int64], goals: torch.Tensor) -> NDArray[np.float64]:
+        """Latent distance to the goal after driving forward one cell along ``move`` (eq. 2, the CML's map)."""
+        cells = self.latent.cells(states)
+        nodes = self.latent._cell_nodes(cells)[np.arange(len(cells)), move]
+        s = self.latent._embeddings(nodes) + self.predicted(self.codes(nodes, np.full(len(nodes), FORWARD)))
+        g = goals if goals.ndim == 3 else goals[:, None, :]
+        return torch.linalg.vector_norm(g - s[:, None, :], dim=2).amin(dim=1).numpy()
+
+    def _grow(self, n: int) -> None:
+        extra = n - len(self.move)
+        if extra <= 0:
+            return
+        self.move = np.concatenate([self.move, np.full(extra, -1, dtype=np.int64)])
+        self.side = np.concatenate([self.side, np.zeros(extra, dtype=np.int64)])
+        self.hit_distance = np.concatenate([self.hit_distance, np.full(extra, np.inf)])
+        self.periods = np.concatenate([self.periods, np.zeros(extra, dtype=np.int64)])
+        self.run = np.concatenate([self.run, np.zeros(extra, dtype=np.int64)])
+        self.seen = np.concatenate([self.seen, np.full((extra, 4), UNKNOWN, dtype=np.int64)])
+        self.cell = np.concatenate([self.cell, np.full(extra, -1, dtype=np.int64)])
+        self.driven = np.concatenate([self.driven, np.zeros(extra, dtype=bool)])
+        self.target = np.concatenate([self.target, np.full((extra, 2), np.nan)])
