@@ -103,11 +103,19 @@ class TrainLog:
     best_minibatch: int = 0
     """Minibatch of the kept (best) weights; 0 = the initial weights."""
     best_distance: float = math.inf
-    """Mean final distance of the kept weights."""
+    """Lowest mean final distance evaluated: the reference for ties. The kept weights are the
+    latest evaluation within ``tie_tolerance`` of it, so theirs is :attr:`kept_distance`."""
     stopped_early: bool = False
     """Whether patience ran out before n_minibatches."""
     wall_time_s: float = 0.0
     """Seconds spent in the loop, evaluations included (s)."""
+
+    @property
+    def kept_distance(self) -> float:
+        """Mean final distance of the kept weights (inf if none was evaluated)."""
+        if self.best_minibatch in self.eval_minibatch:
+            return self.eval_distance[self.eval_minibatch.index(self.best_minibatch)]
+        return self.best_distance
 
     def to_dict(self) -> dict:
         """The log as JSON-ready data (inf becomes null)."""

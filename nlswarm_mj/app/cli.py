@@ -92,7 +92,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
     trained = training.learn(config, progress=not args.quiet)
     training.save(trained, out)
     log = trained.log
-    print(f"saved {out}  (best mean final distance {log.best_distance:.3f} m at minibatch {log.best_minibatch}, "
+    print(f"saved {out}  (kept the model of minibatch {log.best_minibatch}: mean final distance "
+          f"{log.kept_distance:.3f} m, lowest seen {log.best_distance:.3f} m; "
           f"{trained.transitions} transitions, {log.wall_time_s:.1f} s)")
     if args.log:
         log.save(args.log)

@@ -52,3 +52,14 @@ def test_model_and_config_must_agree():
         )
     with pytest.raises(ValueError, match="batch_size"):
         TrainConfig(batch_size=0)
+
+
+def test_kept_distance_is_the_kept_evaluation_not_the_lowest() -> None:
+    """With a tie tolerance a later, slightly worse evaluation is kept: ``kept_distance`` reports
+    its figure while ``best_distance`` stays the lowest seen."""
+    from cml.train import TrainLog
+
+    log = TrainLog(config={"tie_tolerance": 0.05}, eval_minibatch=[100, 200, 300], eval_distance=[0.30, 0.208, 0.215],
+                   best_minibatch=300, best_distance=0.208)
+    assert log.kept_distance == 0.215
+    assert log.best_distance == 0.208
