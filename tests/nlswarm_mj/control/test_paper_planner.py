@@ -46,7 +46,8 @@ def test_the_paper_options_switch_every_piece_off() -> None:
     controller = training.load_default("tank", "kinematic").with_options(paper).controller
     assert controller.pieces == ()
     shipped = training.load_default("tank", "kinematic").controller
-    assert len(shipped.pieces) == 3 and PIECE_ORDER.index("hold") < PIECE_ORDER.index("commit")
+    # settle, hold, approach, commit, detour
+    assert len(shipped.pieces) == 5 and PIECE_ORDER.index("hold") < PIECE_ORDER.index("commit")
 
 
 def test_the_controller_with_paper_options_is_the_papers_planner_on_the_simulator() -> None:

@@ -20,6 +20,7 @@ STOP = 4  # the tank's env actions: forward, backward, rotate_left, rotate_right
 
 
 def _controller(**changes) -> CMLController:
+    """The shipped tank map planning with its shipped options, ``changes`` applied."""
     trained = training.load_default("tank", "kinematic")
     return trained.with_options(dataclasses.replace(trained.controller.options, **changes)).controller
 
@@ -63,7 +64,7 @@ def test_a_detour_needs_four_heading_bins_and_the_hold() -> None:
 
 def test_an_arrived_tank_nudged_a_few_centimetres_stays_stopped() -> None:
     target = np.array([[1.02, 0.25]])  # just inside its cell (x from 1.0 to 1.5)
-    settled, plain = _controller(settle=0.4), _controller()
+    settled, plain = _controller(settle=0.4), _controller(settle=None)
     for controller in (settled, plain):
         assert controller.act([[1.05, 0.25, 0.0]], target, None).tolist() == [STOP]  # arrived in the cell
     nudged = [[0.98, 0.25, 0.0]]  # 4 cm off the target, across the cell edge
