@@ -1,7 +1,7 @@
 """A LoRA adapter for the LLM backend: trained here on generated commands, merged at load.
 
-SmolLM2-135M with a few-shot prompt parses too few commands to be usable, so the shipped
-adapter teaches it the task: low-rank updates ``W + (alpha / r) · B A`` on the attention and
+SmolLM2-135M with a few-shot prompt parses too few commands to be usable, so an adapter
+teaches it the task: low-rank updates ``W + (alpha / r) · B A`` on the attention and
 MLP projections of the model's top layers, trained on commands generated from the schema
 (:mod:`nlp.llm_data`, never the labelled sets) with the compact answer format of
 :class:`nlp.llm_parser.LLMParser` (``Command: <text>\\nAnswer: circle; around; agent 6``).
@@ -14,8 +14,11 @@ weights at load, so parsing with it costs nothing extra. This is LoRA as PEFT im
 written out here in a few lines because PEFT pulls in ``accelerate``, which the project does
 not depend on.
 
-Train (about half an hour on two shared CPU cores; the defaults made the shipped adapter):
-    .venv/bin/python -m nlp.llm_adapter [--out PATH] [--examples N] [--epochs E] [--seed S]
+Train (on two shared CPU cores about 20 + 20 minutes; the two stages tried so far, which left
+the model refusing too many commands — docs/nlp.md — so no adapter is shipped yet):
+    .venv/bin/python -m nlp.llm_adapter --examples 1200 --lr 3e-3 --out /tmp/stage1.safetensors
+    .venv/bin/python -m nlp.llm_adapter --examples 700 --seed 1 --epochs 3 \\
+        --resume /tmp/stage1.safetensors
 """
 
 from __future__ import annotations
@@ -119,7 +122,7 @@ def reported_texts() -> set[str]:
 def train(out: Path = DEFAULT_ADAPTER, model_path: str | None = None, examples: int = 2600,
           epochs: int = 1, seed: int = 0, rank: int = 16, alpha: float = 32.0,
           top_layers: int = 8, lr: float = 2e-3, batch: int = 8, threads: int = 2,
-          save_every: int = 0, log=print) -> dict:
+          save_every: int = 0, resume: Path | None = None, log=print) -> dict:
     """Train the adapter on generated commands and write it to ``out``.
 
     Returns:
@@ -183,8 +186,21 @@ def train(out: Path = DEFAULT_ADAPTER, model_path: str | None = None, examples: 
                 "targets": ",".join(TARGETS), "base": json.dumps(_signature(model)),
                 "examples": str(examples), "epochs": str(epochs), "batch": str(batch),
                 "seed": str(seed), "lr": str(lr), "steps": str(steps), "loss": loss,
+                "recipe": json.dumps(recipe + [{"examples": examples, "seed": seed,
+                                                "epochs": epochs, "lr": lr, "batch": batch}]),
                 "format": "Command: <text>\\nAnswer: <shape>; <preposition>; <object>\\n"}
 
+    recipe: list = []  # the stages that made the adapter, oldest first
+    if resume is not None:  # continue from an adapter of the same layers (more data, steps)
+        from safetensors import safe_open
+
+        with safe_open(str(resume), "pt") as f, torch.no_grad():
+            old = f.metadata() or {}
+            recipe = json.loads(old.get("recipe", "[]")) or [
+                {k: old.get(k) for k in ("examples", "seed", "epochs", "lr", "batch")}]
+            for name, module in wrapped.items():
+                module.lora_A.copy_(f.get_tensor(name + ".lora_A").float())
+                module.lora_B.copy_(f.get_tensor(name + ".lora_B").float())
     params = [p for m in wrapped.values() for p in (m.lora_A, m.lora_B)]
     optimizer = torch.optim.AdamW(params, lr=lr, weight_decay=0.0)
     total = epochs * len(cached)
@@ -257,10 +273,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--top-layers", type=int, default=8)
     parser.add_argument("--lr", type=float, default=2e-3)
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--resume", type=Path, default=None,
+                        help="start from this adapter (same layers) instead of zero")
     args = parser.parse_args(argv)
     train(args.out, args.model, args.examples, args.epochs, args.seed, args.rank,
           2.0 * args.rank, args.top_layers, args.lr, args.batch, args.threads,
-          args.save_every, log=lambda line: print(line, flush=True))
+          args.save_every, args.resume, log=lambda line: print(line, flush=True))
     return 0
 
 

@@ -15,9 +15,10 @@ load and cut back to it after each command: a command costs a forward pass over 
 tokens, one over the few tokens of each slot's JSON, and one single-token pass for each
 branching step inside a value ("top" → "_" → "left") or digit of an agent number.
 
-The 135M default model cannot learn the task from 15 examples, so it ships with a LoRA adapter
+The 135M default model cannot learn the task from 15 examples, so it can take a LoRA adapter
 (``nlp/data/llm_adapter/``, trained by ``python -m nlp.llm_adapter`` on commands generated from
-the schema), merged into its weights at load. An adapted model needs no examples: it reads
+the schema; none is shipped yet, see docs/nlp.md), merged into its weights at load. An adapted
+model needs no examples: it reads
 ``Command: <text>`` and answers ``Answer: circle; around; agent 6`` (the compact format it was
 trained on), decoded with the same trie, then built into the same JSON and validated the same
 way. A model the adapter was not trained for (the paper's 8B LLaMA from a local folder) gets the
@@ -62,6 +63,11 @@ AUTO = "auto"
 
 ADAPTER_ENV_VAR = "NLSWARM_LLM_ADAPTER"
 """Environment variable with an adapter path for ``AUTO``; "none" loads the bare model."""
+
+REFUSAL_MARGIN = 0.0
+"""How much likelier (log-probability) "none" must be than the best shape for an adapted model
+to refuse; 0 is the plain greedy choice. To be chosen on ``dev`` with the adapter that ships
+(docs/nlp.md); a model without an adapter always uses 0."""
 
 MAX_TEXT_LENGTH = 500
 """Longer text is refused before it reaches the model (it bounds the time of one call)."""
@@ -229,6 +235,8 @@ class LLMParser:
             merge(self.model, self.adapter)
         # an adapted model answers in the compact format it was trained on, with no examples
         self.compact = self.adapter is not None if compact is None else compact
+        self.refusal_margin = REFUSAL_MARGIN if self.adapter is not None else 0.0
+        self.last_refusal_gap = float("nan")
         if self.compact:
             self._leads, self._ends, self._value_prefix = ("", "", ""), (";", ";", "\n"), " "
         else:
@@ -407,9 +415,10 @@ class LLMParser:
         leads, ends, pre = self._leads, self._ends, self._value_prefix
         answer = leads[0]
         logp = self._feed(self._ids(full[len(self._prefix_text):]) + self._ids(answer))
-        shape, pending = self._decode(logp, answer, [*SHAPES, NONE], ends[0])
-        if shape == NONE:
+        self.last_refusal_gap = gap = self._refusal_gap(logp, answer, ends[0])
+        if gap > self.refusal_margin:
             raise ParseError(f"the language model found no formation command in {text!r}")
+        shape, pending = self._decode(logp, answer, list(SHAPES), ends[0])
         answer += pre + shape + ends[0]
         logp = self._feed(pending + self._continuation(answer, leads[1]))
         answer += leads[1]
@@ -426,6 +435,17 @@ class LLMParser:
             return Command.from_dict(json.loads(command_json))
         except ValueError as error:
             raise ParseError(f"the language model's answer is no valid command: {error}") from None
+
+    def _refusal_gap(self, logp, answer: str, end: str) -> float:
+        """log p("none") minus log p(the likeliest shape), on the first token of each.
+
+        The model refuses when this exceeds :attr:`refusal_margin` (0: the greedy choice); the
+        adapted 135M model says "none" to many commands it reads right, which a margin chosen
+        on ``dev`` can trade against refusing real non-commands.
+        """
+        first = {self._value_tokens(answer, v, end)[0] for v in SHAPES}
+        none = self._value_tokens(answer, NONE, end)[0]
+        return float(logp[none] - logp[self._torch.tensor(sorted(first - {none}))].max())
 
     def teacher_ids(self, text: str, command: Command | None) -> tuple[list[int], list[int]]:
         """The tokens :meth:`parse` feeds for ``text`` and, if it answered ``command`` (None: a
