@@ -223,7 +223,7 @@ def evaluate(
             goal_sets = goal_nodes_of(targets)
             in_goal_at = np.where((goal_sets == node[:, None]).any(axis=1), 0, -1)
         for step in range(1, max_steps + 1):
-            masks = _masks(infos, env.possible_agents)
+            masks = stack_masks(infos, env.possible_agents)
             actions = act(states, targets, masks)
             obs, _, terminated, truncated, infos = env.step(dict(zip(env.possible_agents, actions.tolist())))
             if not obs:
@@ -277,7 +277,7 @@ def evaluate(
     )
 
 
-def _masks(infos: dict, agents: list[str]) -> NDArray[np.int8]:
+def stack_masks(infos: dict, agents: Sequence[str]) -> NDArray[np.int8]:
     """Stack the per-robot action masks, padded with 0 to the longest (mixed swarms)."""
     width = max(len(infos[a]["action_mask"]) for a in agents)
     out = np.zeros((len(agents), width), dtype=np.int8)

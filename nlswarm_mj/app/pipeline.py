@@ -39,6 +39,7 @@ import nlp
 from nlswarm_mj.app import training
 from nlswarm_mj.agents import SPECS, check_agent_types
 from nlswarm_mj.app import diagnosis, hud
+from nlswarm_mj.app.evaluation import stack_masks
 from nlswarm_mj.sim.backends import BACKENDS
 from nlswarm_mj.sim.backends.base import CAMERAS
 from nlswarm_mj.sim.world import Obstacle
@@ -407,11 +408,7 @@ class LiveEpisode:
 
     def masks(self) -> NDArray[np.int8]:
         """The action masks the next actions are chosen under (N × A, padded with 0)."""
-        rows = [self._infos[name]["action_mask"] for name in self.names]
-        out = np.zeros((len(rows), max(len(m) for m in rows)), dtype=np.int8)
-        for i, m in enumerate(rows):
-            out[i, : len(m)] = m
-        return out
+        return stack_masks(self._infos, self.names)
 
     def stopped(self) -> NDArray[np.bool_]:
         """Which robots are stopped: slower than :data:`STOPPED_SPEED` and, where the type turns,

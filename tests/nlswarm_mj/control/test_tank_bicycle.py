@@ -136,7 +136,7 @@ def test_a_committed_tank_drives_each_axis_once_instead_of_zig_zagging(commit) -
     from dataclasses import replace
 
     from nlswarm_mj.sim.env import parallel_env
-    from nlswarm_mj.app.evaluation import _masks
+    from nlswarm_mj.app.evaluation import stack_masks
 
     trained = training.load_default("tank", "kinematic")
     controller = trained.with_options(replace(trained.controller.options, commit=commit)).controller
@@ -148,7 +148,7 @@ def test_a_committed_tank_drives_each_axis_once_instead_of_zig_zagging(commit) -
         controller.reset()
         state, count, previous = np.stack(list(obs.values())), 0, None
         for _ in range(400):
-            action = int(controller.act(state, np.array([target]), _masks(infos, env.possible_agents))[0])
+            action = int(controller.act(state, np.array([target]), stack_masks(infos, env.possible_agents))[0])
             count += action in (2, 3) and previous not in (2, 3)  # a new turn manoeuvre
             previous = action
             obs, _, _, _, infos = env.step({env.possible_agents[0]: action})
