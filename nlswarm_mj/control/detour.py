@@ -41,7 +41,7 @@ import torch
 from numpy.typing import NDArray
 
 from cml import CognitiveMapLearner
-from nlswarm_mj.control.piece import Decision, Period, Piece
+from nlswarm_mj.control.piece import Decision, Period, Piece, grow_rows
 
 UP, DOWN, LEFT, RIGHT = 0, 1, 2, 3
 """The holonomic motion actions (``agents.SPECS['holonomic']``: up, down, left, right, stop)."""
@@ -202,18 +202,8 @@ class Detour:
         return out
 
     def _grow(self, n: int) -> None:
-        extra = n - len(self.heading)
-        if extra <= 0:
-            return
-        self.heading = np.concatenate([self.heading, np.full(extra, -1, dtype=np.int64)])
-        self.side = np.concatenate([self.side, np.zeros(extra, dtype=np.int64)])
-        self.hit_distance = np.concatenate([self.hit_distance, np.full(extra, np.inf)])
-        self.periods = np.concatenate([self.periods, np.zeros(extra, dtype=np.int64)])
-        self.run = np.concatenate([self.run, np.zeros(extra, dtype=np.int64)])
-        self.flip = np.concatenate([self.flip, np.zeros(extra, dtype=bool)])
-        self.seen = np.concatenate([self.seen, np.zeros(extra, dtype=bool)])
-        self.again = np.concatenate([self.again, np.zeros(extra, dtype=bool)])
-        self.target = np.concatenate([self.target, np.full((extra, 2), np.nan)])
+        grow_rows(self, n, {"heading": -1, "side": 0, "hit_distance": np.inf, "periods": 0, "run": 0,
+                            "flip": False, "seen": False, "again": False, "target": np.nan})
 
 
 class DetourPiece(Piece):

@@ -85,3 +85,13 @@ class Piece:
 
     def finish(self, period: Period, rows: NDArray[np.int64]) -> None:
         """The actions of ``rows`` (those that asked, maybe none) are in ``period.actions``."""
+
+
+def grow_rows(owner: object, n: int, fills: dict[str, object]) -> None:
+    """Extend each per-robot array of ``owner`` named in ``fills`` to ``n`` rows, new rows set to
+    its fill value: a piece's memory grows with the highest robot index it has been asked about."""
+    for name, fill in fills.items():
+        rows = getattr(owner, name)
+        extra = n - len(rows)
+        if extra > 0:
+            setattr(owner, name, np.concatenate([rows, np.full((extra, *rows.shape[1:]), fill, dtype=rows.dtype)]))

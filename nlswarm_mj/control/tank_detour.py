@@ -45,7 +45,7 @@ from numpy.typing import NDArray
 from nlswarm_mj.control.hold import Hold
 from nlswarm_mj.control.latent_goal import LatentGoal
 from nlswarm_mj.control.node_hold import TARGET_MOVE
-from nlswarm_mj.control.piece import Decision, Period, Piece
+from nlswarm_mj.control.piece import Decision, Period, Piece, grow_rows
 
 FORWARD, BACKWARD, LEFT, RIGHT = 0, 1, 2, 3
 """The tank's motion actions (``agents.SPECS['tank']``: forward, backward, rotate_left, rotate_right, stop)."""
@@ -226,15 +226,5 @@ class TankDetour(Piece):
         return torch.linalg.vector_norm(g - s[:, None, :], dim=2).amin(dim=1).numpy()
 
     def _grow(self, n: int) -> None:
-        extra = n - len(self.move)
-        if extra <= 0:
-            return
-        self.move = np.concatenate([self.move, np.full(extra, -1, dtype=np.int64)])
-        self.side = np.concatenate([self.side, np.zeros(extra, dtype=np.int64)])
-        self.hit_distance = np.concatenate([self.hit_distance, np.full(extra, np.inf)])
-        self.periods = np.concatenate([self.periods, np.zeros(extra, dtype=np.int64)])
-        self.run = np.concatenate([self.run, np.zeros(extra, dtype=np.int64)])
-        self.seen = np.concatenate([self.seen, np.full((extra, 4), UNKNOWN, dtype=np.int64)])
-        self.cell = np.concatenate([self.cell, np.full(extra, -1, dtype=np.int64)])
-        self.driven = np.concatenate([self.driven, np.zeros(extra, dtype=bool)])
-        self.target = np.concatenate([self.target, np.full((extra, 2), np.nan)])
+        grow_rows(self, n, {"move": -1, "side": 0, "hit_distance": np.inf, "periods": 0, "run": 0,
+                            "seen": UNKNOWN, "cell": -1, "driven": False, "target": np.nan})
