@@ -6,6 +6,7 @@ renderer agree. Units: metres, seconds, radians.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 AGENT_TYPES: tuple[str, ...] = ("holonomic", "tank", "bicycle")
@@ -49,6 +50,11 @@ SPECS: dict[str, AgentSpec] = {
 
 BICYCLE_STEER_ANGLES: tuple[float, ...] = (0.5236, 0.2618, -0.2618, -0.5236)
 """Steering set-points (rad) of bicycle actions 2..5: +30°, +15°, -15°, -30° (left is +)."""
+
+HOLONOMIC_WORLD_ANGLE: dict[str, float] = {
+    "up": math.pi / 2, "down": -math.pi / 2, "left": math.pi, "right": 0.0, "stop": math.nan,
+}
+"""World-frame direction (rad) of each holonomic action: up is +y, right is +x; stop moves nowhere."""
 
 BICYCLE_MAX_STEER = 0.5236
 """Steering limit of the bicycle (rad), ±30°."""

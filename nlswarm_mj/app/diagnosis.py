@@ -31,7 +31,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from nlswarm_mj.agents import SPECS
+from nlswarm_mj.agents import HOLONOMIC_WORLD_ANGLE, SPECS
 
 REASONS: tuple[str, ...] = ("not stopped", "timed out", "gated", "stuck", "orbiting")
 """The classes of a missed robot, in the order they are tried."""
@@ -50,9 +50,6 @@ TOWARD = np.pi / 3
 MIN_TOWARD_PERIODS = 5
 """Fewest periods with a move toward the target for the gate to be judged at all."""
 
-_HOLONOMIC_WORLD = {"up": np.pi / 2, "down": -np.pi / 2, "left": np.pi, "right": 0.0}
-"""World-frame directions of the holonomic moves."""
-
 
 def move_directions(agent_type: str) -> tuple[NDArray[np.float64], bool]:
     """Direction of each action (rad; NaN = moves nothing: turns and stop) and whether they are
@@ -60,7 +57,7 @@ def move_directions(agent_type: str) -> tuple[NDArray[np.float64], bool]:
     backward pi; a bicycle's steering primitives drive forward, so they count as forward)."""
     actions = SPECS[agent_type].actions
     if agent_type == "holonomic":
-        return np.array([_HOLONOMIC_WORLD.get(a, np.nan) for a in actions]), True
+        return np.array([HOLONOMIC_WORLD_ANGLE[a] for a in actions]), True
     out = np.full(len(actions), np.nan)
     for i, a in enumerate(actions):
         if a == "forward" or a.startswith("steer"):

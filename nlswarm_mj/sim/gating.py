@@ -31,18 +31,11 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from nlswarm_mj.agents import BICYCLE_STEER_ANGLES, SPECS
+from nlswarm_mj.agents import BICYCLE_STEER_ANGLES, HOLONOMIC_WORLD_ANGLE, SPECS
 
 DEFAULT_CONE = np.pi / 4
 """Half-angle (rad) of the sector of rays that cover a direction of motion: ±45°."""
 
-_HOLONOMIC_WORLD = {
-    "up": np.pi / 2,
-    "down": -np.pi / 2,
-    "left": np.pi,
-    "right": 0.0,
-    "stop": np.nan,
-}
 
 
 class LidarGate:
@@ -185,7 +178,7 @@ class LidarGate:
 def _action_directions(agent_type: str, lookahead: float, wheelbase: float) -> NDArray[np.float64]:
     """Body-frame direction (rad) of each action of ``agent_type`` (world frame for holonomic)."""
     if agent_type == "holonomic":
-        return np.array([_HOLONOMIC_WORLD[a] for a in SPECS["holonomic"].actions])
+        return np.array([HOLONOMIC_WORLD_ANGLE[a] for a in SPECS["holonomic"].actions])
     if agent_type == "tank":
         return np.array(
             [0.0, np.pi, np.nan, np.nan, np.nan]
