@@ -77,16 +77,16 @@ def _planner_options(args: argparse.Namespace, base):
 
 def _cmd_train(args: argparse.Namespace) -> int:
     from nlswarm_mj.app import training
-    from nlswarm_mj.control.controller import PlannerOptions
 
-    planner = _planner_options(args, PlannerOptions())
+    planner = _planner_options(args, training.shipped_planner(args.agent_type, args.sim))
     config = training.LearnConfig(agent_type=args.agent_type, sim=args.sim, seed=args.seed, coding=args.coding,
-                                  n_transitions=args.transitions, n_minibatches=args.minibatches,
+                                  arena_size=args.arena, n_minibatches=args.minibatches,
+                                  **training.arena_exploration(args.arena, args.transitions),
                                   n_headings=args.headings, planner=planner,
                                   **{k: getattr(args, k) for k in ("observation", "batch_size", "lr", "dim", "eval_every", "explore_align", "warm_start", "heading_weight")
                                      if getattr(args, k, None) is not None},
                                   obstacles=OBSTACLE_LAYOUT if args.obstacles else ())
-    out = Path(args.out) if args.out else training.default_checkpoint(args.agent_type, args.sim)
+    out = Path(args.out) if args.out else training.default_checkpoint(args.agent_type, args.sim, args.arena)
     if not out.parent.is_dir():
         raise UserError(f"--out {str(out)!r}: folder {str(out.parent)!r} does not exist")
     trained = training.learn(config, progress=not args.quiet)
@@ -116,12 +116,18 @@ def _refuse_other_agent_type(checkpoint: str | Path, trained, agent_type: str) -
 def _load_trained(args: argparse.Namespace):
     from nlswarm_mj.app import training
 
+    arena = getattr(args, "arena", None)
     if args.checkpoint:
         trained = training.load(args.checkpoint)
         if args.agent_type is not None:
             _refuse_other_agent_type(args.checkpoint, trained, args.agent_type)
+        if arena is not None and trained.config.arena_size != arena:
+            raise UserError(f"--checkpoint {str(args.checkpoint)!r} covers a {trained.config.arena_size:g} m arena, "
+                            f"not --arena {arena:g}; train one for it with: "
+                            f"{training.train_command(trained.config.agent_type, trained.config.sim, arena)}")
     else:
-        trained = training.load_default(args.agent_type or "holonomic", args.sim or "mujoco")
+        trained = training.load_default(args.agent_type or "holonomic", args.sim or "mujoco",
+                                        arena_size=training.DEFAULT_ARENA if arena is None else arena)
     return trained.with_options(_planner_options(args, trained.controller.options))
 
 
@@ -152,7 +158,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         seeds)  # fmt: skip
     result = runs.pooled
     payload = {
-        "agent_type": trained.config.agent_type, "sim": sim, "trained_on": trained.config.sim, "gating": args.gating,
+        "agent_type": trained.config.agent_type, "sim": sim, "trained_on": trained.config.sim,
+        "arena_size": trained.config.arena_size, "gating": args.gating,
         "obstacles": bool(args.obstacles or trained.config.obstacles), "clearance": args.clearance,
         "gate_cone_deg": args.gate_cone, "coding": trained.config.coding,
         "planner": asdict(trained.controller.options), "seed": seeds[0] if len(seeds) == 1 else None,
@@ -182,7 +189,7 @@ def _run_config(args: argparse.Namespace, render: bool, steps: int | None = None
 
     return RunConfig(n_agents=args.agents, agent_type=args.agent_type, sim=args.sim,
                      parser=args.backend, gating=args.gating, steps=steps or args.steps, seed=args.seed,
-                     render=render, camera=args.camera)
+                     render=render, camera=args.camera, arena_size=args.arena)
 
 
 def _episode_files(args: argparse.Namespace):
@@ -264,7 +271,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     seeds = None if args.seeds is None and args.seed is None else _seeds(args)
     config = compare.CompareConfig(agent_types=tuple(args.agent_types), sims=tuple(args.sims),
                                    episodes=args.episodes, n_agents=args.agents, steps=args.steps,
-                                   gating=args.gating, seeds=seeds)
+                                   gating=args.gating, seeds=seeds, arena_size=args.arena)
     from nlswarm_mj.app.pipeline import default_output_dir
 
     outputs = {"json": args.json, "markdown": args.markdown, "plot": args.plot}
@@ -364,12 +371,13 @@ OBSTACLE_LAYOUT: tuple[tuple[float, float], ...] = ((-2.0, 1.5), (2.0, -1.5), (0
 
 def _add_planner_flags(parser: argparse.ArgumentParser) -> None:
     """The planner options, each left unset (None) unless given: ``_planner_options`` lays the
-    given ones over the checkpoint's own (train: over ``PlannerOptions()``)."""
+    given ones over the checkpoint's own (train: over the shipped controller's, ``training.shipped_planner``)."""
     from nlswarm_mj.control.controller import GOALS, READOUTS
 
     p = parser.add_argument_group(
-        "planner", "How the CML plans. A flag not given keeps the checkpoint's own setting (train: "
-                   "PlannerOptions' defaults: greedy, one-hot cell read-out, every planner piece off).")
+        "planner", "How the CML plans. A flag not given keeps the checkpoint's own setting (train: the "
+                   "shipped controller's for the type and simulator, e.g. for another --arena; --paper-planner: "
+                   "the source paper's greedy planner with every piece off).")
     p.add_argument("--lookahead", type=int, help="action sequences imagined in latent space (1 = the paper)")
     p.add_argument("--revisit-memory", dest="revisit_memory", type=int, help="decisions remembered to break loops")
     p.add_argument("--goal", choices=GOALS,
@@ -405,6 +413,27 @@ def _add_world_flags(p: argparse.ArgumentParser, checkpoint_defaults: bool = Fal
     where.add_argument("--seed", type=int, default=0, help="random seed: the same seed gives the same result")
     if seeds:
         _add_seeds_flag(where)
+
+
+def _arena(text: str) -> float:
+    """``--arena``'s value: a side in metres, > 0 (the CML's cells must tile it: checked where it is used)."""
+    try:
+        side = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number of metres: {text!r}") from None
+    if not math.isfinite(side) or side <= 0:
+        raise argparse.ArgumentTypeError(f"the arena side must be > 0 m, got {text!r}")
+    return side
+
+
+def _add_arena_flag(p, own_default: bool = False) -> None:
+    """``--arena`` of train, evaluate, run, play and compare (with ``own_default``: the checkpoint's)."""
+    from nlswarm_mj.app.training import DEFAULT_ARENA
+
+    default = "the checkpoint's; without --checkpoint, 10" if own_default else None
+    p.add_argument("--arena", type=_arena, default=None if own_default else DEFAULT_ARENA, metavar="SIDE",
+                   help="side of the square arena (m); controllers are trained for one arena (shipped: 10 m)"
+                        + (f" (default: {default})" if default else ""))
 
 
 def _add_seeds_flag(p) -> None:
@@ -452,10 +481,12 @@ def _train_flags(sub) -> None:
 
     p = _subcommand(sub, "train", SUBCOMMANDS["train"])
     _add_world_flags(p)
+    _add_arena_flag(p)
     p.add_argument("--out", metavar="PATH", help="checkpoint to write (default: the shipped one for this type/sim)")
     p.add_argument("--coding", default=LearnConfig.coding, choices=("plain", "heading"), help="CML action coding")
     p.add_argument("--headings", type=int, default=LearnConfig.n_headings, help="heading bins of the graph (tank, bicycle)")
-    p.add_argument("--transitions", type=int, default=LearnConfig.n_transitions, help="graph edges to explore")
+    p.add_argument("--transitions", type=int,
+                   help=f"graph edges to explore (default: {LearnConfig.n_transitions} per 100 m² of arena)")
     p.add_argument("--minibatches", type=int, default=LearnConfig.n_minibatches, help="most minibatches")
     p.add_argument("--observation", default=LearnConfig.observation, choices=("onehot", "factored", "pose"),
                    help="node code while learning (onehot: the paper; pose: fixed encoding, only W_v learned)")
@@ -489,6 +520,7 @@ def _evaluate_flags(sub) -> None:
     p = _subcommand(sub, "evaluate", SUBCOMMANDS["evaluate"], epilog=epilog)
     p.add_argument("--checkpoint", metavar="PATH", help="checkpoint (default: the shipped one for --agent-type/--sim)")
     _add_world_flags(p, checkpoint_defaults=True, seeds=True)
+    _add_arena_flag(p, own_default=True)
     p.add_argument("--episodes", type=int, default=10, help="episodes per seed (each with --agents robots)")
     p.add_argument("--agents", type=int, default=10, help="robots per episode")
     p.add_argument("--steps", type=int, default=400, help="control periods per episode (0.1 s each)")
@@ -549,6 +581,7 @@ def _compare_flags(sub) -> None:
                    help="lidar gating (run's gate)")
     p.add_argument("--checkpoint", action="append", default=[], metavar="PATH",
                    help="a controller instead of the shipped one for its type and simulator (repeatable)")
+    _add_arena_flag(p)
     p.add_argument("--json", metavar="PATH", help="figures as JSON")
     p.add_argument("--markdown", metavar="PATH", help="the table as markdown")
     p.add_argument("--plot", metavar="PATH", help="the figure (.png, .pdf, .svg)")
@@ -634,6 +667,7 @@ def _add_episode_flags(p: argparse.ArgumentParser, steps_help: str | None = None
     p.add_argument("--agent-type", default=RunConfig.agent_type, choices=AGENT_TYPE_CHOICES,
                    help="robot type of the whole swarm (mixed: the three types in turn)")
     p.add_argument("--sim", default=RunConfig.sim, choices=BACKENDS, help="simulator")
+    _add_arena_flag(p)
     p.add_argument("--backend", default=RunConfig.parser, choices=nlp.BACKENDS,
                    help="parser backend: hdc is embedded, llm loads a local language model")
     p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=RunConfig.gating,

@@ -77,6 +77,8 @@ class CompareConfig:
     """Most control periods per episode."""
     gating: bool = True
     """Lidar gating."""
+    arena_size: float = 10.0
+    """Side of the square arena (m); each controller must cover it."""
 
     def __post_init__(self) -> None:
         for kind in self.agent_types:
@@ -232,14 +234,14 @@ def compare(
             given = (checkpoints or {}).get((kind, sim))
             results = []
             for seed, k in episode_plan(config):
-                run = RunConfig(n_agents=config.n_agents, agent_type=kind, sim=sim,
-                                gating=config.gating, steps=config.steps, seed=seed)  # fmt: skip
+                run = RunConfig(n_agents=config.n_agents, agent_type=kind, sim=sim, gating=config.gating,
+                                steps=config.steps, seed=seed, arena_size=config.arena_size)  # fmt: skip
                 try:
                     results.append(run_commands(config.commands[k], commands[k], run,
                                                 [given] if given else ()))  # fmt: skip
                 except RoomNotReached as failure:  # a controller failure, counted, not a user error
                     results.append(FailedEpisode(config.commands[k], seed, config.n_agents - 1, str(failure)))
-            checkpoint = str(given or training.default_checkpoint(kind, sim))
+            checkpoint = str(given or training.default_checkpoint(kind, sim, config.arena_size))
             rows.append(_row(kind, sim, checkpoint, results))
             if progress is not None:
                 row = rows[-1]

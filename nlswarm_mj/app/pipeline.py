@@ -198,23 +198,25 @@ def load_controllers(
         given[kind] = (trained, Path(path))
     out: dict[str, tuple[training.Trained, Path]] = {}
     for kind in dict.fromkeys(agent_types):
-        path = training.default_checkpoint(kind, sim)
+        path = training.default_checkpoint(kind, sim, arena_size)
         if kind in given:
             trained, path = given[kind]
         elif train_missing and not path.is_file():
-            trained = training.learn(training.LearnConfig(agent_type=kind, sim=sim,
-                                                          arena_size=arena_size))  # fmt: skip
+            trained = training.learn(training.LearnConfig(
+                agent_type=kind, sim=sim, arena_size=arena_size, planner=training.shipped_planner(kind, sim),
+                **training.arena_exploration(arena_size)))
             training.save(trained, path)
         else:
             try:
-                trained = training.load_default(kind, sim)
+                trained = training.load_default(kind, sim, arena_size=arena_size)
             except FileNotFoundError as missing:
                 hint = "or let nlswarm run train it: --train-missing"
                 raise FileNotFoundError(f"{missing}; {hint}") from None
         if trained.config.arena_size != arena_size:
             raise ValueError(
-                f"the {kind} controller was trained in a {trained.config.arena_size} m arena, "
-                f"this world's is {arena_size} m"
+                f"the {kind} controller {str(path)!r} covers a {trained.config.arena_size:g} m arena, "
+                f"this world's is {arena_size:g} m; train one for it with: "
+                f"{training.train_command(kind, trained.config.sim, arena_size)}"
             )
         out[kind] = (trained, path)
     return out

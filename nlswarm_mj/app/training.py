@@ -40,6 +40,9 @@ from nlswarm_mj.control.pose_observation import pose_features
 CHECKPOINT_DIR = Path(__file__).resolve().parent.parent / "checkpoints"
 """Where the shipped default checkpoints live (package data)."""
 
+DEFAULT_ARENA = 10.0
+"""The arena (m) the shipped controllers cover."""
+
 
 @dataclass(frozen=True)
 class LearnConfig:
@@ -340,21 +343,53 @@ def load(path: str | Path, options: PlannerOptions | None = None) -> Trained:
     return Trained(controller, config, graph, None, int(meta.get("transitions", 0)), int(meta.get("explore_steps", 0)))
 
 
-def default_checkpoint(agent_type: str, sim: str) -> Path:
-    """Path of the shipped checkpoint for this robot type and simulator (it may not exist)."""
-    return CHECKPOINT_DIR / f"{agent_type}-{sim}.safetensors"
+def arena_exploration(arena_size: float, n_transitions: int | None = None) -> dict[str, int]:
+    """Exploration for an arena: the 10 m defaults scaled with its area, so that each cell is
+    seen about as often (a 30 m arena has 9× the cells: 9× the transitions, from 9× the robots,
+    which keeps the wall time of exploration per transition unchanged). ``n_transitions`` given:
+    that many, from the scaled robots."""
+    area = (arena_size / DEFAULT_ARENA) ** 2
+    agents = max(1, round(LearnConfig.explore_agents * area))
+    return {"n_transitions": n_transitions or round(LearnConfig.n_transitions * area), "explore_agents": agents}
 
 
-def load_default(agent_type: str, sim: str, options: PlannerOptions | None = None) -> Trained:
-    """The shipped controller for this type and simulator.
+def default_checkpoint(agent_type: str, sim: str, arena_size: float = DEFAULT_ARENA) -> Path:
+    """Path of the default checkpoint for this robot type, simulator and arena (it may not exist).
+
+    The default arena's are the shipped ones; another arena's sit beside them with the side in the
+    name (``holonomic-kinematic-arena30m.safetensors``), written there by ``nlswarm train --arena``.
+    """
+    if arena_size == DEFAULT_ARENA:
+        return CHECKPOINT_DIR / f"{agent_type}-{sim}.safetensors"
+    return CHECKPOINT_DIR / f"{agent_type}-{sim}-arena{arena_size:g}m.safetensors"
+
+
+def train_command(agent_type: str, sim: str, arena_size: float = DEFAULT_ARENA) -> str:
+    """The ``nlswarm train`` command that writes ``default_checkpoint(agent_type, sim, arena_size)``."""
+    arena = "" if arena_size == DEFAULT_ARENA else f" --arena {arena_size:g}"
+    return f"nlswarm train --agent-type {agent_type} --sim {sim}{arena}"
+
+
+def shipped_planner(agent_type: str, sim: str) -> PlannerOptions:
+    """The planner options of the shipped controller for this type and simulator (tuned per type:
+    a controller trained for another arena should plan as the shipped one does), else the bare
+    ``PlannerOptions()``."""
+    path = default_checkpoint(agent_type, sim)
+    return load(path).controller.options if path.is_file() else PlannerOptions()
+
+
+def load_default(agent_type: str, sim: str, options: PlannerOptions | None = None,
+                 arena_size: float = DEFAULT_ARENA) -> Trained:
+    """The default controller for this type, simulator and arena (the shipped one for 10 m).
 
     Raises:
-        FileNotFoundError: none is shipped; the message says how to train one.
+        FileNotFoundError: none is there; the message gives the command that trains one.
     """
-    path = default_checkpoint(agent_type, sim)
+    path = default_checkpoint(agent_type, sim, arena_size)
     if not path.is_file():
+        where = "" if arena_size == DEFAULT_ARENA else f" in a {arena_size:g} m arena"
         raise FileNotFoundError(
-            f"no trained controller for {agent_type} robots on the {sim} simulator ({path} is missing); "
-            f"train one with: nlswarm train --agent-type {agent_type} --sim {sim} --out {path}"
+            f"no trained controller for {agent_type} robots on the {sim} simulator{where} ({path} is missing); "
+            f"train one with: {train_command(agent_type, sim, arena_size)}"
         )
     return load(path, options)
