@@ -83,11 +83,11 @@ def episode_record(sim: str, swarm: str, text: str, seed: int) -> dict[str, Any]
                       placed={t: 0 for t in TYPES}, targets={t: sum(k == t for k in types) for t in TYPES},
                       missed=[])  # fmt: skip
         return record
-    record.update(_figures(result))
+    record.update(episode_figures(result))
     return record
 
 
-def _figures(result: EpisodeResult) -> dict[str, Any]:
+def episode_figures(result: EpisodeResult) -> dict[str, Any]:
     placed = {t: 0 for t in TYPES}
     targets = {t: 0 for t in TYPES}
     for segment in result.segments:
