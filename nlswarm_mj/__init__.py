@@ -9,9 +9,16 @@ Three layers, each a subpackage (``docs/architecture.md`` has the rules and a te
 ``nlswarm_mj.agents`` holds the robot specs of the paper's Table I that ``sim`` and ``control``
 share. ``nlswarm_mj.env(**kwargs)`` gives the AEC env and ``nlswarm_mj.parallel_env(**kwargs)``
 the parallel one (``nlswarm_mj/sim/env.py`` documents agents, spaces and arguments; import the
-classes with ``from nlswarm_mj.sim.env import SwarmEnv``).
+classes with ``from nlswarm_mj.sim.env import SwarmEnv``). Both load the simulator on first use, so
+``nlswarm_mj.control`` imports without MuJoCo or PettingZoo (a controller on an edge board).
 """
 
-from nlswarm_mj.sim.env import env, parallel_env
-
 __all__ = ["env", "parallel_env"]
+
+
+def __getattr__(name: str):
+    if name not in __all__:
+        raise AttributeError(f"module 'nlswarm_mj' has no attribute {name!r}")
+    from importlib import import_module
+
+    return getattr(import_module("nlswarm_mj.sim.env"), name)

@@ -8,21 +8,25 @@ looks better, and every turn costs a step. The paper re-decides at every node.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
-import torch
 from numpy.typing import NDArray
 
-from cml import CognitiveMapLearner
 from nlswarm_mj.control.action_coding import ActionCoding
+from nlswarm_mj.control.arrays import amin, as_numpy
 from nlswarm_mj.control.hold import Hold
 from nlswarm_mj.control.latent_goal import LatentGoal
 from nlswarm_mj.control.piece import Period, Piece
+
+if TYPE_CHECKING:
+    from cml import CognitiveMapLearner
 
 
 class Commit(Piece):
     """Robots due to decide that keep their held drive do not ask the CML (``PlannerOptions.commit``)."""
 
-    def __init__(self, hold: Hold, model: CognitiveMapLearner, coding: ActionCoding, latent: LatentGoal) -> None:
+    def __init__(self, hold: Hold, model: CognitiveMapLearner | Any, coding: ActionCoding, latent: LatentGoal) -> None:
         self.hold, self.model, self.coding, self.latent = hold, model, coding, latent
 
     def start(self, period: Period) -> None:
@@ -45,10 +49,10 @@ class Commit(Piece):
         if goals.ndim == 2:
             goals = goals[:, None, :]
         r = goals - self.latent.latent_states(states[rows])[:, None, :]  # (k, G, dim)
-        v = self.model.W_v[:, torch.as_tensor(self.coding.codes(nodes[rows], held[rows]))].T  # (k, dim)
-        before = (r * r).sum(dim=2).amin(dim=1)
-        after = ((r - v[:, None, :]) ** 2).sum(dim=2).amin(dim=1)
-        closes_in = (after < before).numpy()
+        v = self.model.W_v[:, self.coding.codes(nodes[rows], held[rows])].T  # (k, dim)
+        before = amin((r * r).sum(axis=2), 1)
+        after = amin(((r - v[:, None, :]) ** 2).sum(axis=2), 1)
+        closes_in = as_numpy(after < before)
         keep[rows[~closes_in]] = False
         kept = rows[closes_in]
         hold.record(kept, nodes[kept], held[kept], targets[kept], states[kept], age=False)

@@ -25,14 +25,14 @@ commit, unstick, detour.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import torch
 from numpy.typing import ArrayLike, NDArray
 
-from cml import CognitiveMapLearner, Planner
 from nlswarm_mj.control.action_coding import ActionCoding
 from nlswarm_mj.control.approach import Approach
+from nlswarm_mj.control.arrays import as_numpy
 from nlswarm_mj.control.arrive_within import ArriveWithin
 from nlswarm_mj.control.commit import Commit
 from nlswarm_mj.control.detour import DetourPiece
@@ -42,6 +42,9 @@ from nlswarm_mj.control.piece import Decision, Period, Piece
 from nlswarm_mj.control.settle import Settle
 from nlswarm_mj.control.tank_detour import TankDetour
 from nlswarm_mj.control.unstick import Unstick
+
+if TYPE_CHECKING:
+    from cml import CognitiveMapLearner
 
 __all__ = ["GOALS", "PIECE_ORDER", "READOUTS", "CMLController", "PlannerOptions"]
 
@@ -122,6 +125,9 @@ class CMLController:
         coding: how env actions map onto the CML's codes (holds the discretiser).
         options: planner options.
         successors: which code may follow which in a lookahead sequence (from the training data).
+        planner: the planner class, called as ``planner(model, lookahead=, revisit_memory=, successors=)``;
+            None = ``cml.Planner`` (torch). ``cml.edge.EdgePlanner`` plans with numpy matrices
+            (``cml.edge.EdgeCML``), so a controller on an edge board never imports torch.
 
     Raises:
         ValueError: the model's sizes do not match the discretiser and coding, or a piece does
@@ -130,10 +136,11 @@ class CMLController:
 
     def __init__(
         self,
-        model: CognitiveMapLearner,
+        model: CognitiveMapLearner | Any,
         coding: ActionCoding,
         options: PlannerOptions = PlannerOptions(),
         successors: ArrayLike | None = None,
+        planner: type | None = None,
     ) -> None:
         d = coding.discretiser
         if (model.n_states, model.n_actions) != (d.n_nodes, coding.n_codes):
@@ -147,7 +154,9 @@ class CMLController:
         self.options = options
         self.latent = LatentGoal(model, d, options.goal, options.readout)
         """The read-out s and the goal state s* (``options.goal``, ``options.readout``)."""
-        self.planner = Planner(
+        if planner is None:
+            from cml.planner import Planner as planner
+        self.planner = planner(
             model, lookahead=options.lookahead, revisit_memory=options.revisit_memory, successors=successors
         )
         self.planner_successors = (
@@ -178,7 +187,7 @@ class CMLController:
             "detour": None if not o.detour else (
                 DetourPiece(self.model, min_distance=d.cell_size) if d.agent_type == "holonomic" else
                 TankDetour(hold, self.latent, self._ungated_scores, self.coding.codes,
-                           lambda codes: self.model.W_v[:, torch.as_tensor(codes)].T, d.n_headings,
+                           lambda codes: self.model.W_v[:, codes].T, d.n_headings,
                            min_distance=d.cell_size)),
         }
         return tuple(built[name] for name in PIECE_ORDER if built[name] is not None)
@@ -189,11 +198,11 @@ class CMLController:
         for piece in self.pieces:
             piece.reset()
 
-    def goal_states(self, states: NDArray[np.float64], targets: NDArray[np.float64]) -> torch.Tensor:
+    def goal_states(self, states: NDArray[np.float64], targets: NDArray[np.float64]) -> Any:
         """s* of each robot (B, dim) for its target (x, y) (``LatentGoal.goal_states``)."""
         return self.latent.goal_states(states, targets)
 
-    def latent_states(self, states: NDArray[np.float64]) -> torch.Tensor:
+    def latent_states(self, states: NDArray[np.float64]) -> Any:
         """s = W_q o of each robot (B, dim), o one-hot or interpolated as the options say."""
         return self.latent.latent_states(states)
 
@@ -240,12 +249,12 @@ class CMLController:
             piece.finish(period, rows)
         return period.actions
 
-    def _ungated_scores(self, nodes: NDArray[np.int64], goals: torch.Tensor, latent: torch.Tensor) -> NDArray[np.float64]:
+    def _ungated_scores(self, nodes: NDArray[np.int64], goals: Any, latent: Any) -> NDArray[np.float64]:
         """The planner's scores of every code (K, n_codes), no gate and no revisit memory (nothing remembered)."""
         states = None if self.options.readout == "cell" else latent
         node_t = self.model.node_indices(nodes)
         goal_states = goals if goals.ndim == 3 else self.model.goal_states(goals, len(node_t))
-        return self.planner._scores(node_t, goal_states, states).numpy()
+        return as_numpy(self.planner._scores(node_t, goal_states, states))
 
     def _decide(self, period: Period, rows: NDArray[np.int64]) -> None:
         """Eq. 5, gated, winner-take-all for ``rows``, under the mask the pieces narrowed."""

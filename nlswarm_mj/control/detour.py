@@ -36,12 +36,16 @@ unchanged, so a robot that never meets a vetoed best action behaves exactly as w
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
-import torch
 from numpy.typing import NDArray
 
-from cml import CognitiveMapLearner
+from nlswarm_mj.control.arrays import as_numpy, norms
 from nlswarm_mj.control.piece import Decision, Period, Piece, grow_rows
+
+if TYPE_CHECKING:
+    from cml import CognitiveMapLearner
 
 UP, DOWN, LEFT, RIGHT = 0, 1, 2, 3
 """The holonomic motion actions (``agents.SPECS['holonomic']``: up, down, left, right, stop)."""
@@ -214,7 +218,7 @@ class DetourPiece(Piece):
         min_distance: as for :class:`Detour`.
     """
 
-    def __init__(self, model: CognitiveMapLearner, min_distance: float) -> None:
+    def __init__(self, model: CognitiveMapLearner | Any, min_distance: float) -> None:
         self.model = model
         self.state = Detour(min_distance=min_distance)
 
@@ -227,6 +231,6 @@ class DetourPiece(Piece):
             return None
         rows, s, t = decision.rows, period.states, period.targets
         gap = decision.goals - decision.latent
-        u = (gap @ self.model.W_v).numpy()  # eq. 5, ungated
-        latent_distance = torch.linalg.vector_norm(gap, dim=1).numpy()
+        u = as_numpy(gap @ self.model.W_v)  # eq. 5, ungated
+        latent_distance = as_numpy(norms(gap, 1))
         return self.state.restrict(rows, u, latent_distance, np.hypot(*(s[rows, :2] - t[rows, :2]).T), t[rows, :2], mask)

@@ -25,12 +25,16 @@ observation vector is soft.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
-import torch
 from numpy.typing import ArrayLike, NDArray
 
-from cml import CognitiveMapLearner
+from nlswarm_mj.control.arrays import like
 from nlswarm_mj.control.discretise import Discretiser
+
+if TYPE_CHECKING:
+    from cml import CognitiveMapLearner
 
 GOALS: tuple[str, ...] = ("cell", "paper", "nearest", "bearing")
 READOUTS: tuple[str, ...] = ("cell", "interpolated")
@@ -43,7 +47,7 @@ class LatentGoal:
         ValueError: unknown goal mode or read-out.
     """
 
-    def __init__(self, model: CognitiveMapLearner, discretiser: Discretiser, goal: str, readout: str) -> None:
+    def __init__(self, model: CognitiveMapLearner | Any, discretiser: Discretiser, goal: str, readout: str) -> None:
         if goal not in GOALS:
             raise ValueError(f"unknown goal mode {goal!r}; allowed: {', '.join(GOALS)}")
         if readout not in READOUTS:
@@ -54,7 +58,7 @@ class LatentGoal:
         self.readout = readout
         self._per_cell = discretiser.n_headings * discretiser.n_steer
 
-    def goal_states(self, states: NDArray[np.float64], targets: NDArray[np.float64]) -> torch.Tensor:
+    def goal_states(self, states: NDArray[np.float64], targets: NDArray[np.float64]) -> Any:
         """s* of each robot (B, dim) for its target (x, y); goal sets (B, G, dim) for ``nearest``."""
         if self.goal in ("paper", "bearing"):
             masked = np.array(states, dtype=np.float64, copy=True)
@@ -72,18 +76,18 @@ class LatentGoal:
         else:
             cells, weights = self.cells(padded)[:, None], np.ones((len(targets), 1))
         every = self._embeddings(self._cell_nodes(cells))  # B × k × per_cell × dim
-        w = torch.as_tensor(weights, dtype=every.dtype)
+        w = like(every, weights)
         if self.goal == "nearest":  # a goal set (B, per_cell, dim): any heading, scored by the nearest
-            return (every * w[:, :, None, None]).sum(dim=1)
-        return (every.mean(dim=2) * w[:, :, None]).sum(dim=1)
+            return (every * w[:, :, None, None]).sum(axis=1)
+        return (every.mean(axis=2) * w[:, :, None]).sum(axis=1)
 
-    def latent_states(self, states: NDArray[np.float64]) -> torch.Tensor:
+    def latent_states(self, states: NDArray[np.float64]) -> Any:
         """s = W_q o of each robot (B, dim), o one-hot or interpolated as the read-out says."""
         if self.readout == "cell":
             return self.model.embed(self.discretiser.nodes(states))
         nodes, weights = self.discretiser.soft_nodes(states)
         every = self._embeddings(nodes)
-        return (every * torch.as_tensor(weights, dtype=every.dtype)[:, :, None]).sum(dim=1)
+        return (every * like(every, weights)[:, :, None]).sum(axis=1)
 
     def goal_nodes(self, targets: ArrayLike) -> NDArray[np.int64]:
         """Every node of each target's cell, (B, n_headings * n_steer): the goal sets of the BFS reference."""
@@ -99,6 +103,6 @@ class LatentGoal:
         """Every node (all heading and steering bins) of each position cell: shape cells.shape + (per_cell,)."""
         return cells[..., None] * self._per_cell + np.arange(self._per_cell)
 
-    def _embeddings(self, nodes: NDArray[np.int64]) -> torch.Tensor:
+    def _embeddings(self, nodes: NDArray[np.int64]) -> Any:
         """Columns of W_q for an array of nodes: shape nodes.shape + (dim,)."""
-        return self.model.W_q[:, torch.as_tensor(nodes.reshape(-1))].T.reshape(*nodes.shape, -1)
+        return self.model.W_q[:, nodes.reshape(-1)].T.reshape(*nodes.shape, -1)

@@ -21,8 +21,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from typing import Any
+
 import numpy as np
-import torch
 from numpy.typing import NDArray
 
 
@@ -59,9 +60,9 @@ class Decision:
 
     rows: NDArray[np.int64]
     """Their rows in the period (K,)."""
-    goals: torch.Tensor
+    goals: Any
     """s* per row (K × dim), or goal sets (K × G × dim)."""
-    latent: torch.Tensor
+    latent: Any
     """s = W_q o per row (K × dim)."""
 
 

@@ -38,10 +38,12 @@ asks it at every node (commit's "keep driving" would skip its checks).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
-import torch
 from numpy.typing import NDArray
 
+from nlswarm_mj.control.arrays import amin, as_numpy, nearest_distance, norms
 from nlswarm_mj.control.hold import Hold
 from nlswarm_mj.control.latent_goal import LatentGoal
 from nlswarm_mj.control.node_hold import TARGET_MOVE
@@ -210,20 +212,20 @@ class TankDetour(Piece):
         self.move[ids[drives]] = way[drives]
         return choice
 
-    def _cell_distance(self, states: NDArray[np.float64], goals: torch.Tensor) -> NDArray[np.float64]:
+    def _cell_distance(self, states: NDArray[np.float64], goals: Any) -> NDArray[np.float64]:
         """min over the cell's headings and the goal's members of ‖s* − s‖: the CML's cost-to-go of the cell."""
         cells = self.latent.cells(states)
         every = self.latent._embeddings(self.latent._cell_nodes(cells))  # (K, H, dim)
         g = goals if goals.ndim == 3 else goals[:, None, :]  # (K, G, dim)
-        return torch.cdist(every, g).amin(dim=(1, 2)).numpy()
+        return as_numpy(nearest_distance(every, g))
 
-    def _after_drive(self, states: NDArray[np.float64], move: NDArray[np.int64], goals: torch.Tensor) -> NDArray[np.float64]:
+    def _after_drive(self, states: NDArray[np.float64], move: NDArray[np.int64], goals: Any) -> NDArray[np.float64]:
         """Latent distance to the goal after driving forward one cell along ``move`` (eq. 2, the CML's map)."""
         cells = self.latent.cells(states)
         nodes = self.latent._cell_nodes(cells)[np.arange(len(cells)), move]
         s = self.latent._embeddings(nodes) + self.predicted(self.codes(nodes, np.full(len(nodes), FORWARD)))
         g = goals if goals.ndim == 3 else goals[:, None, :]
-        return torch.linalg.vector_norm(g - s[:, None, :], dim=2).amin(dim=1).numpy()
+        return as_numpy(amin(norms(g - s[:, None, :], 2), 1))
 
     def _grow(self, n: int) -> None:
         grow_rows(self, n, {"move": -1, "side": 0, "hit_distance": np.inf, "periods": 0, "run": 0,
