@@ -1,0 +1,136 @@
+"""``cml.Planner`` in numpy: eq. 5 gated, winner-take-all, with k-step lookahead and revisit memory.
+
+Same interface and arithmetic as the torch planner (``cml/planner.py`` explains both options), so a
+``CMLController`` built with it takes the same actions; the edge replay checks that on a recorded
+episode. What depends only on the matrices is computed once here: the prefix norms ‖Σ_{i≤j} v_{a_i}‖²
+of every imagined sequence, and where each first action's sequences start (they are generated in
+order of their first action), so scoring is a gather, a cumulative sum and a ``maximum.reduceat``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cml.edge.model import EdgeCML
+
+
+class EdgePlanner:
+    """One action per agent for a whole swarm (``cml.Planner``'s options and methods, numpy).
+
+    Raises:
+        ValueError: lookahead < 1, revisit_memory < 0, successors of the wrong shape or none allowed.
+    """
+
+    def __init__(self, model: EdgeCML, *, lookahead: int = 1, revisit_memory: int = 0,
+                 successors: ArrayLike | None = None) -> None:
+        if lookahead < 1 or revisit_memory < 0:
+            raise ValueError(f"need lookahead >= 1 and revisit_memory >= 0, got {lookahead}, {revisit_memory}")
+        n_a = model.n_actions
+        follows = np.ones((n_a, n_a), bool) if successors is None else np.asarray(successors, bool)
+        if follows.shape != (n_a, n_a):
+            raise ValueError(f"successors must have shape ({n_a}, {n_a}), got {follows.shape}")
+        self.model, self.lookahead, self.revisit_memory = model, int(lookahead), int(revisit_memory)
+        seq = np.arange(n_a)[:, None]
+        for _ in range(self.lookahead - 1):  # extend every sequence by each code that may follow its last
+            last, nxt = np.nonzero(follows[seq[:, -1]])
+            seq = np.concatenate([seq[last], nxt[:, None]], axis=1)
+        if len(seq) == 0:
+            raise ValueError(f"successors allow no action sequence of length {lookahead}")
+        self._seq = seq
+        gram = model.W_v.T @ model.W_v
+        pair = gram[seq[:, :, None], seq[:, None, :]]
+        self._prefix_norm2 = pair.cumsum(1).cumsum(2).diagonal(axis1=1, axis2=2)  # (n_seq, k)
+        self._firsts, self._starts = np.unique(seq[:, 0], return_index=True)
+        self.reset()
+
+    def reset(self, agents: ArrayLike | None = None) -> None:
+        """Forget the visit memory of the given agent ids (all when None)."""
+        if agents is None:
+            self._nodes = np.full((0, self.revisit_memory), -1, dtype=np.int64)
+            self._actions = np.zeros((0, self.revisit_memory), dtype=np.int64)
+            self._steps = np.zeros(0, dtype=np.int64)
+            self._goals: NDArray[np.float32] | None = None
+            return
+        ids = np.asarray(agents, dtype=np.int64).reshape(-1)
+        ids = ids[ids < len(self._steps)]
+        self._nodes[ids] = -1
+        self._steps[ids] = 0
+
+    def act(self, nodes: ArrayLike, goals: ArrayLike, mask: ArrayLike | None = None,
+            agents: ArrayLike | None = None, states: ArrayLike | None = None) -> NDArray[np.int64]:
+        """As ``cml.Planner.act``: goals are nodes (B,), s* (B, dim) or goal sets (B, G, dim)."""
+        model = self.model
+        node = model.node_indices(nodes)
+        goals = np.asarray(goals)
+        goal_set = goals.ndim == 3
+        if goal_set and (goals.shape[0], goals.shape[2]) != (len(node), model.dim):
+            raise ValueError(f"goal sets must have shape ({len(node)}, k, {model.dim}), got {goals.shape}")
+        goal_states = goals.astype(np.float32, copy=False) if goal_set else model.goal_states(goals, len(node))
+        permitted = model.gate(mask, len(node))
+        scores = self._scores(node, goal_states, states)
+        if self.revisit_memory:
+            ids = self._agent_ids(agents, len(node))
+            self._start_memory(ids, goals.reshape(len(node), -1).astype(np.float32))
+            permitted = self._least_repeated(ids, node, permitted)
+        if not permitted.any(axis=1).all():
+            rows = np.flatnonzero(~permitted.any(axis=1)).tolist()
+            raise ValueError(f"agents {rows[:10]} have no permitted action in the mask; at least one is needed")
+        actions = np.where(permitted, scores, -np.inf).argmax(axis=1).astype(np.int64)
+        if self.revisit_memory:
+            slot = self._steps[ids] % self.revisit_memory
+            self._nodes[ids, slot], self._actions[ids, slot] = node, actions
+            self._steps[ids] += 1
+        return actions
+
+    def _scores(self, nodes: NDArray[np.int64], goal_states: NDArray[np.float32],
+                states: NDArray[np.float32] | None = None) -> NDArray[np.float32]:
+        """(B, n_actions): eq. 5 for k = 1; the best imagined closeness (to the nearest member of a goal set)."""
+        s = self.model.embed(nodes) if states is None else states
+        if goal_states.ndim == 3:
+            r = goal_states - s[:, None, :]  # (B, G, dim)
+            u = r @ self.model.W_v  # (B, G, n_actions)
+            offset = (r * r).sum(axis=2)[:, :, None, None]
+        else:
+            u = ((goal_states - s) @ self.model.W_v)[:, None, :]  # eq. 5, one member
+            if self.lookahead == 1:
+                return u[:, 0]
+            offset = 0.0
+        closeness = (2 * u[:, :, self._seq].cumsum(axis=3) - self._prefix_norm2 - offset).max(axis=3).max(axis=1)
+        best = np.full((len(s), self.model.n_actions), -np.inf, dtype=closeness.dtype)
+        best[:, self._firsts] = np.maximum.reduceat(closeness, self._starts, axis=1)
+        return best
+
+    def _agent_ids(self, agents: ArrayLike | None, batch: int) -> NDArray[np.int64]:
+        if agents is None:
+            return np.arange(batch)
+        ids = np.asarray(agents, dtype=np.int64).reshape(-1)
+        if len(ids) != batch or (ids < 0).any() or len(np.unique(ids)) != batch:
+            raise ValueError(f"agents must be {batch} distinct ids >= 0, got {np.asarray(agents).tolist()}")
+        return ids
+
+    def _start_memory(self, ids: NDArray[np.int64], goal_key: NDArray[np.float32]) -> None:
+        """Grow the memory to hold ``ids``; clear the agents whose goal changed."""
+        if self._goals is not None and self._goals.shape[1] != goal_key.shape[1]:
+            self.reset()
+        grow = max(int(ids.max()) + 1 - len(self._steps), 0)
+        if grow or self._goals is None:
+            known = len(self._steps)
+            self._nodes = np.concatenate([self._nodes, np.full((grow, self.revisit_memory), -1, np.int64)])
+            self._actions = np.concatenate([self._actions, np.zeros((grow, self.revisit_memory), np.int64)])
+            self._steps = np.concatenate([self._steps, np.zeros(grow, np.int64)])
+            old = self._goals if self._goals is not None else np.full((known, goal_key.shape[1]), np.nan, np.float32)
+            self._goals = np.concatenate([old, np.full((grow, goal_key.shape[1]), np.nan, np.float32)])
+        changed = ids[(self._goals[ids] != goal_key).any(axis=1)]  # NaN: never seen, counts as changed
+        self._nodes[changed] = -1
+        self._steps[changed] = 0
+        self._goals[ids] = goal_key
+
+    def _least_repeated(self, ids: NDArray[np.int64], nodes: NDArray[np.int64],
+                        permitted: NDArray[np.bool_]) -> NDArray[np.bool_]:
+        """Restrict ``permitted`` to the actions each agent repeated least at its current node."""
+        here = (self._nodes[ids] == nodes[:, None]).astype(np.float32)  # (B, M)
+        repeats = np.zeros(permitted.shape, dtype=np.float32)
+        np.add.at(repeats, (np.arange(len(ids))[:, None], self._actions[ids]), here)
+        repeats = np.where(permitted, repeats, np.inf)
+        return permitted & (repeats == repeats.min(axis=1, keepdims=True))
