@@ -20,7 +20,6 @@ from __future__ import annotations
 import importlib.metadata
 import json
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -30,6 +29,7 @@ import safetensors.torch
 import torch
 
 from cml.model import CognitiveMapLearner
+from cml.safetensors_file import read_tensors, write_atomically
 
 FORMAT = "nlswarm-cml"
 FORMAT_VERSION = 1
@@ -99,18 +99,7 @@ def save_checkpoint(
     weights = {name: t.detach().to("cpu").contiguous() for name, t in model.state_dict().items()}
     weights.update({name: t.detach().to("cpu").contiguous() for name, t in extra.items()})
     blob = safetensors.torch.save(weights, metadata={METADATA_KEY: header_json})
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(blob)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; a checkpoint is meant to be shared
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return write_atomically(path, blob)
 
 
 def load_checkpoint(path: str | os.PathLike[str], device: str | torch.device = "cpu") -> Checkpoint:
@@ -123,14 +112,7 @@ def load_checkpoint(path: str | os.PathLike[str], device: str | torch.device = "
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no checkpoint at {path}")
-    try:
-        weights = safetensors.torch.load(path.read_bytes())
-        with safetensors.safe_open(str(path), framework="pt") as f:
-            raw_metadata = f.metadata() or {}
-    except Exception as err:  # safetensors raises its own error types for every kind of corruption
-        raise CheckpointError(
-            f"{path} is not a readable safetensors file (truncated or corrupt?): {err}"
-        ) from err
+    weights, raw_metadata = read_tensors(path, "pt", CheckpointError)
     header = _header(path, raw_metadata)
     config = header["model"]
     for name, shape in (

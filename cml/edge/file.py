@@ -19,15 +19,14 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
-import safetensors
 import safetensors.numpy
 from numpy.typing import NDArray
 
 from cml.edge.quantise import PRECISIONS, SCALE_SUFFIX
+from cml.safetensors_file import read_tensors, write_atomically
 
 FORMAT, FORMAT_VERSION, METADATA_KEY = "nlswarm-edge", 1, "nlswarm_edge"
 MATRICES = ("W_q", "W_v")
@@ -52,18 +51,7 @@ def write_edge_file(path: str | os.PathLike[str], tensors: dict[str, NDArray], h
     text = json.dumps({"format": FORMAT, "format_version": FORMAT_VERSION, **header}, allow_nan=False)
     blob = safetensors.numpy.save({k: np.ascontiguousarray(v) for k, v in tensors.items()},
                                   metadata={METADATA_KEY: text})
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(blob)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return write_atomically(path, blob)
 
 
 def read_edge_file(path: str | os.PathLike[str]) -> tuple[dict[str, NDArray], dict]:
@@ -76,12 +64,7 @@ def read_edge_file(path: str | os.PathLike[str]) -> tuple[dict[str, NDArray], di
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no edge controller file at {path}")
-    try:
-        tensors = safetensors.numpy.load(path.read_bytes())
-        with safetensors.safe_open(str(path), framework="numpy") as f:
-            raw = f.metadata() or {}
-    except Exception as err:  # safetensors has its own error types for every kind of corruption
-        raise EdgeFileError(f"{path} is not a readable safetensors file (truncated or corrupt?): {err}") from err
+    tensors, raw = read_tensors(path, "numpy", EdgeFileError)
     if METADATA_KEY not in raw:
         raise EdgeFileError(f"{path} is a safetensors file but not an edge controller (no {METADATA_KEY!r} metadata); "
                             f"write one with: nlswarm export --checkpoint CHECKPOINT --out {path.name}")
