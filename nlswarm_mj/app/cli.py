@@ -570,6 +570,30 @@ def _figures_flags(sub) -> None:
     p.set_defaults(func=_cmd_figures)
 
 
+def _export_flags(sub) -> None:
+    """The ``export`` subcommand and its flags."""
+    p = _subcommand(sub, "export", SUBCOMMANDS["export"])
+    p.add_argument("--checkpoint", required=True, metavar="PATH", help="controller checkpoint to export")
+    p.add_argument("--out", required=True, metavar="CONTROLLER", help="edge file to write (run it: python -m cml.edge CONTROLLER --bench)")
+    p.add_argument("--precision", default="float32", choices=("float32", "float16", "int8"),
+                   help="how the matrices are stored (int8: one float32 scale per row)")
+    p.add_argument("--sim", default=None, choices=BACKENDS, help="simulator of the recorded episode (default: the checkpoint's)")
+    p.add_argument("--seed", type=int, default=0, help="seeds the recorded episode's poses and targets")
+    p.add_argument("--steps", type=int, default=200, help="control periods of the recorded episode")
+    p.add_argument("--agents", type=int, default=10, help="robots of the recorded episode")
+    p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=True, help="lidar gating in the recorded episode")
+    p.set_defaults(func=_cmd_export)
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from nlswarm_mj.app.export import export_controller
+
+    path = export_controller(args.checkpoint, args.out, precision=args.precision, sim=args.sim, seed=args.seed,
+                             steps=args.steps, n_agents=args.agents, gating=args.gating)
+    print(f"wrote {path}")
+    return 0
+
+
 SUBCOMMANDS: dict[str, str] = {
     "parse": "text -> Command JSON: an object for one command, a list for several (\"..., then ...\")",
     "train": "train a CML controller on a simulator",
@@ -578,6 +602,7 @@ SUBCOMMANDS: dict[str, str] = {
     "play": "player mode: you drive one robot, the formation follows it",
     "compare": "MuJoCo vs kinematic baseline: same commands and seeds, side by side",
     "figures": "reproduce the paper's Fig. 2 (paths), 3 (training), 4 (gating)",
+    "export": "a checkpoint as a numpy-only edge controller file with a recorded episode",
 }
 """Each subcommand and its one-line help (the top-level --help lists them without importing torch)."""
 
@@ -589,6 +614,7 @@ _FLAGS = {
     "play": _play_flags,
     "compare": _compare_flags,
     "figures": _figures_flags,
+    "export": _export_flags,
 }
 
 

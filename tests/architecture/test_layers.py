@@ -30,11 +30,17 @@ def imported_modules(path: Path, root: Path = ROOT) -> set[str]:
     return names
 
 
-def violations(folder: str, forbidden: tuple[str, ...], root: Path = ROOT) -> list[str]:
-    """'file: module' for each import in ``folder`` of a module under one of ``forbidden``."""
+EDGE = "cml/edge"
+"""The one exception: the edge runtime runs the app's controller (``nlswarm_mj.control``) on numpy."""
+
+
+def violations(folder: str, forbidden: tuple[str, ...], root: Path = ROOT, skip: str | None = None) -> list[str]:
+    """'file: module' for each import in ``folder`` (less the subfolder ``skip``) of a module under one of ``forbidden``."""
     found = []
     target = root / folder
     for path in sorted(target.rglob("*.py")) if target.is_dir() else [target]:
+        if skip is not None and path.is_relative_to(root / skip):
+            continue
         for name in sorted(imported_modules(path, root)):
             if any(name == f or name.startswith(f + ".") for f in forbidden):
                 found.append(f"{path.relative_to(root)}: {name}")
@@ -48,12 +54,22 @@ def violations(folder: str, forbidden: tuple[str, ...], root: Path = ROOT) -> li
         ("nlswarm_mj/sim", ("nlswarm_mj.control", "nlswarm_mj.app", "cml", "torch")),
         ("nlswarm_mj/agents.py", ("nlswarm_mj.sim", "nlswarm_mj.control", "nlswarm_mj.app")),
         ("tasks", ("nlswarm_mj", "cml", "nlp", "mujoco", "torch")),
-        ("cml", ("nlswarm_mj", "tasks", "nlp", "mujoco")),
         ("nlp", ("nlswarm_mj", "cml", "mujoco")),
+        (EDGE, ("nlswarm_mj.sim", "nlswarm_mj.app", "tasks", "nlp", "mujoco", "pettingzoo", "torch", "cml.model",
+                "cml.planner", "cml.checkpoint", "cml.train")),
     ],
 )
 def test_layer_imports_only_what_it_may(folder: str, forbidden: tuple[str, ...]) -> None:
     assert violations(folder, forbidden) == []
+
+
+def test_cml_imports_no_nlswarm_mj_but_the_edge_runtime_takes_only_the_controller() -> None:
+    """``cml`` never imports ``nlswarm_mj``, except ``cml/edge``, which may import ``nlswarm_mj.control``
+    and ``nlswarm_mj.agents`` (the controller and the robot specs it reads), nothing else of it."""
+    assert violations("cml", ("nlswarm_mj", "tasks", "nlp", "mujoco"), skip=EDGE) == []
+    edge = [v for v in violations(EDGE, ("nlswarm_mj",)) if not v.split(": ")[1].startswith(
+        ("nlswarm_mj.control", "nlswarm_mj.agents"))]
+    assert edge == []
 
 
 def test_the_checker_sees_a_forbidden_import(tmp_path: Path) -> None:
