@@ -34,7 +34,7 @@ def main(argv: list[str] | None = None) -> int:
                   "steps": int(runtime.episode["actions"].shape[0])}
         if args.bench:
             report.update(replay(runtime).summary())
-        report["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # Linux: KiB
+        report["peak_rss_mb"] = peak_rss_mb()
         report["torch_imported"] = "torch" in sys.modules
         if args.json:
             _write_json(Path(args.json), report)
@@ -43,6 +43,18 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print(json.dumps(report, sort_keys=True))
     return 0
+
+
+def peak_rss_mb() -> float:
+    """This process's peak resident memory (MB). Linux: VmHWM, which starts afresh at exec (ru_maxrss
+    keeps the peak of the process that forked it, e.g. a benchmark driver that loaded torch)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # Linux/BSD: KiB
 
 
 def _write_json(path: Path, payload: dict) -> None:
