@@ -9,7 +9,7 @@ timed in this process beside it (one thread) for the ratio. Success: ``Trained.e
 ``nlswarm evaluate`` runs, kinematic, its defaults but ``--episodes``) with the edge controller at
 each precision, and with the torch one.
 
-    PYTHONPATH=. .venv/bin/python bench/bench_edge.py --seeds 100 101 102 103 104 --episodes 2 --out bench/results/edge
+    PYTHONPATH=. .venv/bin/python bench/bench_edge.py --seeds 100 101 102 103 104 --episodes 1 --out bench/results/edge
 
 Writes OUT/edge.json (every per-seed figure), OUT/edge.md (the table) and OUT/<type>-<precision>-seed<S>.json
 (the raw ``cml.edge`` reports).
