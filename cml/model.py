@@ -243,10 +243,14 @@ class CognitiveMapLearner:
                     f"goal embeddings must have shape ({batch}, {self.dim}), got {tuple(g.shape)}"
                 )
             return g.to(self.W_q.dtype)
-        goal_nodes = self.node_indices(g)
+        return self.embed(self.goal_node_indices(g, batch))
+
+    def goal_node_indices(self, goals: ArrayLike | torch.Tensor, batch: int) -> torch.Tensor:
+        """Checked goal nodes of ``batch`` agents as a long tensor (ValueError if out of range or miscounted)."""
+        goal_nodes = self.node_indices(goals)
         if len(goal_nodes) != batch:
             raise ValueError(f"got {len(goal_nodes)} goal nodes for {batch} agents")
-        return self.embed(goal_nodes)
+        return goal_nodes
 
     def gate(self, mask: ArrayLike | torch.Tensor | None, batch: int) -> torch.Tensor:
         """The mask as a bool tensor (batch, n_actions), True = permitted; all True for None."""
@@ -335,14 +339,19 @@ def winner_take_all(scores: torch.Tensor, permitted: torch.Tensor) -> NDArray[np
     Raises:
         ValueError: some row has no permitted entry (names the rows).
     """
+    require_permitted(permitted)
+    gated = torch.where(permitted, scores, torch.full_like(scores, -torch.inf))
+    return gated.argmax(dim=1).cpu().numpy().astype(np.int64)
+
+
+def require_permitted(permitted: torch.Tensor) -> None:
+    """Raise ValueError naming the rows of ``permitted`` (B, n_actions) that permit nothing."""
     none_permitted = ~permitted.any(dim=1)
     if bool(none_permitted.any()):
         rows = torch.nonzero(none_permitted).flatten().tolist()
         raise ValueError(
             f"agents {rows[:10]} have no permitted action in the mask; at least one is needed"
         )
-    gated = torch.where(permitted, scores, torch.full_like(scores, -torch.inf))
-    return gated.argmax(dim=1).cpu().numpy().astype(np.int64)
 
 
 def _indices(

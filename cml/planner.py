@@ -18,6 +18,12 @@ forward depends on the heading (docs/cml.md, pitfalls). Two options, both off by
   already took there, unless nothing else is permitted (then the least repeated one). This breaks
   greedy loops and blocked-move repetitions without any map beyond the CML. The memory of an agent
   is cleared when its goal changes, or by :meth:`Planner.reset`.
+
+Speed at swarm scale. For node goals and one-hot states (the common case: no ``states``, goals as
+node indices) on the CPU, utilities and lookahead scores are gathers from the cached table
+W_qᵀ W_v (``cml.utility_table``); an agent whose winner that float64 computation cannot certify
+against the float32 reference's rounding is decided by the reference itself, so the actions are
+those of the reference computation (``utility_table=False``), ties included.
 """
 
 from __future__ import annotations
@@ -26,7 +32,8 @@ import numpy as np
 import torch
 from numpy.typing import ArrayLike, NDArray
 
-from cml.model import CognitiveMapLearner, GoalLike, winner_take_all
+from cml.model import CognitiveMapLearner, GoalLike, require_permitted, winner_take_all
+from cml.utility_table import UtilityTable, certain_winners
 
 
 def action_successors(
@@ -68,6 +75,8 @@ class Planner:
         revisit_memory: decisions each agent remembers, M >= 0 (0 = off).
         successors: bool (n_actions, n_actions), which action may follow which in a lookahead
             sequence (e.g. from :func:`action_successors`); None = any.
+        utility_table: plan node goals from the cached utility table (same actions, faster; the
+            module docstring); False = always the float32 reference computation.
 
     Raises:
         ValueError: lookahead < 1, revisit_memory < 0, or successors of the wrong shape.
@@ -80,6 +89,7 @@ class Planner:
         lookahead: int = 1,
         revisit_memory: int = 0,
         successors: ArrayLike | None = None,
+        utility_table: bool = True,
     ) -> None:
         if lookahead < 1:
             raise ValueError(f"lookahead must be >= 1, got {lookahead}")
@@ -93,6 +103,8 @@ class Planner:
         if follows.shape != (n_a, n_a):
             raise ValueError(f"successors must have shape ({n_a}, {n_a}), got {follows.shape}")
         self._sequences = _sequences(follows, self.lookahead).to(model.device)  # (n_seq, k)
+        self.utility_table = bool(utility_table)
+        self._table = UtilityTable(model)
         # per-agent memory, rows indexed by agent id; grown on demand
         self._memory_nodes = torch.empty(0, self.revisit_memory, dtype=torch.long)  # −1 = empty
         self._memory_actions = torch.empty(0, self.revisit_memory, dtype=torch.long)
@@ -139,17 +151,49 @@ class Planner:
         goal_set = isinstance(goals, torch.Tensor) and goals.ndim == 3
         if goal_set and goals.shape[::2] != (len(node_t), model.dim):
             raise ValueError(f"goal sets must have shape ({len(node_t)}, k, {model.dim}), got {tuple(goals.shape)}")
-        goal_states = goals.to(model.W_q.dtype) if goal_set else model.goal_states(goals, len(node_t))
+        from_table = self._table_applies(goals, states)
+        if from_table:
+            goal_nodes = model.goal_node_indices(goals, len(node_t))
+        else:
+            goal_states = goals.to(model.W_q.dtype) if goal_set else model.goal_states(goals, len(node_t))
         permitted = model.gate(mask, len(node_t))
-        scores = self._scores(node_t, goal_states, states)
         if self.revisit_memory:
             ids = self._agent_ids(agents, len(node_t))
             goal_key = torch.as_tensor(goals, device=model.device).reshape(len(node_t), -1).float()
             self._start_memory(ids, goal_key)
             permitted = self._least_repeated(ids, node_t, permitted)
-        actions = winner_take_all(scores, permitted)
+        if from_table:
+            actions = self._table_winners(node_t, goal_nodes, permitted)
+        else:
+            actions = winner_take_all(self._scores(node_t, goal_states, states), permitted)
         if self.revisit_memory:
             self._remember(ids, node_t, torch.as_tensor(actions, device=model.device))
+        return actions
+
+    def _table_applies(self, goals: GoalLike, states: torch.Tensor | None) -> bool:
+        """Node goals, one-hot states, CPU weights: the utility table holds every score."""
+        if not self.utility_table or states is not None or self.model.device.type != "cpu":
+            return False
+        return np.ndim(goals) < 2
+
+    def _table_winners(self, nodes: torch.Tensor, goals: torch.Tensor, permitted: torch.Tensor) -> NDArray[np.int64]:
+        """The reference's winners: from the table where its margin is certain, else recomputed."""
+        allowed = permitted.numpy()
+        if not allowed.any(axis=1).all():
+            require_permitted(permitted)  # raises, naming the agents
+        sequences = None if self.lookahead == 1 else self._sequences.numpy()
+        scores, bound = self._table.scores(nodes.numpy(), goals.numpy(), sequences)
+        actions, certain = certain_winners(scores, bound, allowed)
+        unsure = np.flatnonzero(~certain)
+        if len(unsure):
+            # a float32 matmul of one row takes another kernel than one of two or more (whose rows
+            # agree with any larger batch): keep the batch size class of this call
+            rows = np.repeat(unsure, 2) if len(unsure) == 1 and len(nodes) > 1 else unsure
+            idx = torch.as_tensor(rows)
+            w_q = self.model.W_q  # index_select: the tensor embed gives (same values, same strides), faster
+            s, goal_states = (w_q.index_select(1, n[idx]).T for n in (nodes, goals))
+            reference = winner_take_all(self._scores(nodes[idx], goal_states, s), permitted[idx])
+            actions[unsure] = reference[:: len(rows) // len(unsure)]
         return actions
 
     def _scores(
