@@ -21,10 +21,19 @@ buffer + one update) for two batch sizes on a 32×32 grid at d 512; planning dec
 policy's decisions/s beside them; wall time to the early-stopped model on the 8×8 grid.
 Absolute speeds depend on the shared machine; compare within one run.
 
+Planning at swarm scale (``--swarm-only`` runs just this): 1000 agents, one batched call, the
+planner's old path (``utility_table=False``: the float32 computation every call made before the
+utility table) and the new one (``cml.utility_table``) timed alternately in one run, in wall and
+CPU seconds, with their actions asserted equal: greedy on the 32×32 grid (holonomic), 2-step
+lookahead and the shipped tank planner's 3-step lookahead + revisit memory 8 on the 16×16×4
+heading-conditioned lattice (random untrained d-512 models: speed does not depend on training).
+
 JSON keys: ``machine``, ``quality`` (list of {world, planner, success_rate, cml_steps,
 bfs_steps, path_length_ratio, paper_success_rate, paper_cml_steps, paper_bfs_steps,
 paper_ratio}), ``training`` (list of {batch_size, dim, transitions_per_s}), ``planning`` (list of
-{world, planner, n_agents, decisions_per_s, bfs_decisions_per_s}), ``early_stopping``
+{world, planner, n_agents, decisions_per_s, bfs_decisions_per_s}), ``swarm`` (list of {world,
+planner, n_agents, old/new decisions_per_s wall and cpu, speedup_wall, speedup_cpu,
+equal_actions}), ``early_stopping``
 ({wall_time_s, best_minibatch, minibatches_run, stopped_early, best_distance_hops}).
 """
 
@@ -223,6 +232,76 @@ def planning_speed(seconds: float) -> list[dict]:
     return rows
 
 
+def side_by_side(old: Callable[[], object], new: Callable[[], object], seconds: float, rounds: int = 5) -> dict:
+    """Calls/s of ``old`` and ``new``, timed in alternating slices (so load hits both alike).
+
+    Returns {old_wall, new_wall, old_cpu, new_cpu}: calls per wall and per CPU second, each the
+    median over ``rounds`` slices of about ``seconds / rounds`` per path.
+    """
+    old(), new()
+    rates: dict[str, list[float]] = {k: [] for k in ("old_wall", "new_wall", "old_cpu", "new_cpu")}
+    for _ in range(rounds):
+        for name, fn in (("old", old), ("new", new)):
+            calls, wall, cpu = 0, time.perf_counter(), time.process_time()
+            while calls < 3 or time.perf_counter() - wall < seconds / rounds:
+                fn()
+                calls += 1
+            rates[f"{name}_wall"].append(calls / (time.perf_counter() - wall))
+            rates[f"{name}_cpu"].append(calls / max(time.process_time() - cpu, 1e-9))
+    return {k: float(np.median(v)) for k, v in rates.items()}
+
+
+def swarm_row(world: str, planner: str, n_agents: int, timing: dict, equal: bool) -> dict:
+    """One "planning at swarm scale" row: decisions/s of both paths and the speed-ups."""
+    per = {k: v * n_agents for k, v in timing.items()}
+    return {
+        "world": world,
+        "planner": planner,
+        "n_agents": n_agents,
+        **{f"{k}_decisions_per_s": v for k, v in per.items()},
+        "speedup_wall": per["new_wall"] / per["old_wall"],
+        "speedup_cpu": per["new_cpu"] / per["old_cpu"],
+        "equal_actions": equal,
+    }
+
+
+def swarm_planning(seconds: float, n_agents: int = 1000) -> list[dict]:
+    grid = grid_world(32, 32)
+    lattice = HeadingLattice(16, 16, 4)
+    successors = action_successors(
+        *random_walks(lattice.world, 300, 40, seed=0), lattice.world.n_actions
+    )
+    cases = [
+        ("32x32 grid (holonomic)", "greedy (eq. 5)", grid.n_states, grid.n_actions, grid.mask, {}),
+        ("16x16x4 lattice (tank codes)", "lookahead 2", lattice.world.n_states, lattice.world.n_actions,
+         lattice.world.mask, {"lookahead": 2, "successors": successors}),
+        ("16x16x4 lattice (tank codes)", "lookahead 3 + memory 8 (shipped tank)", lattice.world.n_states,
+         lattice.world.n_actions, lattice.world.mask, {"lookahead": 3, "revisit_memory": 8, "successors": successors}),
+    ]
+    rng = np.random.default_rng(0)
+    rows = []
+    for world_name, planner_name, n_states, n_actions, mask_of, options in cases:
+        model = CognitiveMapLearner(n_states, n_actions, 512, seed=0)
+        nodes = rng.integers(n_states, size=n_agents)
+        goals = rng.integers(n_states, size=n_agents)
+        mask = mask_of(nodes)
+        old = Planner(model, utility_table=False, **options)
+        new = Planner(model, **options)
+        equal = all(bool((old.act(nodes, goals, mask) == new.act(nodes, goals, mask)).all()) for _ in range(3))
+        timing = side_by_side(lambda: old.act(nodes, goals, mask), lambda: new.act(nodes, goals, mask), seconds)
+        rows.append(swarm_row(world_name, planner_name, n_agents, timing, equal))
+    return rows
+
+
+def print_swarm(rows: list[dict]) -> None:
+    print(f"\n{'world':<30} {'planner':<40} {'agents':>6} {'old/s wall':>11} {'new/s wall':>11} "
+          f"{'x':>5} {'old/s cpu':>11} {'new/s cpu':>11} {'x':>5}  equal")
+    for r in rows:
+        print(f"{r['world']:<30} {r['planner']:<40} {r['n_agents']:>6} {r['old_wall_decisions_per_s']:>11,.0f} "
+              f"{r['new_wall_decisions_per_s']:>11,.0f} {r['speedup_wall']:>5.1f} {r['old_cpu_decisions_per_s']:>11,.0f} "
+              f"{r['new_cpu_decisions_per_s']:>11,.0f} {r['speedup_cpu']:>5.1f}  {r['equal_actions']}")
+
+
 def early_stopping() -> dict:
     world = grid_world(8, 8)
     buffer = ReplayBuffer(10_000, seed=0)
@@ -254,6 +333,9 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument(
         "--seconds", type=float, default=1.0, help="timing per speed measurement (s)"
     )
+    parser.add_argument(
+        "--swarm-only", action="store_true", help="only the planning-at-swarm-scale rows (old vs new)"
+    )
     args = parser.parse_args(argv)
     torch.set_num_threads(args.threads)
     machine = {
@@ -263,11 +345,19 @@ def main(argv: list[str] | None = None) -> dict:
         "torch_threads": torch.get_num_threads(),
         "cpu": platform.processor() or platform.machine(),
     }
+    if args.swarm_only:
+        result = {"machine": machine, "swarm": swarm_planning(args.seconds)}
+        print(f"machine: {machine}")
+        print_swarm(result["swarm"])
+        if args.json:
+            args.json.write_text(json.dumps(result, indent=1))
+        return result
     result = {
         "machine": machine,
         "quality": quality(args.graphs),
         "training": training_speed(args.seconds),
         "planning": planning_speed(args.seconds),
+        "swarm": swarm_planning(args.seconds),
         "early_stopping": early_stopping(),
     }
     print_tables(result)
@@ -302,6 +392,7 @@ def print_tables(result: dict) -> None:
             f"{r['world']:<18} {r['planner']:<16} {r['n_agents']:>6} {r['decisions_per_s']:>16,.0f} "
             f"{r['bfs_decisions_per_s']:>16,.0f}"
         )
+    print_swarm(result["swarm"])
     e = result["early_stopping"]
     print(
         f"\nearly stopping (8x8 grid, eval every 100): best at minibatch {e['best_minibatch']} "

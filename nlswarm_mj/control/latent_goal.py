@@ -75,12 +75,13 @@ class LatentGoal:
         w = torch.as_tensor(weights, dtype=every.dtype)
         if self.goal == "nearest":  # a goal set (B, per_cell, dim): any heading, scored by the nearest
             return (every * w[:, :, None, None]).sum(dim=1)
-        return (every.mean(dim=2) * w[:, :, None]).sum(dim=1)
+        per_cell = every[:, :, 0] if self._per_cell == 1 else every.mean(dim=2)  # a mean of one is that one
+        return (per_cell * w[:, :, None]).sum(dim=1)
 
     def latent_states(self, states: NDArray[np.float64]) -> torch.Tensor:
         """s = W_q o of each robot (B, dim), o one-hot or interpolated as the read-out says."""
         if self.readout == "cell":
-            return self.model.embed(self.discretiser.nodes(states))
+            return self._embeddings(self.discretiser.nodes(states))
         nodes, weights = self.discretiser.soft_nodes(states)
         every = self._embeddings(nodes)
         return (every * torch.as_tensor(weights, dtype=every.dtype)[:, :, None]).sum(dim=1)
@@ -100,5 +101,9 @@ class LatentGoal:
         return cells[..., None] * self._per_cell + np.arange(self._per_cell)
 
     def _embeddings(self, nodes: NDArray[np.int64]) -> torch.Tensor:
-        """Columns of W_q for an array of nodes: shape nodes.shape + (dim,)."""
-        return self.model.W_q[:, torch.as_tensor(nodes.reshape(-1))].T.reshape(*nodes.shape, -1)
+        """Columns of W_q for an array of nodes: shape nodes.shape + (dim,).
+
+        ``index_select`` gives the very tensor ``W_q[:, nodes]`` gives (same values, same strides,
+        so every sum over it rounds the same) 3-4x faster: at 1000 robots that gather was most
+        of a controller call (BENCHMARKS.md, planning at swarm scale)."""
+        return self.model.W_q.index_select(1, torch.as_tensor(nodes.reshape(-1))).T.reshape(*nodes.shape, -1)
