@@ -1132,6 +1132,68 @@ def _apply_correction(cues: _Cues, marker: int) -> None:
     keep(cues.objects, cues.object_at, cues.object_clauses)
 
 
+_RELATIVE_OPENERS = frozenset({"that", "which", "who", "where", "wherever", "whereever"})
+"""A linking verb in a clause these open describes a thing of the command ("a shape that has
+five sides", "just above where agent 9 is"); it states nothing of its own."""
+
+
+def _states(words: list[str], clauses: list[int], q: int) -> bool:
+    """True if the word at ``q`` is a linking, possessive or past-tense verb that makes a
+    statement: not in a relative clause ("that is", "where agent 9 is": an opener at most four
+    words before it, in its clause) nor in a clause of reason ("since agent 2 is our leader")."""
+    if words[q] not in STATEMENT_WORDS or _opens_reason(words, clauses, q):
+        return False
+    if q > 0 and words[q - 1] in ("that", "which", "who"):
+        return False
+    return not any(
+        words[k] in _RELATIVE_OPENERS - {"that", "which", "who"} and clauses[k] == clauses[q]
+        for k in range(max(q - 4, 0), q)
+    )
+
+
+def _statement_clauses(words: list[str], clauses: list[int]) -> set[int]:
+    """The clauses that state rather than ask: a statement verb (:func:`_states`), and no
+    formation verb nor request word in the same clause ("agent 2 is at the center", "the
+    diamond is done", "circling around is boring")."""
+    stated = {clauses[q] for q in range(len(words)) if _states(words, clauses, q)}
+    for clause in list(stated):
+        own = [w for q, w in enumerate(words) if clauses[q] == clause]
+        if any(w in REQUEST_WORDS for w in own) or _has_verb(own, set()):
+            stated.discard(clause)
+    return stated
+
+
+def _set_background_aside(cues: _Cues, words: list[str], clauses: list[int]) -> frozenset[int]:
+    """Drop what clauses of background say, when another clause of the sentence asks.
+
+    "agent 2 is at the center; build a circle to the left of it", "the diamond is done; now
+    switch to a circle around agent 7", "circling around is boring, just make a star above agent
+    9": a clause that states (:func:`_statement_clauses`) beside one that names a shape and
+    states nothing is background. Its shapes, relations and places are not the command's; an
+    agent it names stays the object only for a pronoun of the asking clauses ("it", "its")
+    that names no agent of its own. Returns the background clauses (none if no clause asks).
+    """
+    stated = _statement_clauses(words, clauses)
+    if not stated or not any(c not in stated for c in cues.shape_clauses):
+        return frozenset()
+    asking = [q for q in range(len(words)) if clauses[q] not in stated]
+    refer_back = any(words[q] in PRONOUNS or words[q] in POSSESSIVES for q in asking) and not any(
+        isinstance(o, int) and c not in stated for (o, _, _), c in zip(cues.objects,
+                                                                        cues.object_clauses)
+    )
+    shapes = [k for k, c in enumerate(cues.shape_clauses) if c not in stated]
+    for values in (cues.shapes, cues.shape_clauses, cues.shape_at):
+        values[:] = [values[k] for k in shapes]
+    relations = [k for k, q in enumerate(cues.relation_at) if clauses[q] not in stated]
+    for values in (cues.relations, cues.relation_at):
+        values[:] = [values[k] for k in relations]
+    objects = [k for k, (o, _, _) in enumerate(cues.objects) if cues.object_clauses[k] not in stated
+               or (isinstance(o, int) and refer_back)]
+    for values in (cues.objects, cues.object_clauses, cues.object_at):
+        values[:] = [values[k] for k in objects]
+    return frozenset(stated)
+
+
 def _has_verb(words: list[str], skip: set[str]) -> bool:
     """True if a formation verb is typed, other than the words in ``skip``; "like" after a
     linking verb ("the robots look like a diamond") is a comparison, not the verb."""
@@ -1177,7 +1239,7 @@ def _depicted(words: list[str], shape_words: set[str], text: str) -> None:
 
 
 def _formation_evidence(cues: _Cues, unknown: list[str], words: list[str], clauses: list[int],
-                        text: str) -> None:
+                        text: str, background: frozenset[int] = frozenset()) -> None:
     """Refuse a sentence that names a shape but asks for no formation.
 
     A shape word alone is not intent: "erase all the files", "define pentagon", "that triangle
@@ -1193,14 +1255,14 @@ def _formation_evidence(cues: _Cues, unknown: list[str], words: list[str], claus
     asks for it. A sentence with a linking, possessive or past-tense verb ("was", "has",
     "looked") and no formation verb describes, it does not ask ("a square has four equal
     sides"), unless the verb only describes the shape ("a shape that has five sides") or a
-    reason ("since agent 2 is our leader, ...").
+    reason ("since agent 2 is our leader, ...") or a clause of background beside a clause that
+    asks (:func:`_set_background_aside`: its statement words are in ``background``).
     """
     shape_words = {word for _, _, word, _ in cues.shapes}
     verb = _has_verb(words, shape_words)
     if not verb and not any(w in REQUEST_WORDS for w in words):
-        statement = next((w for q, w in enumerate(words) if w in STATEMENT_WORDS and not (
-            (q > 0 and words[q - 1] in ("that", "which", "who"))
-            or _opens_reason(words, clauses, q))), None)
+        statement = next((w for q, w in enumerate(words) if _states(words, clauses, q)
+                          and clauses[q] not in background), None)
         if statement is not None:
             raise ParseError(
                 f"{_quote(text)} reads as a statement ({statement!r}), not a command; say e.g. "
@@ -1341,8 +1403,9 @@ def parse_hdc(text: str) -> Command:
     if not cues.shapes or (suggestion and strongest <= DEFAULT):
         # no shape, or only a default one while an unknown word looks like a shape ("satr")
         raise ParseError(f"no shape in {_quote(text)}; allowed: {', '.join(SHAPES)}{suggestion}")
+    background = _set_background_aside(cues, words, clauses)
     _prefer_the_object_clause(cues)
-    _formation_evidence(cues, unknown, words, clauses, text)
+    _formation_evidence(cues, unknown, words, clauses, text, background)
     if not cues.objects and cues.relations and cues.measured:
         raise ParseError(cues.measured[0])
     if not cues.objects and cues.relations:
