@@ -27,7 +27,9 @@ clauses, so a reason ("because agent 4 can't move, ...") or an aside ("back to s
 is not the command. A correction ("no wait", "actually", "scratch that") lets the later choice
 win in each slot said again, numbers before a unit or "robots" measure or count, and a shape
 printed, drawn on something else or merely liked or hated is refused (docs/nlp.md, step 7):
-moving the robots on a misreading is the worst failure.
+moving the robots on a misreading is the worst failure. A clause that states beside one that
+asks is background, "not"/"instead of" before an alternative rejects only it, and a verb that
+drives one robot somewhere is another kind of command, refused (docs/nlp.md, step 8).
 """
 
 from __future__ import annotations
@@ -51,6 +53,7 @@ from nlp.lexicon import (
     LEXICON,
     MEDIA_NOUNS,
     NUMBER_HOMOPHONES,
+    ONE_ROBOT_VERBS,
     OPINION_VERBS,
     PARTICLES,
     POSSESSIVES,
@@ -280,6 +283,11 @@ def _concepts(tokens: list[Token], heard: set[int] = frozenset()) -> list[_Item]
                 kind, value = compass
                 items.append(_Item(kind, value, text, HEARD, i))
                 continue
+            if text == "than" and items and items[-1].position == i - 1 and (
+                items[-1].kind in (Kind.SIDE, Kind.RELATION)
+            ):  # "higher up than agent 5", "further left than agent 4": a relation's "of"
+                items.append(_Item(Kind.OF, None, text, 1.0, i))
+                continue
             if (text == "right" and token.clause == 0 and i == 0 and nxt
                     and tokens[1].clause != 0):
                 continue  # "Right, to the left of agent 8, ...": an interjection
@@ -305,9 +313,14 @@ def _concepts(tokens: list[Token], heard: set[int] = frozenset()) -> list[_Item]
                 continue  # "right now", "right above agent 2"
             if kind is Kind.QUESTION and (items or nxt in ("i", "we")):
                 continue  # only an opening wh-word makes a question; "what I want is" is none
+            if kind in (Kind.RELATION, Kind.AROUND) and text != "round" and i > 1 and (
+                tokens[i - 1].text in _ARTICLES
+                and (LEXICON.get(tokens[i - 2].text) or _NO_ENTRY).kind is Kind.AT
+            ):
+                continue  # "to the ringing bell", "in the surrounding area": an adjective
             if kind is Kind.RELATION and nxt in _ADVERB_BEFORE:
                 continue  # "over at the bottom right corner", "over on the right side"
-            if kind is Kind.UP and nxt in ("of", "from"):  # "a hexagon up of agent 2"
+            if kind is Kind.UP and nxt in ("of", "from", "than"):  # "a hexagon up of agent 2"
                 items.append(_Item(Kind.RELATION, "above", token.text, similarity, i))
                 continue
             if kind not in (Kind.FILLER, Kind.NEAR_MISS):
@@ -370,7 +383,17 @@ def _read_as(text: str, kinds: frozenset, threshold: float) -> tuple[str | None,
     return word, sim
 
 
-def _read_in_context(items: list[_Item]) -> tuple[list[_Item], list[str]]:
+def _noun_slot(kinds: frozenset, words: list[str], position: int) -> frozenset:
+    """After a preposition and an article a word is a noun or an adjective: a place, never a
+    relation ("to the charging dock" is no "to the ringing"; "a bove agent 6" is "above")."""
+    if position > 1 and words[position - 1] in _ARTICLES and (
+        (LEXICON.get(words[position - 2]) or _NO_ENTRY).kind is Kind.AT
+    ):
+        return kinds - {Kind.RELATION, Kind.AROUND}
+    return kinds
+
+
+def _read_in_context(items: list[_Item], words: list[str]) -> tuple[list[_Item], list[str]]:
     """Read unknown words against the small vocabulary their place in the sentence allows.
 
     "agnet 3" → agent (only an agent noun precedes a number), "rigth of" → right, "top lfet
@@ -391,7 +414,7 @@ def _read_in_context(items: list[_Item]) -> tuple[list[_Item], list[str]]:
             item = items[i]
             prev = items[i - 1].kind if i > 0 else None
             nxt = items[i + 1].kind if i + 1 < len(items) else None
-            kinds = _context_kinds(prev, nxt)
+            kinds = _noun_slot(_context_kinds(prev, nxt), words, item.position)
             strict = nxt in _NUMBERISH or Kind.AGENT in (prev, nxt) or prev is Kind.ORDINAL
             misfit = (
                 strict and item.kind != "unknown" and item.similarity < 1.0
@@ -413,7 +436,7 @@ def _read_in_context(items: list[_Item]) -> tuple[list[_Item], list[str]]:
             continue
         prev = items[i - 1].kind if i > 0 else None
         nxt = items[i + 1].kind if i + 1 < len(items) else None
-        kinds = _context_kinds(prev, nxt)
+        kinds = _noun_slot(_context_kinds(prev, nxt), words, item.position)
         word = abbreviation_of(item.text, kinds, 2) if kinds else None
         if word is None and nxt not in _NUMBERISH:
             word = abbreviation_of(item.text, _ABBREVIATED, 3)
@@ -545,6 +568,10 @@ def _agent_references(items: list[_Item], text: str, words: list[str]) -> list[_
         if item.kind is Kind.AGENT:
             if prev is not None and prev.text in _DETERMINERS:
                 i += 1  # "each robot": the swarm, not one agent
+                continue
+            if (i + 1 < len(items) and items[i + 1].kind is Kind.AGENT
+                    and items[i + 1].position == item.position + 1):
+                i += 1  # "our star player agent 8": a title before the agent it names
                 continue
             if prev is not None and prev.kind is Kind.ORDINAL:
                 out.pop()
@@ -795,6 +822,10 @@ agent 4") it implies `around`."""
 
 _ARTICLES = frozenset({"a", "an", "the"})
 
+_OWNERS = frozenset({"the", "our", "my", "your", "their", "his", "its"})
+"""Before a shape word and an agent noun ("our star player", "the line robots") these make the
+shape word a modifier of the robot: it names no shape."""
+
 
 def _opens_reason(words: list[str], clauses: list[int], position: int) -> bool:
     """True if the word's clause opens with "because", "since", ... (a reason, not the command)."""
@@ -886,6 +917,10 @@ def _cues(items: list[_Item], text: str, words: list[str], clauses: list[int],
                 cues.negated.append(f"{words[p - 1 if before_word in ('no', 'not') else p - 2]} "
                                     f"{item.text}")
                 return
+            if before_word in _OWNERS and p + 1 < len(words) and (
+                (_entry(words[p + 1]) or _NO_ENTRY).kind in (Kind.AGENT, Kind.COLLECTIVE)
+            ):
+                return  # "our star player", "the line robots": it says which robot, no shape
             opens = all(it.kind is Kind.COLLECTIVE for it in items[:i])
             if (opens and i + 1 < len(items) and items[i + 1].kind == "ref"
                     and before_word not in ("a", "an", "the") and p + 1 < len(words)
@@ -1081,6 +1116,45 @@ _CHOICES = {Kind.SHAPE: "shape", "place": "object", "ref": "object", Kind.RELATI
 """The slot each kind of item chooses: a negated choice is replaced by a later one of its slot."""
 
 
+_CONTRAST_PAIRS = frozenset({("instead", "of"), ("rather", "than")})
+"""Two-word markers of a rejected alternative ("a circle instead of a square")."""
+
+
+def _contrasted(words: list[str], clauses: list[int], items: list[_Item]) -> set[int]:
+    """The positions of rejected alternatives: "a line at the top right corner, not the bottom
+    left", "around agent 3 and not agent 4", "a circle instead of a square at the top".
+
+    After "not" (with a choice of the same slot before it), "instead of" or "rather than" (with
+    one of the same slot anywhere else), the next item of the clause, a shape, a place or an
+    agent — a side with its "of" and object — is the alternative the command is not; the marker
+    and the alternative say nothing. Not when a formation verb stands between them ("do not move
+    agent 5"): that negates an action.
+    """
+    dropped: set[int] = set()
+    negations = {it.position for it in items if it.kind is Kind.NEGATION and it.text == "not"}
+    for p in range(len(words)):
+        pair = p > 0 and (words[p - 1], words[p]) in _CONTRAST_PAIRS
+        if not (pair or p in negations):
+            continue
+        k = next((j for j, it in enumerate(items) if it.position > p), len(items))
+        after = [it for it in items[k:] if clauses[it.position] == clauses[p]]
+        if not after or after[0].kind not in _CHOICES or after[0].position > p + 3:
+            continue
+        span = after[:1]
+        if after[0].kind == "place" and len(after) >= 2 and after[1].kind is Kind.OF:
+            # "not to the left of agent 4", "rather than right of it"
+            span = after[:3] if len(after) >= 3 and after[2].kind in ("ref", "place") else after[:2]
+        inside = {it.position for it in span}
+        slots = {_CHOICES[it.kind] for it in span if it.kind in _CHOICES}
+        others = [it for it in items if it.position < p or (pair and it.position not in inside)]
+        chosen = {_CHOICES[it.kind] for it in others if it.kind in _CHOICES}
+        if slots <= chosen and not any(
+            _is_formation_verb(w) for w in words[p + 1:span[-1].position + 1]
+        ):
+            dropped |= inside | {p}
+    return dropped
+
+
 def _retraction(words: list[str], clauses: list[int], items: list[_Item]) -> int | None:
     """Where the last correction starts: what is said after it replaces what came before.
 
@@ -1140,8 +1214,10 @@ five sides", "just above where agent 9 is"); it states nothing of its own."""
 def _states(words: list[str], clauses: list[int], q: int) -> bool:
     """True if the word at ``q`` is a linking, possessive or past-tense verb that makes a
     statement: not in a relative clause ("that is", "where agent 9 is": an opener at most four
-    words before it, in its clause) nor in a clause of reason ("since agent 2 is our leader")."""
-    if words[q] not in STATEMENT_WORDS or _opens_reason(words, clauses, q):
+    words before it, in its clause) nor in a clause of reason ("since agent 2 is our leader").
+    "shaped like", "looking like" compare as "looks like" does ("a tower shaped like a star")."""
+    compares = words[q] == "like" and q > 0 and words[q - 1] in ("shaped", "looking")
+    if (words[q] not in STATEMENT_WORDS and not compares) or _opens_reason(words, clauses, q):
         return False
     if q > 0 and words[q - 1] in ("that", "which", "who"):
         return False
@@ -1194,18 +1270,55 @@ def _set_background_aside(cues: _Cues, words: list[str], clauses: list[int]) -> 
     return frozenset(stated)
 
 
+def _one_robot_moved(items: list[_Item], words: list[str], text: str) -> None:
+    """Refuse a command that drives one robot: "drive robot 5 to the charging dock", "send
+    agent 3 around the warehouse", "steer bot 2 in a circle". A verb of moving a vehicle
+    (:data:`ONE_ROBOT_VERBS`) with one agent as its object orders that robot somewhere; it is
+    another kind of command than a formation of the swarm ("put agent 1 in the middle of a
+    triangle" places the formation, and stays one)."""
+    for item in items:
+        if item.kind != "ref":
+            continue
+        q = next((k for k in range(item.position - 1, max(item.position - 5, -1), -1)
+                  if words[k] in ONE_ROBOT_VERBS), None)
+        if q is not None and _agent_follows(words, q + 1, item.position + 1):
+            raise ParseError(
+                f"'{words[q]} {item.text}' moves one robot, which is another kind of command "
+                f"than a formation (in {_quote(text)}); say e.g. 'form a circle around "
+                f"{item.text}'"
+            )
+
+
 def _has_verb(words: list[str], skip: set[str]) -> bool:
     """True if a formation verb is typed, other than the words in ``skip``; "like" after a
-    linking verb ("the robots look like a diamond") is a comparison, not the verb."""
+    linking verb ("the robots look like a diamond") is a comparison, not the verb, and a verb's
+    word after an article or a possessive is a noun ("a building", "the drawing", "our set")."""
     return any(
         _is_formation_verb(w) and w not in skip and w not in STATEMENT_WORDS
         and not (w == "like" and q > 0 and words[q - 1] in _LINKING)
+        and not _noun_use(words, q)
         for q, w in enumerate(words)
     )
 
 
+_NOUN_AFTER = frozenset({"a", "an", "the", "my", "our", "your", "their", "its"})
+"""After these a word is a noun: "the Pentagon is a building in Virginia" has no verb "build"."""
+
+_GERUND_AFTER = frozenset({"at", "about", "of", "for", "by", "from", "with", "without", "in",
+                           "on"})
+"""After these prepositions a verb's -ing form is a noun ("the best at building hexagons")."""
+
+
+def _noun_use(words: list[str], q: int) -> bool:
+    """True if a verb's word at ``q`` is used as a noun: after an article or a possessive ("a
+    building", "our set"), or as an -ing form after a preposition ("good at making stars")."""
+    before = words[q - 1] if q > 0 else ""
+    return before in _NOUN_AFTER or (before in _GERUND_AFTER and words[q].endswith("ing"))
+
+
 _LINKING = frozenset({"look", "looks", "looked", "seem", "seems", "seemed", "sound", "sounds",
-                      "feel", "feels", "is", "are", "was", "were"})
+                      "feel", "feels", "is", "are", "was", "were", "shaped", "looking",
+                      "seeming"})
 """Verbs before a "like" of comparison."""
 
 
@@ -1260,6 +1373,10 @@ def _formation_evidence(cues: _Cues, unknown: list[str], words: list[str], claus
     """
     shape_words = {word for _, _, word, _ in cues.shapes}
     verb = _has_verb(words, shape_words)
+    # a verb's word used as a noun names a thing that is no formation ("a building shaped
+    # like a pentagon"), like a word the parser does not know
+    unknown = unknown + [w for q, w in enumerate(words) if _is_formation_verb(w)
+                         and _noun_use(words, q)]
     if not verb and not any(w in REQUEST_WORDS for w in words):
         statement = next((w for q, w in enumerate(words) if _states(words, clauses, q)
                           and clauses[q] not in background), None)
@@ -1381,7 +1498,7 @@ def parse_hdc(text: str) -> Command:
         opening in _YES_NO and not _polite_question(words)
     ):
         raise ParseError(f"this is a question, not a command: {_quote(text)}")
-    items, unknown = _read_in_context(items)
+    items, unknown = _read_in_context(items, words)
     items = _merge_numbers(items)
     items = _quantities(items, words)
     unknown = [w for w in unknown if w not in QUANTITY_UNITS]
@@ -1389,6 +1506,10 @@ def parse_hdc(text: str) -> Command:
     items = _bare_agent_numbers(items, words)
     items = _describe_shapes(items)
     items = _group_places(items, text, clauses, words)
+    _one_robot_moved(items, words, text)
+    contrasted = _contrasted(words, clauses, items)
+    if contrasted:
+        items = [it for it in items if it.position not in contrasted]
     cues = _cues(items, text, words, clauses, frozenset(unknown))
 
     strongest = max((w for _, w, _, _ in cues.shapes), default=0.0)

@@ -120,6 +120,9 @@ FORMATION_VERBS = frozenset({
     "like", "try", "draw", "trace", "assume", "adopt", "become", "turn", "fall",
     "keep", "hold", "start", "begin", "navigate", "travel", "proceed", "relocate",
     "reposition", "rearrange", "regroup", "surround", "encircle", "orbit", "flank", "enclose",
+    # verbs of changing from one formation to another ("now switch to a circle")
+    "switch", "switching", "change", "changing", "transform", "transforming", "morph",
+    "morphing", "shift", "shifting", "convert", "reshape", "reform", "transition",
 })
 """Verbs of forming: a shape named in a sentence that has none of these, no placement and a
 word the parser does not know ("define pentagon", "please delete the circle") is no formation
@@ -169,6 +172,18 @@ MEDIA_NOUNS = frozenset({
 })
 """Things a shape is drawn on, with or of ("draw a circle on the whiteboard", "a picture of a
 star", "the word circle"): a shape there is a depiction or a mention, not a formation."""
+
+ONE_ROBOT_VERBS = frozenset({
+    "drive", "drives", "driving", "steer", "steers", "steering", "send", "sends", "sending",
+    "navigate", "navigating", "fly", "flying", "park", "parking", "dock", "docking", "walk",
+    "ride", "roll", "bring", "bringing", "take", "taking", "return", "returning", "spin",
+    "spinning", "guide", "guiding", "tow", "push", "pull", "teleport", "reboot", "restart",
+    "charge", "recharge",
+})
+"""Verbs that order one vehicle about: with one agent as their object ("drive robot 5 to the
+charging dock", "send agent 3 home", "spin agent 0 in place") the command is that robot's
+errand, not a formation of the swarm. ("put", "place", "position" place a formation's agent
+and are none: "put agent 1 in the middle of a triangle".)"""
 
 OPINION_VERBS = frozenset({
     "hate", "hates", "love", "loves", "like", "likes", "dislike", "dislikes", "adore", "adores",
@@ -245,6 +260,8 @@ _RELATION_WORDS: dict[str, str] = {
     "above": "above", "over": "above", "atop": "above", "overhead": "above",
     "below": "below", "under": "below", "underneath": "below", "beneath": "below",
     "beneth": "below",
+    # comparatives, with "than" for "of" ("higher up than agent 5"; "lower" is the side bottom)
+    "higher": "above",
 }
 
 _SIDE_WORDS: dict[str, tuple[str, ...]] = {
@@ -337,6 +354,10 @@ _NEAR_MISSES = (
     "likes", "dislike", "adore", "enjoy", "detest", "loathe", "wait", "actually",
     "correction", "sorry", "oops", "scratch", "minute", "minutes", "second", "seconds",
     "metre", "metres", "meter", "meters", "feet", "inches", "degrees", "apart", "look",
+    # markers of a rejected alternative ("rather than": no "gather"; "instead of")
+    "rather", "instead",
+    # English words one keystroke from "west"/"east": "the best at ..." names no side
+    "best", "test", "nest", "least",
 )
 _LAST = ("last", "final", "penultimate", "next", "previous", "nearest", "closest",
          "farthest", "furthest", "random", "some", "another")
@@ -389,6 +410,8 @@ _FILLERS = (
     "layout", "figure", "outline", "arrangement", "perimeter", "cluster", "huddle",
     "assume", "adopt", "become", "turn", "fall", "keep", "hold", "start", "begin",
     "navigate", "travel", "proceed", "relocate", "reposition", "rearrange", "regroup",
+    "switch", "switching", "change", "changing", "transform", "transforming", "morph",
+    "morphing", "shift", "shifting", "convert", "reshape", "reform", "transition",
     # size and manner words
     "nice", "big", "small", "large", "little", "tight", "wide", "perfect", "neat", "proper",
     "straight", "regular", "equal", "equally", "even", "evenly", "spaced", "spacing", "nicely",

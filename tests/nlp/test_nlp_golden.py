@@ -219,6 +219,37 @@ BLIND_R3: list[tuple[str, tuple[str, str, str]]] = [
     ("i would really like a circle around agent 3", ("circle", "around", "agent 3")),
 ]
 
+# blind_r4's kinds of miss, each a general rule, in sentences of our own
+BLIND_R4: list[tuple[str, tuple[str, str, str]]] = [
+    # a clause that states beside one that asks is background; "it" still takes its agent
+    ("robot 4 is on the left; make a hexagon above it", ("hexagon", "above", "agent 4")),
+    ("the robots are in a line at the top; now make a circle around agent 3",
+     ("circle", "around", "agent 3")),
+    ("that square looked bad, form a triangle", ("triangle", "at", "center")),
+    ("the line is finished; transform into a star", ("star", "at", "center")),
+    # a linking verb in a relative clause ("where ... is") states nothing
+    ("a star right below where agent 6 is", ("star", "below", "agent 6")),
+    # comparatives with "than" are relations
+    ("a square further left than robot 3", ("square", "left_of", "agent 3")),
+    ("a line higher up than agent 7", ("line", "above", "agent 7")),
+    ("put a circle lower than agent 2", ("circle", "below", "agent 2")),
+    ("hexagon farther east than bot 6", ("hexagon", "right_of", "agent 6")),
+    ("form a star higher than agent 1", ("star", "above", "agent 1")),
+    # "not", "instead of", "rather than" before an alternative reject it, not the command
+    ("form a circle around agent 3, not agent 4", ("circle", "around", "agent 3")),
+    ("a square at the bottom, not at the top", ("square", "at", "bottom")),
+    ("make a circle instead of a square around agent 2", ("circle", "around", "agent 2")),
+    ("put a hexagon left of agent 1 rather than right of it", ("hexagon", "left_of", "agent 1")),
+    # a title before the agent it names; a shape word qualifying a robot names no shape
+    ("the lead robot unit 3 needs a circle around it", ("circle", "around", "agent 3")),
+    ("my star drone robot 2 wants a hexagon above it", ("hexagon", "above", "agent 2")),
+    # verbs of changing formation
+    ("now switch to a hexagon", ("hexagon", "at", "center")),
+    ("shift into a triangle", ("triangle", "at", "center")),
+    # an around-word after a preposition and an article is an adjective
+    ("form a ring in the surrounding area", ("circle", "at", "center")),
+]
+
 REFUSALS: list[tuple[str, str]] = [
     ("", "empty"),
     ("    ", "empty"),
@@ -309,10 +340,24 @@ REFUSALS: list[tuple[str, str]] = [
     ("form a circle, no wait, a square or a star", "two different shapes"),
     ("don't form a circle, agent 5 is busy", "negates"),
     ("don't form a circle, form it at the top", "negates"),
+    # blind_r4: one robot driven somewhere is another kind of command; a mention of a shape
+    # in a statement, a verb's word as a noun, a comparison; a negation of an action negates
+    ("drive rover 2 around the warehouse", "moves one robot"),
+    ("steer bot 2 in a circle", "moves one robot"),
+    ("bring robot 3 to the ringing bell", "moves one robot"),
+    ("move robot 2 to the docking station", "no shape"),
+    ("the Pentagon is in Washington", "statement ('is')"),
+    ("our team is the best at building hexagons", "statement ('is')"),
+    ("a tower shaped like a star", "statement ('like')"),
+    ("the triangle was nice", "statement ('was')"),
+    ("form a line above agent 2 and do not move agent 5", "negates"),
+    ("form a star at the top, not now", "negates"),
+    ("not the bottom left", "negates"),
 ]
 
 
-@pytest.mark.parametrize(("text", "expected"), GOLDEN + REPORTED + BLIND_R2 + BLIND_R3)
+@pytest.mark.parametrize(("text", "expected"), GOLDEN + REPORTED + BLIND_R2 + BLIND_R3
+                         + BLIND_R4)
 def test_golden_command(text: str, expected: tuple[str, str, str]) -> None:
     assert nlp.parse(text) == Command(*expected)
 
