@@ -1126,9 +1126,9 @@ def _contrasted(words: list[str], clauses: list[int], items: list[_Item]) -> set
 
     After "not" (with a choice of the same slot before it), "instead of" or "rather than" (with
     one of the same slot anywhere else), the next item of the clause, a shape, a place or an
-    agent — a side with its "of" and object — is the alternative the command is not; the marker
-    and the alternative say nothing. Not when a formation verb stands between them ("do not move
-    agent 5"): that negates an action.
+    agent — a side with its "of" and object, a relation with its object — is the alternative the
+    command is not; the marker and the alternative say nothing. Not when a formation verb
+    stands between them ("do not move agent 5"): that negates an action.
     """
     dropped: set[int] = set()
     negations = {it.position for it in items if it.kind is Kind.NEGATION and it.text == "not"}
@@ -1144,6 +1144,10 @@ def _contrasted(words: list[str], clauses: list[int], items: list[_Item]) -> set
         if after[0].kind == "place" and len(after) >= 2 and after[1].kind is Kind.OF:
             # "not to the left of agent 4", "rather than right of it"
             span = after[:3] if len(after) >= 3 and after[2].kind in ("ref", "place") else after[:2]
+        elif after[0].kind in (Kind.RELATION, Kind.AROUND) and len(after) >= 2 and (
+            after[1].kind in ("ref", "place")
+        ):
+            span = after[:2]  # "not around agent 4"
         inside = {it.position for it in span}
         slots = {_CHOICES[it.kind] for it in span if it.kind in _CHOICES}
         others = [it for it in items if it.position < p or (pair and it.position not in inside)]

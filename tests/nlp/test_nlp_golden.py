@@ -237,6 +237,7 @@ BLIND_R4: list[tuple[str, tuple[str, str, str]]] = [
     ("form a star higher than agent 1", ("star", "above", "agent 1")),
     # "not", "instead of", "rather than" before an alternative reject it, not the command
     ("form a circle around agent 3, not agent 4", ("circle", "around", "agent 3")),
+    ("a hexagon above robot 2 and not below it", ("hexagon", "above", "agent 2")),
     ("a square at the bottom, not at the top", ("square", "at", "bottom")),
     ("make a circle instead of a square around agent 2", ("circle", "around", "agent 2")),
     ("put a hexagon left of agent 1 rather than right of it", ("hexagon", "left_of", "agent 1")),
