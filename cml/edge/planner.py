@@ -4,7 +4,8 @@ Same interface and arithmetic as the torch planner (``cml/planner.py`` explains 
 ``CMLController`` built with it takes the same actions; the edge replay checks that on a recorded
 episode. What depends only on the matrices is computed once here: the prefix norms ‖Σ_{i≤j} v_{a_i}‖²
 of every imagined sequence, and where each first action's sequences start (they are generated in
-order of their first action), so scoring is a gather, a cumulative sum and a ``maximum.reduceat``.
+order of their first action), so scoring is a gather and a running sum per sequence position and a
+``maximum.reduceat``.
 """
 
 from __future__ import annotations
@@ -41,6 +42,9 @@ class EdgePlanner:
         gram = model.W_v.T @ model.W_v
         pair = gram[seq[:, :, None], seq[:, None, :]]
         self._prefix_norm2 = pair.cumsum(1).cumsum(2).diagonal(axis1=1, axis2=2)  # (n_seq, k)
+        self._positions = [(np.ascontiguousarray(seq[:, j]), np.ascontiguousarray(self._prefix_norm2[:, j]))
+                           for j in range(self.lookahead)]
+        """Per position j in the sequences: the codes there and the prefix norms up to there, (n_seq,) each."""
         self._firsts, self._starts = np.unique(seq[:, 0], return_index=True)
         self.reset()
 
@@ -90,13 +94,20 @@ class EdgePlanner:
         if goal_states.ndim == 3:
             r = goal_states - s[:, None, :]  # (B, G, dim)
             u = r @ self.model.W_v  # (B, G, n_actions)
-            offset = (r * r).sum(axis=2)[:, :, None, None]
+            offset = (r * r).sum(axis=2)[:, :, None]
         else:
             u = ((goal_states - s) @ self.model.W_v)[:, None, :]  # eq. 5, one member
             if self.lookahead == 1:
                 return u[:, 0]
             offset = 0.0
-        closeness = (2 * u[:, :, self._seq].cumsum(axis=3) - self._prefix_norm2 - offset).max(axis=3).max(axis=1)
+        # the cumulative sum and the max over the k prefixes one position at a time: the same float32
+        # additions as cumsum along an axis of length k, whose per-row loop took most of a tank's step
+        closeness = prefix = None
+        for codes, norm2 in self._positions:
+            prefix = u[:, :, codes] if prefix is None else prefix + u[:, :, codes]  # Σ_{i≤j} u_{a_i}, (B, G, n_seq)
+            here = 2 * prefix - norm2 - offset
+            closeness = here if closeness is None else np.maximum(closeness, here)
+        closeness = closeness.max(axis=1)  # the nearest member
         best = np.full((len(s), self.model.n_actions), -np.inf, dtype=closeness.dtype)
         best[:, self._firsts] = np.maximum.reduceat(closeness, self._starts, axis=1)
         return best

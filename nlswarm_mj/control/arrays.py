@@ -50,3 +50,12 @@ def nearest_distance(points: Any, others: Any) -> Any:
     import torch
 
     return torch.cdist(points, others).amin(dim=(1, 2))
+
+
+def one_of(a: NDArray[np.integer], values: Any) -> NDArray[np.bool_]:
+    """``np.isin(a, values)`` for a handful of integer values: one comparison per value, without
+    ``isin``'s sorting and set-up, which took more of a 10-robot control period than the CML's arithmetic."""
+    out = np.zeros(np.shape(a), dtype=bool)
+    for value in values:
+        out |= a == value
+    return out

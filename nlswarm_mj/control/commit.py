@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nlswarm_mj.control.action_coding import ActionCoding
-from nlswarm_mj.control.arrays import amin, as_numpy
+from nlswarm_mj.control.arrays import amin, as_numpy, one_of
 from nlswarm_mj.control.hold import Hold
 from nlswarm_mj.control.latent_goal import LatentGoal
 from nlswarm_mj.control.piece import Period, Piece
@@ -39,16 +39,17 @@ class Commit(Piece):
         hold = self.hold.state
         nodes, states, targets = period.nodes, period.states, period.targets
         held = hold.held()
-        keep = asking & np.isin(held, hold.drives) & (nodes != hold.node()) & (hold.node() >= 0)
+        keep = asking & one_of(held, hold.drives) & (nodes != hold.node()) & (hold.node() >= 0)
         if period.action_mask is not None:
             keep &= period.action_mask[np.arange(len(held)), held] != 0
         rows = np.flatnonzero(keep)
         if len(rows) == 0:
             return keep
-        goals = self.latent.goal_states(states[rows], targets[rows])
+        where = period.where.take(rows)
+        goals = self.latent.goal_states(states[rows], targets[rows], where)
         if goals.ndim == 2:
             goals = goals[:, None, :]
-        r = goals - self.latent.latent_states(states[rows])[:, None, :]  # (k, G, dim)
+        r = goals - self.latent.latent_states(states[rows], where)[:, None, :]  # (k, G, dim)
         v = self.model.W_v[:, self.coding.codes(nodes[rows], held[rows])].T  # (k, dim)
         before = amin((r * r).sum(axis=2), 1)
         after = amin(((r - v[:, None, :]) ** 2).sum(axis=2), 1)

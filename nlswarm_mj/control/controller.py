@@ -38,6 +38,7 @@ from nlswarm_mj.control.commit import Commit
 from nlswarm_mj.control.detour import DetourPiece
 from nlswarm_mj.control.hold import Hold
 from nlswarm_mj.control.latent_goal import GOALS, READOUTS, LatentGoal
+from nlswarm_mj.control.located import Located
 from nlswarm_mj.control.piece import Decision, Period, Piece
 from nlswarm_mj.control.settle import Settle
 from nlswarm_mj.control.tank_detour import TankDetour
@@ -229,14 +230,15 @@ class CMLController:
         s = np.atleast_2d(np.asarray(states, dtype=np.float64))
         t = np.atleast_2d(np.asarray(targets, dtype=np.float64))
         has_target = np.isfinite(t).all(axis=1)
+        where = Located(self.discretiser, s, t, partial_targets=True)  # discretised once, for every piece
         arrived = np.zeros(len(s), dtype=bool)
         if has_target.any():  # the paper's arrival: in the target's cell (its node, for goal "paper")
-            arrived[has_target] = self.latent.cells(s[has_target]) == self.latent.cells(t[has_target])
-        period = Period(states=s, targets=t, nodes=self.discretiser.nodes(s),
+            arrived[has_target] = where.cells[has_target] == where.target_cells[has_target]
+        period = Period(states=s, targets=t, nodes=where.nodes,
                         action_mask=None if action_mask is None else np.asarray(action_mask),
                         has_target=has_target, arrived=arrived,
                         actions=np.full(len(s), self.stop_action, dtype=np.int64),
-                        coasting=np.zeros(len(s), dtype=bool))
+                        coasting=np.zeros(len(s), dtype=bool), where=where)
         for piece in self.pieces:
             piece.start(period)
         rows = np.flatnonzero(period.active)
@@ -259,7 +261,8 @@ class CMLController:
     def _decide(self, period: Period, rows: NDArray[np.int64]) -> None:
         """Eq. 5, gated, winner-take-all for ``rows``, under the mask the pieces narrowed."""
         s, t, nodes = period.states, period.targets, period.nodes[rows]
-        decision = Decision(rows, self.latent.goal_states(s[rows], t[rows]), self.latent.latent_states(s[rows]))
+        where = period.where.take(rows)
+        decision = Decision(rows, self.latent.goal_states(s[rows], t[rows], where), self.latent.latent_states(s[rows], where))
         mask = None if period.action_mask is None else period.action_mask[rows]
         for piece in self.pieces:
             mask = piece.restrict(period, decision, mask)

@@ -103,14 +103,7 @@ class Discretiser:
         used = s[:, : need + (self.n_steer > 1 and s.shape[1] > 3)]
         if not np.isfinite(used).all():
             raise ValueError(f"states must be finite, got {used.tolist()}")
-        half = self.arena_size / 2.0
-        ix = np.clip(np.floor((s[:, 0] + half) / self.cell_size), 0, self.n_side - 1).astype(
-            np.int64
-        )
-        iy = np.clip(np.floor((s[:, 1] + half) / self.cell_size), 0, self.n_side - 1).astype(
-            np.int64
-        )
-        node = iy * self.n_side + ix
+        node = self._position_cells(s)
         if self.agent_type != "holonomic":
             ih = np.round(s[:, 2] / self._heading_width).astype(np.int64) % self.n_headings
             node = node * self.n_headings + ih
@@ -132,16 +125,51 @@ class Discretiser:
             nodes (M×4) and weights (M×4, each row summing to 1).
         """
         s = np.atleast_2d(np.asarray(states, dtype=np.float64))
-        rest = self.nodes(s) % (self.n_headings * self.n_steer)
+        per_cell = self.n_headings * self.n_steer
+        rest = self.nodes(s) % per_cell
+        cells, weights = self.soft_cells(s)
+        return cells * per_cell + rest[:, None], weights
+
+    def position_cells(self, xy: ArrayLike) -> NDArray[np.int64]:
+        """Position-cell index ``iy * n_side + ix`` of each row's x, y (a node without its heading and steering bins).
+
+        Raises:
+            ValueError: non-finite x or y.
+        """
+        s = self._finite_xy(xy)
+        return self._position_cells(s)
+
+    def soft_cells(self, xy: ArrayLike) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+        """The four position cells (M×4) and bilinear weights (M×4) of :meth:`soft_nodes`, from x, y alone.
+
+        Raises:
+            ValueError: non-finite x or y.
+        """
+        s = self._finite_xy(xy)
         half = self.arena_size / 2.0
-        u = np.clip((s[:, :2] + half) / self.cell_size - 0.5, 0.0, self.n_side - 1.0)
+        u = np.minimum(np.maximum((s[:, :2] + half) / self.cell_size - 0.5, 0.0), self.n_side - 1.0)
         low = np.minimum(np.floor(u), max(self.n_side - 2, 0)).astype(np.int64)
         frac = u - low
         high = np.minimum(low + 1, self.n_side - 1)
         (x0, y0), (x1, y1), (fx, fy) = low.T, high.T, frac.T
         cells = np.stack([y0 * self.n_side + x0, y0 * self.n_side + x1, y1 * self.n_side + x0, y1 * self.n_side + x1], 1)
         weights = np.stack([(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy], 1)
-        return cells * (self.n_headings * self.n_steer) + rest[:, None], weights
+        return cells, weights
+
+    def _finite_xy(self, xy: ArrayLike) -> NDArray[np.float64]:
+        s = np.atleast_2d(np.asarray(xy, dtype=np.float64))
+        if s.ndim != 2 or s.shape[1] < 2:
+            raise ValueError(f"positions need at least 2 columns (x, y), got shape {s.shape}")
+        if not np.isfinite(s[:, :2]).all():
+            raise ValueError(f"states must be finite, got {s[:, :2].tolist()}")
+        return s
+
+    def _position_cells(self, s: NDArray[np.float64]) -> NDArray[np.int64]:
+        """``iy * n_side + ix`` of finite rows (x, y first); np.minimum/np.maximum: np.clip's values, less overhead."""
+        half, top = self.arena_size / 2.0, self.n_side - 1
+        ix = np.minimum(np.maximum(np.floor((s[:, 0] + half) / self.cell_size), 0), top).astype(np.int64)
+        iy = np.minimum(np.maximum(np.floor((s[:, 1] + half) / self.cell_size), 0), top).astype(np.int64)
+        return iy * self.n_side + ix
 
     def node(self, state: ArrayLike) -> int:
         """Node index of one observation or pose (x, y[, theta[, steer]] first)."""

@@ -32,6 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from nlswarm_mj.control.arrays import like
 from nlswarm_mj.control.discretise import Discretiser
+from nlswarm_mj.control.located import Located
 
 if TYPE_CHECKING:
     from cml import CognitiveMapLearner
@@ -58,23 +59,24 @@ class LatentGoal:
         self.readout = readout
         self._per_cell = discretiser.n_headings * discretiser.n_steer
 
-    def goal_states(self, states: NDArray[np.float64], targets: NDArray[np.float64]) -> Any:
-        """s* of each robot (B, dim) for its target (x, y); goal sets (B, G, dim) for ``nearest``."""
+    def goal_states(self, states: NDArray[np.float64], targets: NDArray[np.float64], where: Located | None = None) -> Any:
+        """s* of each robot (B, dim) for its target (x, y); goal sets (B, G, dim) for ``nearest``.
+
+        ``where``: the same rows' :class:`Located` (the controller's, discretised once per period); None = discretise here.
+        """
+        where = Located(self.discretiser, states, targets) if where is None else where
         if self.goal in ("paper", "bearing"):
             masked = np.array(states, dtype=np.float64, copy=True)
             masked[:, :2] = targets[:, :2]
             if self.goal == "bearing":
-                far = self.cells(states) != self.cells(targets)
+                far = where.cells != where.target_cells
                 dx, dy = (targets[:, :2] - states[:, :2]).T
                 masked[far, 2] = np.arctan2(dy, dx)[far]
             return self.latent_states(masked)
-        padded = np.zeros((len(targets), 4))
-        padded[:, :2] = targets[:, :2]
         if self.readout == "interpolated":
-            nodes, weights = self.discretiser.soft_nodes(padded)  # heading bin 0: dropped below
-            cells = nodes // self._per_cell
+            cells, weights = where.target_soft  # the heading bin does not matter: every bin is taken below
         else:
-            cells, weights = self.cells(padded)[:, None], np.ones((len(targets), 1))
+            cells, weights = where.target_cells[:, None], np.ones((len(targets), 1))
         every = self._embeddings(self._cell_nodes(cells))  # B × k × per_cell × dim
         w = like(every, weights)
         if self.goal == "nearest":  # a goal set (B, per_cell, dim): any heading, scored by the nearest
@@ -82,11 +84,12 @@ class LatentGoal:
         per_cell = every[:, :, 0] if self._per_cell == 1 else every.mean(axis=2)  # a mean of one is that one
         return (per_cell * w[:, :, None]).sum(axis=1)
 
-    def latent_states(self, states: NDArray[np.float64]) -> Any:
-        """s = W_q o of each robot (B, dim), o one-hot or interpolated as the read-out says."""
+    def latent_states(self, states: NDArray[np.float64], where: Located | None = None) -> Any:
+        """s = W_q o of each robot (B, dim), o one-hot or interpolated as the read-out says (``where`` as above)."""
+        where = Located(self.discretiser, states) if where is None else where
         if self.readout == "cell":
-            return self._embeddings(self.discretiser.nodes(states))
-        nodes, weights = self.discretiser.soft_nodes(states)
+            return self._embeddings(where.nodes)
+        nodes, weights = where.soft
         every = self._embeddings(nodes)
         return (every * like(every, weights)[:, :, None]).sum(axis=1)
 
@@ -96,9 +99,7 @@ class LatentGoal:
 
     def cells(self, xy: NDArray[np.float64]) -> NDArray[np.int64]:
         """Position-cell index of each row's x, y (the node with heading and steering bins dropped)."""
-        padded = np.zeros((len(xy), 4))
-        padded[:, :2] = xy[:, :2]
-        return self.discretiser.nodes(padded) // self._per_cell
+        return self.discretiser.position_cells(xy)
 
     def _cell_nodes(self, cells: NDArray[np.int64]) -> NDArray[np.int64]:
         """Every node (all heading and steering bins) of each position cell: shape cells.shape + (per_cell,)."""

@@ -25,6 +25,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from nlswarm_mj.control.arrays import one_of
+
 ALIGN_TOLERANCE = 0.12
 """Heading error (rad) from a bin centre at which an aligning rotation ends (a tank turns
 ``tank_turn_rate * control_dt`` = 0.2 rad per period, so a window of ±0.12 rad is never skipped)."""
@@ -100,7 +102,7 @@ class NodeHold:
         due = (nodes != self._node) | (self._periods >= self.max_hold) | ~same_target | stalled
         if self.align:
             offset = np.abs(self._offset(states))
-            turning = np.isin(self._action, self.rotations) & (self._node >= 0) & (self._periods < self.max_hold)
+            turning = one_of(self._action, self.rotations) & (self._node >= 0) & (self._periods < self.max_hold)
             due &= ~(turning & same_target & (offset > ALIGN_TOLERANCE))
             squared = (self._after >= 0) & (offset <= ALIGN_TOLERANCE) & ~due
             self._action[squared], self._after[squared] = self._after[squared], -1
@@ -145,7 +147,7 @@ class NodeHold:
         self._node[rows] = nodes
         if self.align and states is not None and len(rows):
             offset = self._offset(states)
-            square = np.isin(actions, self.drives) & (np.abs(offset) > ALIGN_TOLERANCE)
+            square = one_of(actions, self.drives) & (np.abs(offset) > ALIGN_TOLERANCE)
             self._after[rows[square]] = actions[square]
             actions[square] = np.where(offset[square] > 0, self.rotations[-1], self.rotations[0])
         self._action[rows] = actions

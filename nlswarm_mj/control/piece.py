@@ -26,6 +26,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from nlswarm_mj.control.located import Located
+
 
 @dataclass
 class Period:
@@ -47,6 +49,8 @@ class Period:
     """The env action each robot is sent (B,), ``stop`` until something decides otherwise."""
     coasting: NDArray[np.bool_]
     """Arrived robots that keep moving this period (B,)."""
+    where: Located | None = None
+    """The robots' and targets' nodes and cells, discretised once for every piece (set by ``CMLController.act``)."""
 
     @property
     def active(self) -> NDArray[np.bool_]:

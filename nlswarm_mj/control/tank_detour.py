@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from nlswarm_mj.control.arrays import amin, as_numpy, nearest_distance, norms
+from nlswarm_mj.control.arrays import amin, as_numpy, nearest_distance, norms, one_of
 from nlswarm_mj.control.hold import Hold
 from nlswarm_mj.control.latent_goal import LatentGoal
 from nlswarm_mj.control.node_hold import TARGET_MOVE
@@ -113,7 +113,7 @@ class TankDetour(Piece):
         self.hit_distance[:n][moved] = np.inf
         self.side[:n][moved] = 0
         self.target[:n][moved] = period.targets[moved, :2]
-        cells = self.latent.cells(period.states)
+        cells = period.where.cells
         new_cell = cells != self.cell[:n]
         self.run[:n][new_cell & (self.move[:n] >= 0)] += 1
         self.seen[:n][new_cell] = UNKNOWN
@@ -138,7 +138,8 @@ class TankDetour(Piece):
         codes = self.codes(nodes[:, None].repeat(4, axis=1), np.arange(4)[None, :].repeat(len(ids), axis=0))
         scores = self.scores(nodes, decision.goals, decision.latent)
         best = np.argmax(np.take_along_axis(scores, codes, axis=1), axis=1)  # env action, ungated
-        distance = self._cell_distance(s[ids], decision.goals)
+        cells = period.where.cells[ids]
+        distance = self._cell_distance(cells, decision.goals)
         on = self.move[ids] >= 0
         leave = on & (out[rows, best] != 0) & (distance < self.hit_distance[ids])
         timed_out = on & (self.periods[ids] >= self.max_periods)
@@ -148,12 +149,12 @@ class TankDetour(Piece):
         self.move[ids[leave]] = -1
         on &= ~leave
         far = np.hypot(*(s[ids, :2] - t[ids, :2]).T) > self.min_distance
-        hit = ~on & np.isin(best, (FORWARD, BACKWARD)) & (out[rows, best] == 0) & far
+        hit = ~on & one_of(best, (FORWARD, BACKWARD)) & (out[rows, best] == 0) & far
         if hit.any():
-            self._hit(ids, np.flatnonzero(hit), heading, best, distance, s, decision.goals)
+            self._hit(ids, np.flatnonzero(hit), heading, best, distance, cells, decision.goals)
             on |= hit
         # within min_distance, a vetoed drive means waiting: turning instead is the spin on the spot
-        wait = ~on & np.isin(best, (FORWARD, BACKWARD)) & (out[rows, best] == 0) & ~far
+        wait = ~on & one_of(best, (FORWARD, BACKWARD)) & (out[rows, best] == 0) & ~far
         out[wait, :4] = 0
         if not on.any():
             return out
@@ -164,12 +165,12 @@ class TankDetour(Piece):
         out[r[go], choice[go]] = 1
         return out
 
-    def _hit(self, ids, h, heading, best, distance, states, goals) -> None:
+    def _hit(self, ids, h, heading, best, distance, cells, goals) -> None:
         """Start detours for rows ``h``: the vetoed move, the side, the hit distance."""
         vetoed = np.where(best[h] == FORWARD, heading[h], (heading[h] + 2) % 4)
         right, left = (vetoed - 1) % 4, (vetoed + 1) % 4
-        d_right = self._after_drive(states[ids[h]], right, goals[h])
-        d_left = self._after_drive(states[ids[h]], left, goals[h])
+        d_right = self._after_drive(cells[h], right, goals[h])
+        d_left = self._after_drive(cells[h], left, goals[h])
         go_right = d_right <= d_left + 0.05
         # the side is chosen once per target (Bug2 keeps its side: alternating sides between hits
         # walks a tank back and forth along a row of parked robots); a timed-out detour flips it
@@ -203,7 +204,7 @@ class TankDetour(Piece):
             # face the way: a quarter turn left (counter-clockwise) or right; half a turn: left
             choice[turn] = np.where(option[turn] == (heading[turn] - 1) % 4, RIGHT, LEFT)
             way[pick] = option[pick]
-        drives = np.isin(choice, (FORWARD, BACKWARD))
+        drives = one_of(choice, (FORWARD, BACKWARD))
         flipped = drives & fresh & (way == reverse)  # the other side: the obstacle is on the other hand
         self.side[ids[flipped]] *= -1
         self.driven[ids[drives]] = True
@@ -212,16 +213,14 @@ class TankDetour(Piece):
         self.move[ids[drives]] = way[drives]
         return choice
 
-    def _cell_distance(self, states: NDArray[np.float64], goals: Any) -> NDArray[np.float64]:
+    def _cell_distance(self, cells: NDArray[np.int64], goals: Any) -> NDArray[np.float64]:
         """min over the cell's headings and the goal's members of ‖s* − s‖: the CML's cost-to-go of the cell."""
-        cells = self.latent.cells(states)
         every = self.latent._embeddings(self.latent._cell_nodes(cells))  # (K, H, dim)
         g = goals if goals.ndim == 3 else goals[:, None, :]  # (K, G, dim)
         return as_numpy(nearest_distance(every, g))
 
-    def _after_drive(self, states: NDArray[np.float64], move: NDArray[np.int64], goals: Any) -> NDArray[np.float64]:
-        """Latent distance to the goal after driving forward one cell along ``move`` (eq. 2, the CML's map)."""
-        cells = self.latent.cells(states)
+    def _after_drive(self, cells: NDArray[np.int64], move: NDArray[np.int64], goals: Any) -> NDArray[np.float64]:
+        """Latent distance to the goal after driving forward one cell along ``move`` (eq. 2, the CML's map), from ``cells``."""
         nodes = self.latent._cell_nodes(cells)[np.arange(len(cells)), move]
         s = self.latent._embeddings(nodes) + self.predicted(self.codes(nodes, np.full(len(nodes), FORWARD)))
         g = goals if goals.ndim == 3 else goals[:, None, :]
