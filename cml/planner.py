@@ -130,6 +130,7 @@ class Planner:
         mask: ArrayLike | torch.Tensor | None = None,
         agents: ArrayLike | None = None,
         states: torch.Tensor | None = None,
+        scores: torch.Tensor | None = None,
     ) -> NDArray[np.int64]:
         """One action per agent, like :meth:`CognitiveMapLearner.act`, with this planner's options.
 
@@ -142,6 +143,8 @@ class Planner:
             states: latent states s (B, dim) to plan from instead of the nodes' embeddings, e.g.
                 s = W_q o for a population-coded o spread over neighbouring nodes (eq. 1 with a
                 soft observation); the nodes still key the revisit memory.
+            scores: this call's ungated scores (B, n_actions), already computed by :meth:`_scores` on
+                the same nodes, goals and states (a controller piece asked for them first); None = compute.
 
         Raises:
             ValueError: as for :meth:`CognitiveMapLearner.act`, or repeated/negative agent ids.
@@ -165,7 +168,7 @@ class Planner:
         if from_table:
             actions = self._table_winners(node_t, goal_nodes, permitted)
         else:
-            actions = winner_take_all(self._scores(node_t, goal_states, states), permitted)
+            actions = winner_take_all(self._scores(node_t, goal_states, states) if scores is None else scores, permitted)
         if self.revisit_memory:
             self._remember(ids, node_t, torch.as_tensor(actions, device=model.device))
         return actions

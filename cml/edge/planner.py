@@ -62,8 +62,9 @@ class EdgePlanner:
         self._steps[ids] = 0
 
     def act(self, nodes: ArrayLike, goals: ArrayLike, mask: ArrayLike | None = None,
-            agents: ArrayLike | None = None, states: ArrayLike | None = None) -> NDArray[np.int64]:
-        """As ``cml.Planner.act``: goals are nodes (B,), s* (B, dim) or goal sets (B, G, dim)."""
+            agents: ArrayLike | None = None, states: ArrayLike | None = None,
+            scores: NDArray[np.float32] | None = None) -> NDArray[np.int64]:
+        """As ``cml.Planner.act``: goals are nodes (B,), s* (B, dim) or goal sets (B, G, dim); ``scores`` as there."""
         model = self.model
         node = model.node_indices(nodes)
         goals = np.asarray(goals)
@@ -72,7 +73,7 @@ class EdgePlanner:
             raise ValueError(f"goal sets must have shape ({len(node)}, k, {model.dim}), got {goals.shape}")
         goal_states = goals.astype(np.float32, copy=False) if goal_set else model.goal_states(goals, len(node))
         permitted = model.gate(mask, len(node))
-        scores = self._scores(node, goal_states, states)
+        scores = self._scores(node, goal_states, states) if scores is None else scores
         if self.revisit_memory:
             ids = self._agent_ids(agents, len(node))
             self._start_memory(ids, goals.reshape(len(node), -1).astype(np.float32))

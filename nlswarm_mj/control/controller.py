@@ -251,12 +251,16 @@ class CMLController:
             piece.finish(period, rows)
         return period.actions
 
-    def _ungated_scores(self, nodes: NDArray[np.int64], goals: Any, latent: Any) -> NDArray[np.float64]:
-        """The planner's scores of every code (K, n_codes), no gate and no revisit memory (nothing remembered)."""
-        states = None if self.options.readout == "cell" else latent
-        node_t = self.model.node_indices(nodes)
-        goal_states = goals if goals.ndim == 3 else self.model.goal_states(goals, len(node_t))
-        return as_numpy(self.planner._scores(node_t, goal_states, states))
+    def _ungated_scores(self, decision: Decision, nodes: NDArray[np.int64]) -> NDArray[np.float64]:
+        """The planner's scores of every code (K, n_codes) for ``decision`` at ``nodes`` (its rows'), no gate and
+        no revisit memory (nothing remembered); kept on the decision, whose planner call reuses them."""
+        if decision.scores is None:
+            goals = decision.goals
+            states = None if self.options.readout == "cell" else decision.latent
+            node_t = self.model.node_indices(nodes)
+            goal_states = goals if goals.ndim == 3 else self.model.goal_states(goals, len(node_t))
+            decision.scores = self.planner._scores(node_t, goal_states, states)
+        return as_numpy(decision.scores)
 
     def _decide(self, period: Period, rows: NDArray[np.int64]) -> None:
         """Eq. 5, gated, winner-take-all for ``rows``, under the mask the pieces narrowed."""
@@ -271,5 +275,5 @@ class CMLController:
         if blocked.any():
             code_mask[blocked] = self.coding.code_mask(nodes[blocked])
         latent = None if self.options.readout == "cell" else decision.latent  # "cell": the planner embeds the nodes
-        codes = self.planner.act(nodes, decision.goals, code_mask, agents=rows, states=latent)
+        codes = self.planner.act(nodes, decision.goals, code_mask, agents=rows, states=latent, scores=decision.scores)
         period.actions[rows] = np.where(blocked, self.stop_action, self.coding.actions(codes))

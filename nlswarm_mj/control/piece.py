@@ -68,6 +68,9 @@ class Decision:
     """s* per row (K × dim), or goal sets (K × G × dim)."""
     latent: Any
     """s = W_q o per row (K × dim)."""
+    scores: Any = None
+    """The planner's ungated scores of every code (K × n_codes), once a piece asked for them: the
+    planner then gates these instead of computing them again (the lookahead is most of a tank's step)."""
 
 
 class Piece:

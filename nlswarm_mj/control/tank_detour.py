@@ -61,7 +61,7 @@ class TankDetour(Piece):
     Args:
         hold: the hold piece (decide once per node); the follower asks at every node.
         latent: s and s* of the controller (goal states, cell embeddings).
-        scores: eq. 5 scores of every code, ungated: (nodes, goals, latent states) -> (K, n_codes).
+        scores: eq. 5 scores of every code, ungated: (decision, nodes) -> (K, n_codes) (kept on the decision for the planner).
         codes: (nodes, env actions) -> CML codes (the heading-conditioned coding).
         predicted: code -> W_v column (dim,), the CML's predicted change of that code.
         n_headings: heading bins of the discretiser; must be 4.
@@ -136,7 +136,7 @@ class TankDetour(Piece):
         self.seen[ids, heading] = np.where(fwd, FREE, BLOCKED)
         self.seen[ids, (heading + 2) % 4] = np.where(bwd, FREE, BLOCKED)
         codes = self.codes(nodes[:, None].repeat(4, axis=1), np.arange(4)[None, :].repeat(len(ids), axis=0))
-        scores = self.scores(nodes, decision.goals, decision.latent)
+        scores = self.scores(decision, nodes)
         best = np.argmax(np.take_along_axis(scores, codes, axis=1), axis=1)  # env action, ungated
         cells = period.where.cells[ids]
         distance = self._cell_distance(cells, decision.goals)
