@@ -106,3 +106,16 @@ def test_a_truncated_or_foreign_file_is_refused(exported, tmp_path) -> None:
         load_edge(default_checkpoint("holonomic", "kinematic"))
     with pytest.raises(FileNotFoundError):
         load_edge(tmp_path / "none.edge")
+
+
+@pytest.mark.parametrize("agent_type", ["holonomic", "tank", "bicycle"])
+def test_the_torch_controller_replays_its_recorded_actions(exported, agent_type) -> None:
+    """The pieces both controllers share (discretised once per period, the planner's scores reused)
+    take, on the torch route too, the very actions recorded when the file was exported."""
+    from nlswarm_mj.app.training import load
+
+    episode = load_edge(exported[agent_type]).episode
+    controller = load(default_checkpoint(agent_type, "kinematic")).controller
+    controller.reset()
+    actions = [controller.act(s, t, m) for s, t, m in zip(episode["states"], episode["targets"], episode["masks"])]
+    np.testing.assert_array_equal(np.array(actions), episode["actions"])
