@@ -26,6 +26,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from nlswarm_mj.control.located import Located
+
 
 @dataclass
 class Period:
@@ -47,6 +49,8 @@ class Period:
     """The env action each robot is sent (B,), ``stop`` until something decides otherwise."""
     coasting: NDArray[np.bool_]
     """Arrived robots that keep moving this period (B,)."""
+    where: Located | None = None
+    """The robots' and targets' nodes and cells, discretised once for every piece (set by ``CMLController.act``)."""
 
     @property
     def active(self) -> NDArray[np.bool_]:
@@ -64,6 +68,9 @@ class Decision:
     """s* per row (K × dim), or goal sets (K × G × dim)."""
     latent: Any
     """s = W_q o per row (K × dim)."""
+    scores: Any = None
+    """The planner's ungated scores of every code (K × n_codes), once a piece asked for them: the
+    planner then gates these instead of computing them again (the lookahead is most of a tank's step)."""
 
 
 class Piece:
