@@ -9,9 +9,19 @@ Three layers, each a subpackage (``docs/architecture.md`` has the rules and a te
 ``nlswarm_mj.agents`` holds the robot specs of the paper's Table I that ``sim`` and ``control``
 share. ``nlswarm_mj.env(**kwargs)`` gives the AEC env and ``nlswarm_mj.parallel_env(**kwargs)``
 the parallel one (``nlswarm_mj/sim/env.py`` documents agents, spaces and arguments; import the
-classes with ``from nlswarm_mj.sim.env import SwarmEnv``).
+classes with ``from nlswarm_mj.sim.env import SwarmEnv``). ``nlswarm_mj.batched_env(num_envs=B, ...)``
+steps B swarms at once for learning (``nlswarm_mj/sim/batched_env.py`` documents it).
 """
 
 from nlswarm_mj.sim.env import env, parallel_env
 
-__all__ = ["env", "parallel_env"]
+
+
+def batched_env(*args, **kwargs):
+    """B kinematic swarms stepped at once (``nlswarm_mj.sim.batched_env.batched_env``; imported on first use)."""
+    from nlswarm_mj.sim.batched_env import batched_env as make
+
+    return make(*args, **kwargs)
+
+
+__all__ = ["batched_env", "env", "parallel_env"]

@@ -107,10 +107,10 @@ ARGUMENTS: dict[str, Any] = {
 DEFAULT_N_AGENTS = 10
 
 
-def _observation_bounds(
-    agent_type: str, config: WorldConfig
+def observation_bounds(
+    agent_type: str, config: WorldConfig, columns: Sequence[str] | None = None
 ) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
-    """Honest float32 bounds of one type's observation, component by component."""
+    """Honest float32 bounds of one type's state components ``columns`` (default: its Table I observation)."""
     h = config.arena_size / 2.0
     speed = {
         "holonomic": config.holonomic_speed,
@@ -132,7 +132,8 @@ def _observation_bounds(
         "vy": VELOCITY_HEADROOM * speed,
         "omega": VELOCITY_HEADROOM * turn,
     }
-    high = np.array([bound[c] for c in SPECS[agent_type].observation], dtype=np.float32)
+    names = SPECS[agent_type].observation if columns is None else columns
+    high = np.array([bound[c] for c in names], dtype=np.float32)
     return -high, high
 
 
@@ -156,6 +157,51 @@ def _obstacles(items: Sequence[Obstacle | Sequence[float]]) -> tuple[Obstacle, .
     return tuple(out)
 
 
+def swarm_size(agent_types: Any, n_agents: int | None) -> Any:
+    """``n_agents``, or when None the length of an ``agent_types`` list (else DEFAULT_N_AGENTS)."""
+    if n_agents is not None:
+        return n_agents
+    return len(agent_types) if isinstance(agent_types, (list, tuple)) else DEFAULT_N_AGENTS
+
+
+def world_config(arguments: dict[str, Any], n_agents: int) -> WorldConfig:
+    """The world of validated env ``arguments`` (the keys of ARGUMENTS) for ``n_agents`` robots.
+
+    Raises:
+        ValueError: bad agent types, a world WorldConfig refuses, or a clearance the lidar cannot see.
+    """
+    a = arguments
+    config = WorldConfig(
+        agent_types=check_agent_types(a["agent_types"], n_agents),
+        arena_size=float(a["arena_size"]),
+        obstacles=_obstacles(a["obstacles"]),
+        control_dt=float(a["control_dt"]),
+        lidar_rays=int(a["lidar_rays"]),
+        lidar_range=float(a["lidar_range"]),
+    )
+    reach = config.lidar_range - config.agent_radius
+    if not 0 <= a["clearance"] < reach:
+        raise ValueError(
+            f"clearance must be in [0, {reach:g}) m so that the lidar (range {config.lidar_range} m "
+            f"from the centre of a robot of radius {config.agent_radius} m) can see it; got {a['clearance']!r}"
+        )
+    return config
+
+
+def lidar_gate(agent_types: Sequence[str], config: WorldConfig, arguments: dict[str, Any]) -> LidarGate | None:
+    """The env's lidar gate over robots of ``agent_types`` (None when ``arguments["gating"]`` is off)."""
+    if not arguments["gating"]:
+        return None
+    return LidarGate(
+        agent_types,
+        config.lidar_rays,
+        arguments["clearance"],
+        config.agent_radius,
+        config.bicycle_wheelbase,
+        float(arguments["gate_cone"]),
+    )
+
+
 class _EnvCore:
     """What both PettingZoo envs share: config, backend, spaces, gating, targets, trails.
 
@@ -167,13 +213,7 @@ class _EnvCore:
         if unknown:
             raise ValueError(f"unknown argument(s) {unknown}; allowed: {', '.join(ARGUMENTS)}")
         a = {**ARGUMENTS, **kwargs}
-        n = a["n_agents"]
-        if n is None:
-            n = (
-                len(a["agent_types"])
-                if isinstance(a["agent_types"], (list, tuple))
-                else DEFAULT_N_AGENTS
-            )
+        n = swarm_size(a["agent_types"], a["n_agents"])
         if a["backend"] not in BACKENDS:
             raise ValueError(
                 f"unknown backend {a['backend']!r}; allowed: {', '.join(repr(b) for b in BACKENDS)}"
@@ -192,21 +232,8 @@ class _EnvCore:
         for key in ("max_cycles", "render_width", "render_height"):
             if not isinstance(a[key], int) or isinstance(a[key], bool) or a[key] < 1:
                 raise ValueError(f"{key} must be a whole number >= 1, got {a[key]!r}")
-        types = check_agent_types(a["agent_types"], n)
-        self.config = WorldConfig(
-            agent_types=types,
-            arena_size=float(a["arena_size"]),
-            obstacles=_obstacles(a["obstacles"]),
-            control_dt=float(a["control_dt"]),
-            lidar_rays=int(a["lidar_rays"]),
-            lidar_range=float(a["lidar_range"]),
-        )
-        reach = self.config.lidar_range - self.config.agent_radius
-        if not 0 <= a["clearance"] < reach:
-            raise ValueError(
-                f"clearance must be in [0, {reach:g}) m so that the lidar (range {self.config.lidar_range} m "
-                f"from the centre of a robot of radius {self.config.agent_radius} m) can see it; got {a['clearance']!r}"
-            )
+        self.config = world_config(a, n)
+        types = self.config.agent_types
         self.args = a
         self.render_mode = a["render_mode"]
         self.max_cycles = a["max_cycles"]
@@ -214,7 +241,7 @@ class _EnvCore:
         self.n_actions = np.array([len(SPECS[t].actions) for t in types])
         self.n_actions_u = self.n_actions.astype(np.uint64)
         self.observation_spaces = {
-            name: Box(*_observation_bounds(t, self.config), dtype=np.float32)
+            name: Box(*observation_bounds(t, self.config), dtype=np.float32)
             for name, t in zip(self.agent_names, types)
         }
         self.action_spaces = {
@@ -229,18 +256,7 @@ class _EnvCore:
         self._one_width = bool((self.n_actions == self.n_actions.max()).all())
         self._zero_rewards = [0.0] * n
         self._has_targets = False
-        self.gate = (
-            LidarGate(
-                types,
-                self.config.lidar_rays,
-                a["clearance"],
-                self.config.agent_radius,
-                self.config.bicycle_wheelbase,
-                float(a["gate_cone"]),
-            )
-            if a["gating"]
-            else None
-        )
+        self.gate = lidar_gate(types, self.config, a)
         self.backend: Backend = make_backend(self.config, a["backend"])
         self.targets = np.full((n, 2), np.nan)
         self._trail: list[NDArray[np.float64]] = []

@@ -1,0 +1,165 @@
+"""The kinematic world of disc robots: contacts, ray-cast lidar and free placement, batched.
+
+Both kinematic backends share this one implementation: the single env's swarm is positions of
+shape (N, 2), the batched env's B swarms are (B, N, 2), and every function here takes any
+leading batch dimensions (robots interact only within their own swarm, the last-but-one axis).
+The element-wise formulas are the same whatever the batch, so a swarm inside a batch moves and
+senses exactly as the single env's swarm does.
+
+Robots are discs of ``agent_radius``. At the end of each period, overlaps with the walls (inner
+faces at ±arena_size/2), box obstacles and other robots are pushed back out; a robot that was
+pushed reports a collision for the period. Lidar rays start at the robot's centre, ray r at body
+angle 2*pi*r/R, and are capped at ``lidar_range``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nlswarm_mj.sim.world import WorldConfig
+
+PLACEMENT_GAP = 0.1
+"""Free space (m) kept between robots, and from walls and obstacles, by random placement."""
+
+
+class KinematicWorld:
+    """Walls, box obstacles and the disc robots of one swarm size, for any number of swarms.
+
+    Args:
+        config: the arena, obstacles, robot radius, lidar and swarm size N.
+    """
+
+    def __init__(self, config: WorldConfig) -> None:
+        self.config = config
+        n = config.n_agents
+        self.half = config.arena_size / 2.0
+        self.radius = config.agent_radius
+        self.ray_angles = 2.0 * np.pi * np.arange(config.lidar_rays) / config.lidar_rays
+        obs = config.obstacles
+        self.box_lo = np.array([[o.x - o.half_x, o.y - o.half_y] for o in obs]).reshape(-1, 2)
+        self.box_hi = np.array([[o.x + o.half_x, o.y + o.half_y] for o in obs]).reshape(-1, 2)
+        self._off_diag = ~np.eye(n, dtype=bool)
+        self._disc_offset = np.where(self._off_diag, -(config.agent_radius**2), np.inf)[:, :, None]
+        self._order = np.sign(np.arange(n)[:, None] - np.arange(n)[None, :]).astype(np.float64)
+
+    def resolve(self, p: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """Push discs (…×N×2) out of walls, obstacles and each other; return new centres and who was pushed."""
+        r = self.radius
+        limit = self.half - r
+        p0 = p
+        if len(self.box_lo):
+            p = p + self._box_push(p)
+        if p.shape[-2] > 1:
+            dx = p[..., :, 0:1] - p[..., None, :, 0]  # (…, N, N): from robot j to robot i
+            dy = p[..., :, 1:2] - p[..., None, :, 1]
+            d2 = dx * dx + dy * dy
+            overlap = (d2 < 4.0 * r * r) & self._off_diag
+            if overlap.any():
+                dist = np.sqrt(d2)
+                apart = dist > 1e-12
+                safe = np.where(apart, dist, 1.0)
+                # Each robot of an overlapping pair moves half the overlap along the line of centres;
+                # coincident centres split along x by index.
+                depth = np.where(overlap, 0.5 * (2.0 * r - dist), 0.0)
+                nx = np.where(apart, dx / safe, self._order)
+                ny = np.where(apart, dy / safe, 0.0)
+                p = p + np.stack([(depth * nx).sum(axis=-1), (depth * ny).sum(axis=-1)], axis=-1)
+        p = np.minimum(np.maximum(p, -limit), limit)
+        pushed = (p != p0).any(axis=-1)
+        return p, pushed
+
+    def _box_push(self, p: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Displacement (…×N×2) that moves each disc out of every box obstacle it overlaps."""
+        r = self.radius
+        lo, hi = self.box_lo, self.box_hi
+        q = np.clip(p[..., None, :], lo, hi)
+        d = p[..., None, :] - q
+        dist = np.sqrt(np.einsum("...jk,...jk->...j", d, d))
+        outside = dist > 1e-12
+        push = np.where(
+            (outside & (dist < r))[..., None],
+            d / np.where(outside, dist, 1.0)[..., None] * (r - dist)[..., None],
+            0.0,
+        )
+        inside = ~outside
+        if inside.any():
+            # Centre inside a box: leave through the nearest face.
+            gaps = np.concatenate(
+                [p[..., None, :] - lo, hi - p[..., None, :]], axis=-1
+            )  # (…, N, M, 4): -x, -y, +x, +y
+            face = np.argmin(gaps, axis=-1)
+            amount = np.take_along_axis(gaps, face[..., None], axis=-1)[..., 0] + r
+            axis = face % 2
+            sign = np.where(face < 2, -1.0, 1.0)
+            out = np.zeros_like(push)
+            np.put_along_axis(out, axis[..., None], (sign * amount)[..., None], axis=-1)
+            push = np.where(inside[..., None], out, push)
+        return push.sum(axis=-2)
+
+    def cast_rays(self, pos: NDArray[np.float64], theta: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Ranges (…×N×R) of all rays against walls, boxes and the swarm's other discs, capped at lidar_range."""
+        cfg = self.config
+        x, y = pos[..., 0:1], pos[..., 1:2]
+        ang = theta[..., None] + self.ray_angles  # (…, N, R)
+        c, s = np.cos(ang), np.sin(ang)
+        # No exact zeros (sin 0 is 0.0): a ray parallel to a slab then reaches it at ~1e300 m, finite.
+        c += 1e-300
+        s += 1e-300
+        h = self.half
+        # Walls: exit distance through the slabs |x| <= h and |y| <= h (inner faces of the walls).
+        best = np.minimum((np.copysign(h, c) - x) / c, (np.copysign(h, s) - y) / s)
+        np.minimum(best, cfg.lidar_range, out=best)
+        if len(self.box_lo):
+            ic, is_ = (1.0 / c)[..., None], (1.0 / s)[..., None]  # (…, N, R, 1) against M boxes
+            tx1, tx2 = (self.box_lo[:, 0] - x[..., None]) * ic, (self.box_hi[:, 0] - x[..., None]) * ic
+            ty1, ty2 = (self.box_lo[:, 1] - y[..., None]) * is_, (self.box_hi[:, 1] - y[..., None]) * is_
+            t_near = np.maximum(np.minimum(tx1, tx2), np.minimum(ty1, ty2))
+            t_far = np.minimum(np.maximum(tx1, tx2), np.maximum(ty1, ty2))
+            hit = t_far >= np.maximum(t_near, 0.0)
+            np.minimum(best, np.where(hit, np.maximum(t_near, 0.0), np.inf).min(axis=-1), out=best)
+        if pos.shape[-2] > 1:
+            # Layout (…, N_j, N_i, R): the minimum over the other robots j is then one elementwise
+            # minimum over contiguous N×R slabs rather than a reduction along a short last axis.
+            rx = (pos[..., :, None, 0] - pos[..., None, :, 0])[..., None]  # (…, N, N, 1): robot i to robot j
+            ry = (pos[..., :, None, 1] - pos[..., None, :, 1])[..., None]
+            # b (…, N, N, R): distance along ray r of robot i to its closest approach to robot j's centre
+            b = c[..., None, :, :] * rx + s[..., None, :, :] * ry
+            q = rx * rx + ry * ry + self._disc_offset  # |rel|^2 - r^2; +inf where j = i: no self-hits
+            with np.errstate(invalid="ignore"):
+                t = b - np.sqrt(b * b - q)  # NaN where the ray's line misses the disc
+            # Outside a disc (q >= 0) the root is at most |b|, so t < 0 exactly when the disc lies
+            # behind (b < 0); a miss (NaN) fails the test too.
+            t = np.where(t >= 0.0, t, np.inf)
+            if (q < 0.0).any():  # inside another robot's disc (overlap): contact at range 0
+                t = np.where(q < 0.0, 0.0, t)
+            np.minimum(best, t.min(axis=-3), out=best)
+        return best
+
+    def random_poses(self, rng: np.random.Generator) -> NDArray[np.float64]:
+        """N×3 free random poses (x, y, theta): robots apart from each other, the walls and the obstacles.
+
+        Raises:
+            ValueError: no free placement found (too many robots or obstacles for the arena).
+        """
+        n, r, gap = self.config.n_agents, self.radius, PLACEMENT_GAP
+        limit = self.half - r - gap
+        placed: list[NDArray[np.float64]] = []
+        for i in range(n):
+            for _ in range(2000):
+                xy = rng.uniform(-limit, limit, size=2)
+                if placed and (np.linalg.norm(np.asarray(placed) - xy, axis=1) < 2 * r + gap).any():
+                    continue
+                if len(self.box_lo):
+                    q = np.clip(xy, self.box_lo, self.box_hi)
+                    if (np.linalg.norm(q - xy, axis=1) < r + gap).any():
+                        continue
+                placed.append(xy)
+                break
+            else:
+                raise ValueError(
+                    f"could not place robot {i} of {n} (radius {r} m) freely in a {self.config.arena_size} m "
+                    f"arena with {len(self.box_lo)} obstacles; use fewer robots or a larger arena"
+                )
+        theta = rng.uniform(-np.pi, np.pi, size=n)
+        return np.column_stack([np.asarray(placed), theta])
