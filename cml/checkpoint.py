@@ -99,6 +99,13 @@ def save_checkpoint(
     weights = {name: t.detach().to("cpu").contiguous() for name, t in model.state_dict().items()}
     weights.update({name: t.detach().to("cpu").contiguous() for name, t in extra.items()})
     blob = safetensors.torch.save(weights, metadata={METADATA_KEY: header_json})
+    write_atomically(path, blob)
+    return path
+
+
+def write_atomically(path: Path, blob: bytes) -> None:
+    """Write ``blob`` to ``path`` through a temporary file in the same folder and ``os.replace``,
+    so a crash never leaves half a file under the final name."""
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as f:
@@ -110,7 +117,6 @@ def save_checkpoint(
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-    return path
 
 
 def load_checkpoint(path: str | os.PathLike[str], device: str | torch.device = "cpu") -> Checkpoint:

@@ -1,0 +1,71 @@
+"""The deep-RL baseline: the SB3 adapter, the policy as a controller, its checkpoint."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from cml.checkpoint import CheckpointError
+from nlswarm_mj.app.rl_checkpoint import load_any, load_rl, save_rl
+from nlswarm_mj.app.rl_training import RLConfig, RLTrained, learn_rl, make_model, policy_weights
+from nlswarm_mj.app.training import default_checkpoint
+from nlswarm_mj.control.rl_policy import RLController
+
+torch.set_num_threads(1)
+
+
+@pytest.mark.parametrize("agent_type", ["holonomic", "tank", "bicycle"])
+def test_controller_acts_as_the_sb3_policy_it_was_taken_from(agent_type):
+    """The numpy controller rebuilt from the actor's tensors picks SB3's own masked mode, robot for robot."""
+    model = make_model(RLConfig(agent_type=agent_type, swarms=2, n_agents=5, seed=3, budget_s=1))
+    venv = model.get_env()
+    features = venv.reset()
+    controller = RLController(agent_type, policy_weights(model), 10.0)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        masks = venv.action_masks().copy()
+        masks[:, :-1] &= rng.random(masks[:, :-1].shape) < 0.7  # some gated moves too
+        expected, _ = model.predict(features, action_masks=masks, deterministic=True)
+        states, targets = venv.states_and_targets()
+        np.testing.assert_array_equal(controller.act(states, targets, masks), expected)
+        features, *_ = venv.step(expected)
+
+
+def test_untrained_rl_config_refuses_mujoco_and_no_budget():
+    with pytest.raises(ValueError, match="kinematic"):
+        RLConfig(sim="mujoco")
+    with pytest.raises(ValueError, match="budget"):
+        RLConfig(budget_s=None, transitions=None)
+
+
+def test_load_any_tells_cml_from_rl_and_refuses_junk(tmp_path):
+    cml = default_checkpoint("holonomic", "kinematic")
+    assert not isinstance(load_any(cml), RLTrained)
+    junk = tmp_path / "junk.safetensors"
+    junk.write_bytes(b"not a checkpoint")
+    with pytest.raises(CheckpointError):
+        load_any(junk)
+    with pytest.raises(CheckpointError, match="not an nlswarm RL policy"):
+        load_rl(cml)
+
+
+@pytest.mark.slow
+def test_trained_policy_reaches_targets_and_round_trips(tmp_path):
+    """A 60 000-sample holonomic run reaches most targets; saved and loaded it acts and evaluates identically."""
+    trained = learn_rl(RLConfig(transitions=60_000, budget_s=None, seed=7), progress=False)
+    assert trained.env_samples >= 60_000
+    result = trained.evaluate(episodes=2, seed=11, max_steps=300)
+    assert result.success_rate >= 0.8, result.as_dict()
+    path = save_rl(trained, tmp_path / "policy.safetensors")
+    assert b"pickle" not in path.read_bytes()[:200] and path.read_bytes()[:8] != b"PK\x03\x04"
+    loaded = load_any(path)
+    assert isinstance(loaded, RLTrained) and loaded.config == trained.config
+    assert loaded.env_samples == trained.env_samples and len(loaded.curve) == len(trained.curve)
+    rng = np.random.default_rng(1)
+    states = np.column_stack([rng.uniform(-4, 4, (200, 2)), rng.normal(0, 0.5, (200, 2))])
+    targets = rng.uniform(-4, 4, (200, 2))
+    masks = (rng.random((200, 5)) < 0.8).astype(np.int8)
+    np.testing.assert_array_equal(loaded.controller.act(states, targets, masks), trained.controller.act(states, targets, masks))
+    again = loaded.evaluate(episodes=2, seed=11, max_steps=300)
+    assert again.as_dict() == result.as_dict()
