@@ -72,6 +72,8 @@ def _planner_options(args: argparse.Namespace, base):
     if getattr(args, "paper_planner", False):
         base = PlannerOptions.paper()
     changes = {f.name: getattr(args, f.name) for f in fields(PlannerOptions) if getattr(args, f.name, None) is not None}
+    if base is None:  # only asked whether any planner flag was given
+        return changes
     return replace(base, **changes)
 
 
@@ -106,6 +108,38 @@ def _cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_rl(args: argparse.Namespace) -> int:
+    """``nlswarm rl train``: train the deep-RL baseline's policy for one robot type."""
+    from nlswarm_mj.app.rl_checkpoint import save_rl
+    from nlswarm_mj.app.rl_training import RLConfig, learn_rl
+
+    out = Path(args.out)
+    if not out.parent.is_dir():
+        raise UserError(f"--out {str(out)!r}: folder {str(out.parent)!r} does not exist")
+    if args.plot:
+        from nlswarm_mj.app.figures import check_figure_path
+
+        check_figure_path(args.plot)
+    tuned = {k: getattr(args, k) for k in ("lr", "ent_coef", "width", "depth", "swarms", "n_steps", "transitions")
+             if getattr(args, k) is not None}
+    config = RLConfig(agent_type=args.agent_type, sim=args.sim, seed=args.seed,
+                      budget_s=args.budget_s if args.budget_s > 0 else None, **tuned)
+    trained = learn_rl(config, progress=not args.quiet)
+    save_rl(trained, out)
+    rates = [p["arrival_rate"] for p in trained.curve if math.isfinite(p["arrival_rate"])]
+    last = f"{100 * rates[-1]:.0f} %" if rates else "n/a"
+    print(f"saved {out}  ({trained.env_samples} env samples in {trained.wall_time_s:.1f} s; robots arrived in "
+          f"the last finished training episodes: {last})")
+    if args.plot:
+        from nlswarm_mj.app.figures import rl_curve_figure
+
+        rl_curve_figure(trained.curve, args.plot, title=f"masked PPO: {args.agent_type} on {args.sim}")
+    if args.json:
+        write_json(args.json, {"checkpoint": str(out), "config": config.to_dict(), "wall_time_s": trained.wall_time_s,
+                               "env_samples": trained.env_samples, "curve": trained.curve})
+    return 0
+
+
 def _refuse_other_agent_type(checkpoint: str | Path, trained, agent_type: str) -> None:
     """A checkpoint drives the robot type it was trained for: asking for another is a user error."""
     if trained.config.agent_type != agent_type:
@@ -116,9 +150,12 @@ def _refuse_other_agent_type(checkpoint: str | Path, trained, agent_type: str) -
 def _load_trained(args: argparse.Namespace):
     from nlswarm_mj.app import training
 
+    from nlswarm_mj.app.rl_checkpoint import load_any
+    from nlswarm_mj.app.rl_training import RLTrained
+
     arena = getattr(args, "arena", None)
     if args.checkpoint:
-        trained = training.load(args.checkpoint)
+        trained = load_any(args.checkpoint)
         if args.agent_type is not None:
             _refuse_other_agent_type(args.checkpoint, trained, args.agent_type)
         if arena is not None and trained.config.arena_size != arena:
@@ -128,6 +165,10 @@ def _load_trained(args: argparse.Namespace):
     else:
         trained = training.load_default(args.agent_type or "holonomic", args.sim or "mujoco",
                                         arena_size=training.DEFAULT_ARENA if arena is None else arena)
+    if isinstance(trained, RLTrained):
+        if getattr(args, "paper_planner", False) or _planner_options(args, None):
+            raise UserError(f"--checkpoint {str(args.checkpoint)!r} is an RL policy: the CML planner flags do not apply to it")
+        return trained
     return trained.with_options(_planner_options(args, trained.controller.options))
 
 
@@ -142,6 +183,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from dataclasses import asdict
 
     from nlswarm_mj.app import evaluation
+    from nlswarm_mj.app.rl_training import RLTrained
     from nlswarm_mj.sim.world import Obstacle
 
     trained = _load_trained(args)
@@ -160,8 +202,9 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     payload = {
         "agent_type": trained.config.agent_type, "sim": sim, "trained_on": trained.config.sim,
         "arena_size": trained.config.arena_size, "gating": args.gating,
-        "obstacles": bool(args.obstacles or trained.config.obstacles), "clearance": args.clearance,
-        "gate_cone_deg": args.gate_cone, "coding": trained.config.coding,
+        "obstacles": bool(args.obstacles or getattr(trained.config, "obstacles", ())), "clearance": args.clearance,
+        "gate_cone_deg": args.gate_cone, "coding": getattr(trained.config, "coding", None),
+        "controller": "rl" if isinstance(trained, RLTrained) else "cml",
         "planner": asdict(trained.controller.options), "seed": seeds[0] if len(seeds) == 1 else None,
         "episodes_per_seed": args.episodes, **runs.as_dict(),
     }
@@ -538,6 +581,32 @@ def _evaluate_flags(sub) -> None:
     p.set_defaults(func=_cmd_evaluate)
 
 
+def _rl_flags(sub) -> None:
+    """The ``rl`` subcommand (action ``train``) and its flags."""
+    from nlswarm_mj.app.rl_training import RLConfig
+
+    p = _subcommand(sub, "rl", SUBCOMMANDS["rl"])
+    p.add_argument("action", choices=("train",), help="train: a masked-PPO policy for one robot type")
+    p.add_argument("--agent-type", default="holonomic", choices=AGENT_TYPES, help="robot type")
+    p.add_argument("--sim", default="kinematic", choices=BACKENDS,
+                   help="simulator to train on (kinematic only: the batched env; evaluate it on mujoco with nlswarm evaluate --sim mujoco)")
+    p.add_argument("--budget-s", dest="budget_s", type=float, default=RLConfig.budget_s,
+                   help="wall-time budget in seconds (0: only --transitions bounds the run)")
+    p.add_argument("--transitions", type=int, help="environment-sample budget (robot-periods), with or instead of --budget-s")
+    p.add_argument("--out", metavar="PATH", required=True, help="policy checkpoint to write (.safetensors)")
+    p.add_argument("--seed", type=int, default=0, help="random seed: the same seed gives the same policy")
+    p.add_argument("--lr", type=float, help=f"PPO learning rate (default {RLConfig.lr:g})")
+    p.add_argument("--ent-coef", dest="ent_coef", type=float, help=f"entropy bonus (default {RLConfig.ent_coef:g})")
+    p.add_argument("--width", type=int, help=f"units per hidden layer (default {RLConfig.width})")
+    p.add_argument("--depth", type=int, help=f"hidden layers (default {RLConfig.depth})")
+    p.add_argument("--swarms", type=int, help=f"swarms of 10 robots stepped at once (default {RLConfig.swarms})")
+    p.add_argument("--n-steps", dest="n_steps", type=int, help=f"periods per robot per rollout (default {RLConfig.n_steps})")
+    p.add_argument("--plot", metavar="PATH", help="learning-curve plot (.png, .pdf, .svg)")
+    p.add_argument("--json", metavar="PATH", help="write the settings, cost and learning curve as JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_rl)
+
+
 def _run_flags(sub) -> None:
     """The ``run`` subcommand and its flags."""
     p = _subcommand(sub, "run", SUBCOMMANDS["run"])
@@ -611,6 +680,7 @@ SUBCOMMANDS: dict[str, str] = {
     "play": "player mode: you drive one robot, the formation follows it",
     "compare": "MuJoCo vs kinematic baseline: same commands and seeds, side by side",
     "figures": "reproduce the paper's Fig. 2 (paths), 3 (training), 4 (gating)",
+    "rl": "deep-RL baseline: rl train trains a masked-PPO policy (evaluate and run take it as --checkpoint)",
 }
 """Each subcommand and its one-line help (the top-level --help lists them without importing torch)."""
 
@@ -622,6 +692,7 @@ _FLAGS = {
     "play": _play_flags,
     "compare": _compare_flags,
     "figures": _figures_flags,
+    "rl": _rl_flags,
 }
 
 

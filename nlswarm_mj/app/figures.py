@@ -180,6 +180,29 @@ def training_figure(log: TrainLog, path: str | os.PathLike[str], title: str) -> 
     return save_figure(fig, path)
 
 
+def rl_curve_figure(curve: list[dict[str, float]], path: str | os.PathLike[str], title: str) -> Path:
+    """The RL policy's learning curve: per rollout, the share of robots that arrived in the swarm
+    episodes that ended in it and the robot episodes' mean return, over environment samples (``nlswarm rl train --plot``).
+
+    Raises:
+        ValueError: as :func:`check_figure_path`, or a curve with no rollouts.
+    """
+    check_figure_path(path)
+    if not curve:
+        raise ValueError("the learning curve has no rollouts to plot")
+    samples = [p["samples"] for p in curve]
+    fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.4))
+    left.plot(samples, [100 * p["arrival_rate"] for p in curve])
+    left.set(xlabel="environment samples (robot-periods)", ylabel="robots arrived per swarm episode (%)", ylim=(0, 102))
+    right.plot(samples, [p["mean_return"] for p in curve])
+    right.set(xlabel="environment samples (robot-periods)", ylabel="mean episode return")
+    for ax in (left, right):
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"{title} ({curve[-1]['wall_s']:.0f} s)")
+    fig.tight_layout()
+    return save_figure(fig, path)
+
+
 def training_log_path(checkpoint: str | os.PathLike[str]) -> Path:
     """Where a checkpoint's training log lives: ``<name>.log.json`` beside ``<name>.safetensors``
     (``nlswarm train --log`` writes it; the shipped checkpoints have theirs)."""

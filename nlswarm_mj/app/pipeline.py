@@ -40,6 +40,7 @@ from nlswarm_mj.app import training
 from nlswarm_mj.agents import SPECS, check_agent_types
 from nlswarm_mj.app import diagnosis, hud
 from nlswarm_mj.app.evaluation import stack_masks
+from nlswarm_mj.app.rl_checkpoint import load_any
 from nlswarm_mj.sim.backends import BACKENDS
 from nlswarm_mj.sim.backends.base import CAMERAS
 from nlswarm_mj.sim.world import Obstacle
@@ -186,7 +187,7 @@ def load_controllers(
     """
     given: dict[str, tuple[training.Trained, Path]] = {}
     for path in checkpoints:
-        trained = training.load(path)
+        trained = load_any(path)  # a CML controller or an RL policy, by its metadata
         kind = trained.config.agent_type
         if kind in given:
             raise ValueError(f"two checkpoints for {kind} robots given; give one per agent type")

@@ -105,8 +105,9 @@ class RLTrained:
     controller: RLController
     config: RLConfig
     curve: list[dict[str, float]] = field(default_factory=list)
-    """Per rollout: ``samples``, ``wall_s``, ``arrival_rate`` and ``mean_return`` of the robot
-    episodes that ended in it."""
+    """Per rollout: ``samples`` and ``wall_s`` so far, ``arrival_rate`` (share of robots that
+    arrived in the swarm episodes that ended in it; NaN when none did) and ``mean_return`` of the
+    robot episodes that ended in it."""
     wall_time_s: float = 0.0
     env_samples: int = 0
 
@@ -202,22 +203,23 @@ def learn_rl(config: RLConfig, progress: bool = True) -> RLTrained:
         """Records the learning curve at each rollout's end; past the budget, ends the run at the
         next rollout's first step (before it is trained on)."""
 
-        seen = 0
+        seen = swarms_seen = 0
         over = False
 
         def _on_step(self) -> bool:
             return not self.over
 
         def _on_rollout_end(self) -> None:
-            episodes = venv.episodes[self.seen:]
-            self.seen = len(venv.episodes)
+            episodes, swarms = venv.episodes[self.seen:], venv.swarm_episodes[self.swarms_seen:]
+            self.seen, self.swarms_seen = len(venv.episodes), len(venv.swarm_episodes)
             wall = time.perf_counter() - started
             point = {"samples": float(venv.samples), "wall_s": wall,
-                     "arrival_rate": float(np.mean([e[0] for e in episodes])) if episodes else float("nan"),
+                     "arrival_rate": float(np.mean(swarms)) if swarms else float("nan"),
                      "mean_return": float(np.mean([e[1] for e in episodes])) if episodes else float("nan")}
             curve.append(point)
             bar.n = min(wall, bar.total) if by_time else min(venv.samples, bar.total)
-            bar.set_postfix_str(f"arrived {100 * point['arrival_rate']:.0f} %, {venv.samples} samples")
+            if swarms:
+                bar.set_postfix_str(f"arrived {100 * point['arrival_rate']:.0f} %, {venv.samples} samples")
             bar.refresh()
 
         def _on_rollout_start(self) -> None:

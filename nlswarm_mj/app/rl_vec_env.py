@@ -64,6 +64,9 @@ class RobotVecEnv(VecEnv):
         """Robot-periods stepped so far (environment samples)."""
         self.episodes: list[tuple[bool, float, int]] = []
         """Every finished robot episode: (arrived, return, periods)."""
+        self.swarm_episodes: list[float] = []
+        """Every finished swarm episode: the share of its robots that arrived (the learning curve's
+        measure: robot episodes end early when they arrive, so their own share is biased upward)."""
         self._returns = np.zeros((env.num_envs, env.n_agents))
         self._lengths = np.zeros((env.num_envs, env.n_agents), dtype=np.int64)
 
@@ -103,6 +106,7 @@ class RobotVecEnv(VecEnv):
         self._lengths += was_active
         for b, i in np.argwhere(ended & was_active):
             self.episodes.append((bool(arrived_now[b, i]), float(self._returns[b, i]), int(self._lengths[b, i])))
+        self.swarm_episodes.extend(terminations[reset].mean(axis=1).tolist())
         self._returns[ended] = 0.0
         self._lengths[ended] = 0
         self._arrived = terminations & ~reset[:, None]

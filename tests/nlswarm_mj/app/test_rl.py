@@ -69,3 +69,34 @@ def test_trained_policy_reaches_targets_and_round_trips(tmp_path):
     np.testing.assert_array_equal(loaded.controller.act(states, targets, masks), trained.controller.act(states, targets, masks))
     again = loaded.evaluate(episodes=2, seed=11, max_steps=300)
     assert again.as_dict() == result.as_dict()
+
+
+@pytest.mark.slow
+def test_cli_rl_train_then_evaluate_and_run_with_the_policy(tmp_path, capsys):
+    """``nlswarm rl train`` writes a policy, its curve and plot; evaluate and run take it as --checkpoint."""
+    import json
+
+    from nlswarm_mj.app.cli import main
+
+    out, plot, log = tmp_path / "p.safetensors", tmp_path / "curve.png", tmp_path / "train.json"
+    assert main(["rl", "train", "--budget-s", "0", "--transitions", "8000", "--out", str(out), "--plot", str(plot),
+                 "--json", str(log), "--quiet", "--seed", "4"]) == 0
+    assert plot.stat().st_size > 0 and json.loads(log.read_text())["env_samples"] >= 8000
+    figures = tmp_path / "eval.json"
+    assert main(["evaluate", "--checkpoint", str(out), "--episodes", "1", "--steps", "60", "--json", str(figures)]) == 0
+    payload = json.loads(figures.read_text())
+    assert payload["controller"] == "rl" and payload["sim"] == "kinematic" and payload["robots"] == 10
+    assert main(["evaluate", "--checkpoint", str(out), "--unstick", "5"]) == 2
+    assert "RL policy" in capsys.readouterr().err
+    code = main(["run", "form a line", "--sim", "kinematic", "--checkpoint", str(out), "--steps", "30",
+                 "--no-video", "--no-plot", "--out", str(tmp_path / "run")])
+    assert code in (0, 1)  # 1 = formation not reached in 30 periods: no user error
+    assert json.loads((tmp_path / "run" / "result.json").read_text())
+
+
+def test_cli_rl_train_refuses_mujoco_in_one_line(capsys, tmp_path):
+    from nlswarm_mj.app.cli import main
+
+    assert main(["rl", "train", "--sim", "mujoco", "--out", str(tmp_path / "p.safetensors")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "kinematic" in err[0]
