@@ -55,11 +55,8 @@ def header(path: str | os.PathLike[str]) -> dict[str, Any] | None:
     return head if isinstance(head, dict) and head.get("kind") == KIND else None
 
 
-def save_rl(trained: RLTrained, path: str | os.PathLike[str]) -> Path:
-    """Write the policy atomically to ``path`` (its folder must exist)."""
-    path = Path(path)
-    if not path.parent.is_dir():
-        raise ValueError(f"cannot write checkpoint {str(path)!r}: folder {str(path.parent)!r} does not exist")
+def to_bytes(trained: RLTrained) -> bytes:
+    """The checkpoint file's bytes (what :func:`save_rl` writes; the sweep keeps them in memory)."""
     c = trained.controller
     names = [f"hidden.{k}" for k in range(len(c.layers) - 1)] + ["logits"]
     tensors = {}
@@ -70,31 +67,54 @@ def save_rl(trained: RLTrained, path: str | os.PathLike[str]) -> Path:
             "wall_time_s": trained.wall_time_s, "env_samples": trained.env_samples,
             "curve": [{k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in p.items()}
                       for p in trained.curve]}
-    blob = safetensors.numpy.save(tensors, metadata={METADATA_KEY: json.dumps(head, allow_nan=False)})
-    write_atomically(path, blob)
+    return safetensors.numpy.save(tensors, metadata={METADATA_KEY: json.dumps(head, allow_nan=False)})
+
+
+def save_rl(trained: RLTrained, path: str | os.PathLike[str]) -> Path:
+    """Write the policy atomically to ``path`` (its folder must exist)."""
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise ValueError(f"cannot write checkpoint {str(path)!r}: folder {str(path.parent)!r} does not exist")
+    write_atomically(path, to_bytes(trained))
     return path
 
 
-def load_rl(path: str | os.PathLike[str]) -> RLTrained:
-    """Read an RL policy checkpoint back into a controller.
+def from_bytes(blob: bytes, name: str = "checkpoint") -> RLTrained:
+    """An RL policy from a checkpoint's bytes (``name`` says which in errors).
 
     Raises:
-        FileNotFoundError: no such file.
         CheckpointError: not an RL policy checkpoint, another format version, or inconsistent.
     """
-    head = header(path)
-    if head is None:
-        raise CheckpointError(f"{path} is not an nlswarm RL policy checkpoint")
+    try:
+        length = int.from_bytes(blob[:8], "little")
+        meta = json.loads(blob[8 : 8 + length]).get("__metadata__") or {}
+        head = json.loads(meta[METADATA_KEY])
+    except (ValueError, KeyError, AttributeError, TypeError):
+        raise CheckpointError(f"{name} is not an nlswarm RL policy checkpoint") from None
+    if not isinstance(head, dict) or head.get("kind") != KIND:
+        raise CheckpointError(f"{name} is not an nlswarm RL policy checkpoint")
     if head.get("format_version") != FORMAT_VERSION:
-        raise CheckpointError(f"{path}: RL checkpoint format {head.get('format_version')!r}, this version reads {FORMAT_VERSION}")
+        raise CheckpointError(f"{name}: RL checkpoint format {head.get('format_version')!r}, this version reads {FORMAT_VERSION}")
     try:
         config = RLConfig.from_dict(head["config"])
-        weights = safetensors.numpy.load_file(str(path))
+        weights = safetensors.numpy.load(blob)
         controller = RLController(config.agent_type, weights, config.arena_size)
         curve = [{k: (float("nan") if v is None else v) for k, v in p.items()} for p in head.get("curve", [])]
     except (KeyError, ValueError, TypeError) as err:
-        raise CheckpointError(f"{path}: inconsistent RL checkpoint: {err}") from None
+        raise CheckpointError(f"{name}: inconsistent RL checkpoint: {err}") from None
     return RLTrained(controller, config, curve, float(head.get("wall_time_s", 0.0)), int(head.get("env_samples", 0)))
+
+
+def load_rl(path: str | os.PathLike[str]) -> RLTrained:
+    """Read an RL policy checkpoint back into a controller (no code in the file is executed).
+
+    Raises:
+        FileNotFoundError: no such file.
+        CheckpointError: as :func:`from_bytes`.
+    """
+    if header(path) is None:
+        raise CheckpointError(f"{path} is not an nlswarm RL policy checkpoint")
+    return from_bytes(Path(path).read_bytes(), str(path))
 
 
 def load_any(path: str | os.PathLike[str]):
@@ -104,3 +124,10 @@ def load_any(path: str | os.PathLike[str]):
     from nlswarm_mj.app import training
 
     return training.load(path)
+
+
+def shipped_rl_checkpoint(agent_type: str, sim: str = "kinematic") -> Path:
+    """Where the shipped RL policy of a type lives (``<type>-<sim>-rl.safetensors``; it may not exist)."""
+    from nlswarm_mj.app.training import CHECKPOINT_DIR
+
+    return CHECKPOINT_DIR / f"{agent_type}-{sim}-rl.safetensors"

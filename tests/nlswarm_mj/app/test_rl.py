@@ -100,3 +100,21 @@ def test_cli_rl_train_refuses_mujoco_in_one_line(capsys, tmp_path):
     assert main(["rl", "train", "--sim", "mujoco", "--out", str(tmp_path / "p.safetensors")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "kinematic" in err[0]
+
+
+@pytest.mark.slow
+def test_sweep_plugin_trains_by_samples_and_evaluates_its_bytes():
+    """The sweep's "rl" controller: budget.transitions samples, the checkpoint as bytes, evaluated on the sweep's spec."""
+    from types import SimpleNamespace
+
+    from nlswarm_mj.app.rl_sweep import RLSweepController
+
+    sweep = RLSweepController()
+    cell = sweep.train("holonomic", "kinematic", 5, SimpleNamespace(transitions=9000, minibatches=None, shipped=False))
+    assert cell.env_samples >= 9000 and cell.checkpoint[:8] != b"PK\x03\x04"
+    spec = SimpleNamespace(episodes=1, n_agents=4, max_steps=50, gating=False)
+    first = sweep.evaluate(cell, "holonomic", "kinematic", 2, spec)
+    assert first.robots == 4 and first.episodes == 1
+    assert sweep.evaluate(cell, "holonomic", "kinematic", 2, spec).as_dict() == first.as_dict()
+    with pytest.raises(ValueError, match="holonomic"):
+        sweep.evaluate(cell, "tank", "kinematic", 2, spec)
