@@ -165,13 +165,12 @@ class LidarGate:
         permitted = np.greater(self._valid, blocked)  # (N, A): valid and not blocked
         can_move = (permitted & self._moves).any(axis=1)
         if not can_move.all():
-            boxed = ~can_move
+            boxed = np.flatnonzero(~can_move)  # only these rows change
+            moves = self._moves[boxed]
             # the covering rays' nearest reading per action (inf = nothing to hit)
-            nearest = np.where(covered, lidar[:, None, :], np.inf).min(axis=2)
-            best = np.where(self._moves, nearest, -np.inf).max(axis=1, keepdims=True)
-            permitted = np.where(
-                boxed[:, None], permitted | ((nearest >= best) & self._moves), permitted
-            )
+            nearest = np.where(covered[boxed], lidar[boxed, None, :], np.inf).min(axis=2)
+            best = np.where(moves, nearest, -np.inf).max(axis=1, keepdims=True)
+            permitted[boxed] |= (nearest >= best) & moves
         return permitted.astype(np.int8)
 
 

@@ -23,6 +23,18 @@ PLACEMENT_GAP = 0.1
 """Free space (m) kept between robots, and from walls and obstacles, by random placement."""
 
 
+def _directions(
+    theta: NDArray[np.float64], ray_angles: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Cosine and sine (…×R) of every ray of robots at headings ``theta`` (…)."""
+    ang = theta[..., None] + ray_angles  # (…, N, R)
+    c, s = np.cos(ang), np.sin(ang)
+    # No exact zeros (sin 0 is 0.0): a ray parallel to a slab then reaches it at ~1e300 m, finite.
+    c += 1e-300
+    s += 1e-300
+    return c, s
+
+
 class KinematicWorld:
     """Walls, box obstacles and the disc robots of one swarm size, for any number of swarms.
 
@@ -42,6 +54,7 @@ class KinematicWorld:
         self._off_diag = ~np.eye(n, dtype=bool)
         self._disc_offset = np.where(self._off_diag, -(config.agent_radius**2), np.inf)[:, :, None]
         self._order = np.sign(np.arange(n)[:, None] - np.arange(n)[None, :]).astype(np.float64)
+        self._directions_cache: tuple[NDArray[np.float64], ...] | None = None
 
     def resolve(self, p: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         """Push discs (…×N×2) out of walls, obstacles and each other; return new centres and who was pushed."""
@@ -56,18 +69,35 @@ class KinematicWorld:
             d2 = dx * dx + dy * dy
             overlap = (d2 < 4.0 * r * r) & self._off_diag
             if overlap.any():
-                dist = np.sqrt(d2)
-                apart = dist > 1e-12
-                safe = np.where(apart, dist, 1.0)
-                # Each robot of an overlapping pair moves half the overlap along the line of centres;
-                # coincident centres split along x by index.
-                depth = np.where(overlap, 0.5 * (2.0 * r - dist), 0.0)
-                nx = np.where(apart, dx / safe, self._order)
-                ny = np.where(apart, dy / safe, 0.0)
-                p = p + np.stack([(depth * nx).sum(axis=-1), (depth * ny).sum(axis=-1)], axis=-1)
+                # only the swarms with an overlap, each exactly as a swarm of its own
+                n = p.shape[-2]
+                flat = [a.reshape(-1, n, n) for a in (dx, dy, d2, overlap)]
+                sel = np.flatnonzero(flat[3].any(axis=(1, 2)))
+                p = p.reshape(-1, n, 2).copy()
+                p[sel] += self._separation(*(a[sel] for a in flat))
+                p = p.reshape(p0.shape)
         p = np.minimum(np.maximum(p, -limit), limit)
         pushed = (p != p0).any(axis=-1)
         return p, pushed
+
+    def _separation(
+        self,
+        dx: NDArray[np.float64],
+        dy: NDArray[np.float64],
+        d2: NDArray[np.float64],
+        overlap: NDArray[np.bool_],
+    ) -> NDArray[np.float64]:
+        """Displacement (k×N×2) that separates the overlapping discs of k swarms (pair offsets k×N×N)."""
+        r = self.radius
+        dist = np.sqrt(d2)
+        apart = dist > 1e-12
+        safe = np.where(apart, dist, 1.0)
+        # Each robot of an overlapping pair moves half the overlap along the line of centres;
+        # coincident centres split along x by index.
+        depth = np.where(overlap, 0.5 * (2.0 * r - dist), 0.0)
+        nx = np.where(apart, dx / safe, self._order)
+        ny = np.where(apart, dy / safe, 0.0)
+        return np.stack([(depth * nx).sum(axis=-1), (depth * ny).sum(axis=-1)], axis=-1)
 
     def _box_push(self, p: NDArray[np.float64]) -> NDArray[np.float64]:
         """Displacement (…×N×2) that moves each disc out of every box obstacle it overlaps."""
@@ -101,11 +131,7 @@ class KinematicWorld:
         """Ranges (…×N×R) of all rays against walls, boxes and the swarm's other discs, capped at lidar_range."""
         cfg = self.config
         x, y = pos[..., 0:1], pos[..., 1:2]
-        ang = theta[..., None] + self.ray_angles  # (…, N, R)
-        c, s = np.cos(ang), np.sin(ang)
-        # No exact zeros (sin 0 is 0.0): a ray parallel to a slab then reaches it at ~1e300 m, finite.
-        c += 1e-300
-        s += 1e-300
+        c, s = self._ray_directions(theta) if pos.ndim > 2 else _directions(theta, self.ray_angles)
         h = self.half
         # Walls: exit distance through the slabs |x| <= h and |y| <= h (inner faces of the walls).
         best = np.minimum((np.copysign(h, c) - x) / c, (np.copysign(h, s) - y) / s)
@@ -119,22 +145,110 @@ class KinematicWorld:
             hit = t_far >= np.maximum(t_near, 0.0)
             np.minimum(best, np.where(hit, np.maximum(t_near, 0.0), np.inf).min(axis=-1), out=best)
         if pos.shape[-2] > 1:
-            # Layout (…, N_j, N_i, R): the minimum over the other robots j is then one elementwise
-            # minimum over contiguous N×R slabs rather than a reduction along a short last axis.
-            rx = (pos[..., :, None, 0] - pos[..., None, :, 0])[..., None]  # (…, N, N, 1): robot i to robot j
-            ry = (pos[..., :, None, 1] - pos[..., None, :, 1])[..., None]
-            # b (…, N, N, R): distance along ray r of robot i to its closest approach to robot j's centre
-            b = c[..., None, :, :] * rx + s[..., None, :, :] * ry
-            q = rx * rx + ry * ry + self._disc_offset  # |rel|^2 - r^2; +inf where j = i: no self-hits
-            with np.errstate(invalid="ignore"):
-                t = b - np.sqrt(b * b - q)  # NaN where the ray's line misses the disc
-            # Outside a disc (q >= 0) the root is at most |b|, so t < 0 exactly when the disc lies
-            # behind (b < 0); a miss (NaN) fails the test too.
-            t = np.where(t >= 0.0, t, np.inf)
-            if (q < 0.0).any():  # inside another robot's disc (overlap): contact at range 0
-                t = np.where(q < 0.0, 0.0, t)
-            np.minimum(best, t.min(axis=-3), out=best)
+            if pos.ndim == 2:
+                np.minimum(best, self._disc_ranges_dense(pos, c, s), out=best)
+            else:
+                self._disc_ranges_near(best, pos, theta, c, s)
         return best
+
+    def _ray_directions(self, theta: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``_directions`` of a batch, recomputed only for the robots whose heading changed since the last call.
+
+        Headings are often held (a holonomic robot never turns, a tank drives straight), and the
+        cosines and sines are most of the cast's cost. The cache returns views: not to be written.
+        """
+        cached = self._directions_cache
+        if cached is None or cached[0].shape != theta.shape:
+            c, s = _directions(theta, self.ray_angles)
+        else:
+            old, c, s = cached
+            turned = np.flatnonzero(old.reshape(-1) != theta.reshape(-1))  # NaN always recomputed
+            if len(turned):
+                c, s = c.copy(), s.copy()
+                rays = len(self.ray_angles)
+                fresh = _directions(theta.reshape(-1)[turned], self.ray_angles)
+                c.reshape(-1, rays)[turned], s.reshape(-1, rays)[turned] = fresh
+        self._directions_cache = (theta.copy(), c, s)
+        return c, s
+
+    def _disc_ranges_dense(
+        self, pos: NDArray[np.float64], c: NDArray[np.float64], s: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """Range (N×R) of each ray to the nearest other disc of one swarm, every pair at once."""
+        # Layout (N_j, N_i, R): the minimum over the other robots j is then one elementwise
+        # minimum over contiguous N×R slabs rather than a reduction along a short last axis.
+        rx = (pos[:, None, 0] - pos[None, :, 0])[..., None]  # (N, N, 1): robot i to robot j
+        ry = (pos[:, None, 1] - pos[None, :, 1])[..., None]
+        return self._disc_hits(c[None], s[None], rx, ry, self._disc_offset).min(axis=0)
+
+    def _disc_ranges_near(
+        self,
+        best: NDArray[np.float64],
+        pos: NDArray[np.float64],
+        theta: NDArray[np.float64],
+        c: NDArray[np.float64],
+        s: NDArray[np.float64],
+    ) -> None:
+        """Lower ``best`` (…×N×R, in place) to each ray's range to the other discs of its swarm.
+
+        Only the rays that can hit are cast: a disc farther than lidar_range + radius is out of
+        range (``best`` is already at most lidar_range), and a ray misses a disc at distance d
+        unless it points within asin(radius / d) of the disc's bearing. Both tests keep a margin
+        (1 µm, 1e-7 rad) far above rounding, and the rays cast use the dense cast's formula
+        element for element, so the ranges are identical to casting every ray at every disc.
+        """
+        n, rays = pos.shape[-2], c.shape[-1]
+        flat = pos.reshape(-1, n, 2)
+        rx = flat[:, None, :, 0] - flat[:, :, None, 0]  # (S, N_i, N_j): robot i to robot j
+        ry = flat[:, None, :, 1] - flat[:, :, None, 1]
+        d2 = rx * rx + ry * ry
+        reach = self.config.lidar_range + self.radius + 1e-6
+        swarm, i, j = np.nonzero((d2 < reach * reach) & self._off_diag)
+        if not len(swarm):
+            return
+        row = swarm * n + i  # the ray-casting robot, flat
+        prx, pry, pd2 = rx[swarm, i, j], ry[swarm, i, j], d2[swarm, i, j]
+        # the rays (in units of the ray spacing) around the disc's bearing in the robot's body frame
+        spacing = 2.0 * np.pi / rays
+        centre = (np.arctan2(pry, prx) - theta.reshape(-1)[row]) / spacing
+        with np.errstate(divide="ignore"):  # coincident centres: ratio inf, every ray
+            ratio = self.radius / np.sqrt(pd2)
+        half = np.where(ratio < 1.0, np.arcsin(np.minimum(ratio, 1.0)) + 1e-7, np.pi) / spacing
+        lo = np.ceil(centre - half).astype(np.intp)
+        count = np.minimum(np.floor(centre + half).astype(np.intp) - lo + 1, rays)
+        pair = np.repeat(np.arange(len(row)), count)
+        if not len(pair):
+            return
+        k = (lo[pair] + np.arange(len(pair)) - np.repeat(np.cumsum(count) - count, count)) % rays
+        ray_rows = c.reshape(-1, rays), s.reshape(-1, rays)
+        t = self._disc_hits(
+            ray_rows[0][row[pair], k], ray_rows[1][row[pair], k], prx[pair], pry[pair], -(self.radius**2)
+        )
+        np.minimum.at(best.reshape(-1), row[pair] * rays + k, t)
+
+    @staticmethod
+    def _disc_hits(
+        c: NDArray[np.float64],
+        s: NDArray[np.float64],
+        rx: NDArray[np.float64],
+        ry: NDArray[np.float64],
+        offset: NDArray[np.float64] | float,
+    ) -> NDArray[np.float64]:
+        """Range along rays (directions c, s) to discs at offsets rx, ry; inf for a miss, 0 from inside.
+
+        ``offset`` is -radius² (+inf for a robot and itself: no self-hits).
+        """
+        # b: distance along the ray to its closest approach to the disc's centre
+        b = c * rx + s * ry
+        q = rx * rx + ry * ry + offset  # |rel|^2 - r^2
+        with np.errstate(invalid="ignore"):
+            t = b - np.sqrt(b * b - q)  # NaN where the ray's line misses the disc
+        # Outside a disc (q >= 0) the root is at most |b|, so t < 0 exactly when the disc lies
+        # behind (b < 0); a miss (NaN) fails the test too.
+        t = np.where(t >= 0.0, t, np.inf)
+        if (q < 0.0).any():  # inside another robot's disc (overlap): contact at range 0
+            t = np.where(q < 0.0, 0.0, t)
+        return t
 
     def random_poses(self, rng: np.random.Generator) -> NDArray[np.float64]:
         """N×3 free random poses (x, y, theta): robots apart from each other, the walls and the obstacles.
