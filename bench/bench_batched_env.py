@@ -208,7 +208,11 @@ def main(argv: list[str] | None = None) -> int:
     import warnings
 
     warnings.filterwarnings("ignore")
+    import mujoco
+    import torch
+
     clock = CLOCKS[args.clock]
+    torch_threads = torch.get_num_threads()  # before the 1-thread VMAS row changes it
     load_before = os.getloadavg()
     rows = _rows()
     built = [(name, meta, make()) for name, meta, make in rows]
@@ -221,14 +225,11 @@ def main(argv: list[str] | None = None) -> int:
         {"name": name, **meta, "agent_steps_per_s": statistics.median(rates[name]), "per_repeat": rates[name]}
         for name, meta, _ in built
     ]
-    import mujoco
-    import torch
-
     record = {
         "command": "bench/bench_batched_env.py " + " ".join(argv if argv is not None else sys.argv[1:]),
         "machine": {
             "platform": platform.platform(), "cpu_count": os.cpu_count(), "python": platform.python_version(),
-            "numpy": np.__version__, "torch": torch.__version__, "torch_threads_default": torch.get_num_threads(),
+            "numpy": np.__version__, "torch": torch.__version__, "torch_threads_default": torch_threads,
             "mujoco": mujoco.__version__, "load_before": load_before, "load_after": os.getloadavg(),
         },
         "clock": args.clock, "seconds_per_measure": args.seconds, "repeats": args.repeats,
