@@ -68,7 +68,9 @@ class KinematicWorld:
             dy = p[..., :, 1:2] - p[..., None, :, 1]
             d2 = dx * dx + dy * dy
             overlap = (d2 < 4.0 * r * r) & self._off_diag
-            if overlap.any():
+            if overlap.any() and p.ndim == 2:
+                p = p + self._separation(dx, dy, d2, overlap)
+            elif overlap.any():
                 # only the swarms with an overlap, each exactly as a swarm of its own
                 n = p.shape[-2]
                 flat = [a.reshape(-1, n, n) for a in (dx, dy, d2, overlap)]
