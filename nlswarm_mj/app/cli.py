@@ -297,6 +297,37 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from nlswarm_mj.app import sweep, sweep_report
+    from nlswarm_mj.app.figures import check_figure_path
+    from nlswarm_mj.app.seeds import parse_seeds
+
+    config = sweep.SweepConfig(
+        controllers=tuple(args.controllers), agent_types=tuple(args.agent_types), sims=tuple(args.sims),
+        seeds=parse_seeds(args.seeds), episodes=args.episodes, n_agents=args.agents, steps=args.steps,
+        gating=args.gating, transitions=args.transitions, minibatches=args.minibatches, shipped=args.shipped)
+    for flag, path in (("json", args.json), ("markdown", args.markdown)):
+        if path and not Path(path).parent.is_dir():
+            raise UserError(f"--{flag} {path!r}: folder {str(Path(path).parent)!r} does not exist")
+    if args.plot:
+        check_figure_path(args.plot)
+    if args.address and args.num_cpus is not None:
+        raise UserError("--num-cpus sizes a local Ray; a cluster joined with --address has its own cores")
+    payload = sweep.run_sweep(config, args.json, lambda data: write_json(args.json, data), address=args.address,
+                              num_cpus=args.num_cpus, checkpoints=args.checkpoints, progress=not args.quiet)
+    table = sweep_report.markdown(payload)
+    print(table, end="")
+    run = payload["run"]
+    print(f"{len(run['ran'])} cells ran, {len(run['skipped'])} skipped (done in {args.json}), "
+          f"{len(run['failed'])} failed{': ' + ', '.join(run['failed']) if run['failed'] else ''}; "
+          f"checkpoints {payload['checkpoints']}; Ray {payload['ray_version']}, {payload['cluster_cpus']} CPUs")
+    if args.markdown:
+        sweep_report.write_text(args.markdown, table)
+    if args.plot:
+        sweep_report.figure(payload, args.plot)
+    return 1 if run["failed"] else 0
+
+
 def _cmd_figures(args: argparse.Namespace) -> int:
     from nlswarm_mj.app import figures, training
     from nlswarm_mj.app.pipeline import RunConfig, run
@@ -570,6 +601,38 @@ def _figures_flags(sub) -> None:
     p.set_defaults(func=_cmd_figures)
 
 
+def _sweep_flags(sub) -> None:
+    """The ``sweep`` subcommand and its flags."""
+    from nlswarm_mj.app.sweep_controllers import CONTROLLERS, NOT_BUILT
+
+    p = _subcommand(sub, "sweep", SUBCOMMANDS["sweep"])
+    p.add_argument("--controllers", nargs="+", default=["cml"], choices=[*CONTROLLERS, *NOT_BUILT],
+                   help="controllers compared, one pooled row per controller, type and simulator")
+    p.add_argument("--agent-types", nargs="+", default=["holonomic"], choices=AGENT_TYPES, help="robot types")
+    p.add_argument("--sims", nargs="+", default=["kinematic"], choices=BACKENDS, help="simulators")
+    p.add_argument("--seeds", nargs="+", default=["100-104"], metavar="SEED",
+                   help="seeds, e.g. 100 101 102 or 100-104; each seeds its cell's training and evaluation")
+    p.add_argument("--episodes", type=int, default=10, help="evaluation episodes per cell")
+    p.add_argument("--agents", type=int, default=10, help="robots per evaluation episode")
+    p.add_argument("--steps", type=int, default=400, help="control periods per evaluation episode (0.1 s each)")
+    p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=False,
+                   help="lidar gating in the evaluation (off: as nlswarm evaluate)")
+    p.add_argument("--transitions", type=int, help="training budget: exploration transitions (default: each recipe's)")
+    p.add_argument("--minibatches", type=int, help="training budget: most minibatches (default: each recipe's)")
+    p.add_argument("--shipped", action="store_true",
+                   help="evaluate the shipped checkpoints instead of training one per cell")
+    p.add_argument("--json", required=True, metavar="PATH",
+                   help="results, rewritten after every cell; an existing file is resumed (its done cells skipped)")
+    p.add_argument("--markdown", metavar="PATH", help="the tables as markdown")
+    p.add_argument("--plot", metavar="PATH", help="the figure (.png, .pdf, .svg)")
+    p.add_argument("--checkpoints", metavar="DIR", help="keep each trained cell's checkpoint in this folder")
+    p.add_argument("--address", metavar="ADDRESS",
+                   help="join this Ray cluster (e.g. 10.0.0.1:6379 or auto); default: start a local Ray")
+    p.add_argument("--num-cpus", dest="num_cpus", type=int, help="cores of the local Ray (default: all)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_sweep)
+
+
 SUBCOMMANDS: dict[str, str] = {
     "parse": "text -> Command JSON: an object for one command, a list for several (\"..., then ...\")",
     "train": "train a CML controller on a simulator",
@@ -578,6 +641,7 @@ SUBCOMMANDS: dict[str, str] = {
     "play": "player mode: you drive one robot, the formation follows it",
     "compare": "MuJoCo vs kinematic baseline: same commands and seeds, side by side",
     "figures": "reproduce the paper's Fig. 2 (paths), 3 (training), 4 (gating)",
+    "sweep": "controllers x robot types x simulators x seeds, one Ray task per cell, pooled with 95 % CIs",
 }
 """Each subcommand and its one-line help (the top-level --help lists them without importing torch)."""
 
@@ -589,6 +653,7 @@ _FLAGS = {
     "play": _play_flags,
     "compare": _compare_flags,
     "figures": _figures_flags,
+    "sweep": _sweep_flags,
 }
 
 

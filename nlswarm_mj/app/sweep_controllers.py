@@ -1,0 +1,151 @@
+"""The controllers a sweep can compare: one registry entry per controller.
+
+A sweep cell is (controller, agent type, simulator, seed). The engine (``nlswarm_mj.app.sweep``)
+knows nothing of how a controller learns; it asks the cell's entry two things, inside one Ray task:
+
+- ``train(agent_type, sim, seed, budget) -> TrainedCell``: learn a controller for that robot type
+  on that simulator from that seed (or take a shipped one when ``budget.shipped``), returning the
+  checkpoint as bytes (so it can travel back to the driver from any machine of a cluster), the
+  training wall time and the environment samples it consumed;
+- ``evaluate(trained, agent_type, sim, seed, spec) -> EvalResult``: the figures of
+  ``nlswarm evaluate`` (success, final distance, path-length ratio, collisions, stuck, time to
+  target) of that checkpoint, on episodes drawn from that seed.
+
+An entry is a small frozen object that Ray sends to the worker with the task, so its module must
+be importable on every worker (it is, when the package is installed there). To plug a controller
+in, add it to :data:`CONTROLLERS` and remove its name from :data:`NOT_BUILT`.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Protocol
+
+from nlswarm_mj.app.evaluation import EvalResult
+
+
+@dataclass(frozen=True)
+class TrainBudget:
+    """How much a cell may learn (None: the controller's own recipe decides)."""
+
+    transitions: int | None = None
+    """Environment transitions to explore / collect."""
+    minibatches: int | None = None
+    """Most optimisation steps."""
+    shipped: bool = False
+    """Use the controller's shipped checkpoint for the type and simulator instead of training."""
+
+
+@dataclass(frozen=True)
+class EvalSpec:
+    """The evaluation of one cell (the flags of ``nlswarm evaluate``)."""
+
+    episodes: int = 10
+    n_agents: int = 10
+    max_steps: int = 400
+    gating: bool = False
+
+
+@dataclass(frozen=True)
+class TrainedCell:
+    """What training one cell produced."""
+
+    checkpoint: bytes
+    """The controller, in the controller's own checkpoint format."""
+    wall_time_s: float | None
+    """Seconds from the first environment step to the finished checkpoint (None: shipped)."""
+    env_samples: int | None
+    """Robot-transitions of the environment the learner learned from (None: shipped)."""
+    details: dict
+    """Controller-specific facts for the JSON (recipe, minibatches, where the checkpoint came from)."""
+
+
+class SweepController(Protocol):
+    """The interface a sweep controller implements (see the module docstring)."""
+
+    name: str
+
+    def train(self, agent_type: str, sim: str, seed: int, budget: TrainBudget) -> TrainedCell: ...
+
+    def evaluate(self, trained: TrainedCell, agent_type: str, sim: str, seed: int, spec: EvalSpec) -> EvalResult: ...
+
+
+@dataclass(frozen=True)
+class CMLSweepController:
+    """The Cognitive Map Learner, trained per cell with the shipped checkpoint's recipe.
+
+    The recipe (lattice, coding, observation code, budget, planner) is the one the shipped
+    checkpoint for that type and simulator was trained with, with the cell's seed and no warm
+    start: a sweep measures what training from random weights costs.
+    """
+
+    name: str = "cml"
+
+    def recipe(self, agent_type: str, sim: str, seed: int, budget: TrainBudget):
+        """The ``LearnConfig`` a cell trains with."""
+        from cml.checkpoint import load_checkpoint
+        from nlswarm_mj.app.training import LearnConfig, default_checkpoint
+
+        shipped = default_checkpoint(agent_type, sim)
+        base = (LearnConfig.from_dict(load_checkpoint(shipped).metadata["learn"]) if shipped.is_file()
+                else LearnConfig(agent_type=agent_type, sim=sim))
+        changes = {"seed": seed, "warm_start": None}
+        if budget.transitions is not None:
+            changes["n_transitions"] = budget.transitions
+        if budget.minibatches is not None:
+            changes["n_minibatches"] = budget.minibatches
+        return replace(base, **changes)
+
+    def train(self, agent_type: str, sim: str, seed: int, budget: TrainBudget) -> TrainedCell:
+        from nlswarm_mj.app import training
+
+        if budget.shipped:
+            training.load_default(agent_type, sim)  # none shipped: says how to train one
+            path = training.default_checkpoint(agent_type, sim)
+            return TrainedCell(path.read_bytes(), None, None, {"checkpoint": f"shipped {path.name}"})
+        config = self.recipe(agent_type, sim, seed, budget)
+        start = time.perf_counter()
+        trained = training.learn(config, progress=False)
+        with tempfile.TemporaryDirectory() as folder:
+            path = training.save(trained, Path(folder) / "cell.safetensors")
+            wall = time.perf_counter() - start
+            blob = path.read_bytes()
+        log = trained.log
+        return TrainedCell(blob, wall, trained.explore_steps * config.explore_agents, {
+            "checkpoint": "trained in this cell", "recipe": config.to_dict(), "transitions": trained.transitions,
+            "minibatches": len(log.prediction_error), "best_minibatch": log.best_minibatch,
+            "training_evaluations": len(log.eval_minibatch), "minibatch_loop_s": log.wall_time_s,
+        })  # fmt: skip
+
+    def evaluate(self, trained: TrainedCell, agent_type: str, sim: str, seed: int, spec: EvalSpec) -> EvalResult:
+        from nlswarm_mj.app import training
+
+        with tempfile.TemporaryDirectory() as folder:
+            path = Path(folder) / "cell.safetensors"
+            path.write_bytes(trained.checkpoint)
+            controller = training.load(path)
+        return controller.evaluate(episodes=spec.episodes, seed=seed, n_agents=spec.n_agents,
+                                   max_steps=spec.max_steps, gating=spec.gating)
+
+
+CONTROLLERS: dict[str, SweepController] = {"cml": CMLSweepController()}
+"""The controllers a sweep runs, by ``--controllers`` name."""
+
+NOT_BUILT: dict[str, str] = {"rl": "the deep-RL controller is not built yet"}
+"""Names ``--controllers`` accepts but refuses, and why."""
+
+
+def controller(name: str) -> SweepController:
+    """The registry entry for ``name``.
+
+    Raises:
+        ValueError: a controller not built yet, or an unknown name (the message lists the built ones).
+    """
+    if name in NOT_BUILT:
+        raise ValueError(f"--controllers {name}: {NOT_BUILT[name]}; available now: {', '.join(CONTROLLERS)}")
+    if name not in CONTROLLERS:
+        raise ValueError(f"--controllers {name}: unknown controller; allowed: {', '.join(CONTROLLERS)}")
+    return CONTROLLERS[name]
