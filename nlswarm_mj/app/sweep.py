@@ -262,7 +262,7 @@ def run_sweep(config: SweepConfig, json_path: str | os.PathLike[str], write: Wri
             blob = row.pop("checkpoint_bytes", None)
             if blob is not None:
                 row["train"]["saved"] = str(write_bytes_atomic(folder / f"{cell.key.replace('/', '-')}.safetensors", blob))
-            rows[cell.key] = row
+            rows[cell.key] = json.loads(json.dumps(row))  # as the file holds it (tuples as lists), resumed or not
             ran.append(cell.key)
             payload = payload_for(config, rows, engine, ran)
             write(payload)

@@ -33,11 +33,12 @@ def payload_for(config: SweepConfig, rows: Mapping[str, dict], engine: dict[str,
     not pooled: the pooled rows are over this command's grid."""
     cells = config.cells()
     keys = [c.key for c in cells]
+    in_grid = set(keys)
     status = {k: rows.get(k, {}).get("status") for k in keys}
     return {
         "kind": "nlswarm-sweep", **engine, "config": config.to_dict(), "cell_settings": config.cell_settings(),
         "checkpoints": "shipped" if config.shipped else "trained per cell (seeded by the cell's seed)",
-        "cells": [rows[k] for k in keys if k in rows] + [r for k, r in rows.items() if k not in set(keys)],
+        "cells": [rows[k] for k in keys if k in rows] + [r for k, r in rows.items() if k not in in_grid],
         "pooled": [pooled_row(group, [rows.get(c.key) for c in members], [c.seed for c in members])
                    for group, members in grid(cells).items()],
         "run": {"ran": list(ran), "skipped": [k for k in keys if status[k] == "ok" and k not in ran],
@@ -111,12 +112,13 @@ def markdown(payload: dict[str, Any]) -> str:
             f = train.get(key)
             return "n/a (shipped)" if f is None else _cell(f["mean"], f["ci95"], f["worst_seed"], scale, digits)
 
-        per_episode = pooled["collisions"] / pooled["episodes"]
+        episodes_per_seed = pooled["episodes"] / len(row["seeds"])  # every cell runs --episodes
+        worst_collisions = {**worst["collisions"], "value": worst["collisions"]["value"] / episodes_per_seed}
         lines.append(_row(names + [
             trained("wall_time_s", 1.0, 1), trained("env_samples", 1e-3, 1),
             _cell(pooled["success_rate"], ci["success_rate"], worst["success_rate"], 100.0, 1),
             _cell(pooled["path_length_ratio"], ci["path_length_ratio"], worst["path_length_ratio"]),
-            f"{per_episode:.1f}, worst {worst['collisions']['seed']}: {worst['collisions']['value']}",
+            _cell(pooled["collisions"] / pooled["episodes"], None, worst_collisions, digits=1),
             _cell(pooled["stuck_rate"], ci["stuck_rate"], worst["stuck_rate"], 100.0, 1),
             _cell(pooled["mean_final_distance"], ci["mean_final_distance"], worst["mean_final_distance"]),
         ]))  # fmt: skip
