@@ -641,7 +641,7 @@ SUBCOMMANDS: dict[str, str] = {
     "play": "player mode: you drive one robot, the formation follows it",
     "compare": "MuJoCo vs kinematic baseline: same commands and seeds, side by side",
     "figures": "reproduce the paper's Fig. 2 (paths), 3 (training), 4 (gating)",
-    "sweep": "controllers x robot types x simulators x seeds, one Ray task per cell, pooled with 95 % CIs",
+    "sweep": "controllers x robot types x simulators x seeds, one Ray task per cell, pooled over seeds with CIs",
 }
 """Each subcommand and its one-line help (the top-level --help lists them without importing torch)."""
 
