@@ -107,7 +107,7 @@ def test_sweep_plugin_trains_by_samples_and_evaluates_its_bytes():
     """The sweep's "rl" controller: budget.transitions samples, the checkpoint as bytes, evaluated on the sweep's spec."""
     from types import SimpleNamespace
 
-    from nlswarm_mj.app.rl_sweep import RLSweepController
+    from nlswarm_mj.app.sweep_controllers import RLSweepController
 
     sweep = RLSweepController()
     cell = sweep.train("holonomic", "kinematic", 5, SimpleNamespace(transitions=9000, minibatches=None, shipped=False))
