@@ -80,6 +80,8 @@ class ActionCoding:
         motion = np.ones((len(nodes), self.n_motion), dtype=bool)
         if action_mask is not None:
             motion = np.asarray(action_mask)[:, : self.n_motion].astype(bool)
+        if self.kind == "plain":  # one block: the env's mask (a new array, which the caller may write)
+            return motion
         mask = np.zeros((len(nodes), self.n_groups, self.n_motion), dtype=bool)
         mask[np.arange(len(nodes)), self.group(nodes)] = motion
         return mask.reshape(len(nodes), self.n_codes)

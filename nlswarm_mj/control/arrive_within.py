@@ -8,8 +8,6 @@ CML can steer on inside the cell, so it may stop within ``radius`` instead.
 
 from __future__ import annotations
 
-import numpy as np
-
 from nlswarm_mj.control.piece import Period, Piece
 
 
@@ -22,6 +20,4 @@ class ArriveWithin(Piece):
         self.radius = float(radius)
 
     def start(self, period: Period) -> None:
-        s, t, has = period.states, period.targets, period.has_target
-        period.arrived[:] = False
-        period.arrived[has] = np.hypot(*(s[has, :2] - t[has, :2]).T) <= self.radius
+        period.arrived[:] = period.has_target & (period.distances <= self.radius)  # NaN (no target) compares False

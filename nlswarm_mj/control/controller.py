@@ -165,6 +165,8 @@ class CMLController:
         )
         """Which code may follow which (kept to save with the checkpoint)."""
         self.stop_action = coding.n_motion
+        self._arrive_by_cell = options.arrive_radius is None
+        """The paper's arrival test; with ``arrive_radius`` the arrival piece rewrites ``period.arrived`` first."""
         self.pieces: tuple[Piece, ...] = self._build_pieces()
         """The departures from the paper's planner that ``options`` switch on, in :data:`PIECE_ORDER`."""
         self.reset()
@@ -186,7 +188,9 @@ class CMLController:
             "commit": Commit(hold, self.model, self.coding, self.latent) if hold is not None and o.commit else None,
             "unstick": Unstick(o.unstick, self.coding.n_motion, d.agent_type != "holonomic") if o.unstick else None,
             "detour": None if not o.detour else (
-                DetourPiece(self.model, min_distance=d.cell_size) if d.agent_type == "holonomic" else
+                DetourPiece(self.model, min_distance=d.cell_size,
+                            planner_scores=o.lookahead == 1 and o.readout == "interpolated")
+                if d.agent_type == "holonomic" else
                 TankDetour(hold, self.latent, self._ungated_scores, self.coding.codes,
                            lambda codes: self.model.W_v[:, codes].T, d.n_headings,
                            min_distance=d.cell_size)),
@@ -232,7 +236,7 @@ class CMLController:
         has_target = np.isfinite(t).all(axis=1)
         where = Located(self.discretiser, s, t, partial_targets=True)  # discretised once, for every piece
         arrived = np.zeros(len(s), dtype=bool)
-        if has_target.any():  # the paper's arrival: in the target's cell (its node, for goal "paper")
+        if self._arrive_by_cell and has_target.any():  # the paper's arrival: in the target's cell (its node, for goal "paper")
             arrived[has_target] = where.cells[has_target] == where.target_cells[has_target]
         period = Period(states=s, targets=t, nodes=where.nodes,
                         action_mask=None if action_mask is None else np.asarray(action_mask),

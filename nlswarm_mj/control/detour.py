@@ -132,26 +132,32 @@ class Detour:
         """
         self._grow(int(ids.max()) + 1 if len(ids) else 0)
         out = np.array(mask, dtype=np.int8, copy=True)
-        free = out[:, :4].astype(bool)
-        if not free.any(axis=1).any():
+        free = out[:, :4] != 0
+        if not free.any():
             return out
         rows = np.arange(len(ids))
         best = np.argmax(utilities, axis=1)
-        moved_target = ~np.all(np.isclose(self.target[ids], targets), axis=1)
-        self.heading[ids[moved_target]] = -1
-        self.hit_distance[ids[moved_target]] = np.inf
+        best_free = free[rows, best]
+        old = self.target[ids]
+        if not (old == targets).all():  # some target moved (NaN: none yet): its detour ends
+            # ~np.isclose(old, targets).all(axis=1) for finite targets (every row here has one), without its set-up
+            moved = ~(np.abs(old - targets) <= 1e-8 + 1e-5 * np.abs(targets)).all(axis=1)
+            self.heading[ids[moved]] = -1
+            self.hit_distance[ids[moved]] = np.inf
         self.target[ids] = targets
         on = self.heading[ids] >= 0
-        # leave: the CML's choice is free again and the CML says it is closer than at the hit
-        leave = on & free[rows, best] & (latent_distance < self.hit_distance[ids])
-        timed_out = on & (self.periods[ids] >= self.max_periods)
-        self.flip[ids[timed_out]] ^= True  # that side led nowhere: the next detour takes the other
-        self.hit_distance[ids[timed_out]] = np.inf
-        leave |= timed_out
-        self.heading[ids[leave]] = -1
-        on &= ~leave
+        if on.any():
+            # leave: the CML's choice is free again and the CML says it is closer than at the hit
+            leave = on & best_free & (latent_distance < self.hit_distance[ids])
+            timed_out = on & (self.periods[ids] >= self.max_periods)
+            if timed_out.any():
+                self.flip[ids[timed_out]] ^= True  # that side led nowhere: the next detour takes the other
+                self.hit_distance[ids[timed_out]] = np.inf
+                leave |= timed_out
+            self.heading[ids[leave]] = -1
+            on &= ~leave
         # hit: the CML's choice is gated, the robot is not at its target, and some move is free
-        hit = ~on & ~free[rows, best] & (distance > self.min_distance) & free.any(axis=1)
+        hit = ~(on | best_free) & (distance > self.min_distance) & free.any(axis=1)
         if hit.any():
             h = np.flatnonzero(hit)
             right, left = CW[best[h]], CCW[best[h]]  # facing p: its right is a clockwise quarter turn
@@ -176,36 +182,41 @@ class Detour:
         if not on.any():
             return out
         r = np.flatnonzero(on)
-        heading, side = self.heading[ids[r]], self.side[ids[r]]
-        toward = np.where(side > 0, CCW[heading], CW[heading])
-        away = np.where(side > 0, CW[heading], CCW[heading])
+        d = ids[r]
+        heading, left_wall = self.heading[d], self.side[d] > 0
+        toward = np.where(left_wall, CCW[heading], CW[heading])
+        away = np.where(left_wall, CW[heading], CCW[heading])
         # turning toward the obstacle only after a straight run: where the gate sees nothing on
         # that side (a corner, or the obstacle out of range) it would otherwise circle on the spot;
         # or where the way ahead is gated too (else, between two obstacles, it reverses for ever)
-        may_turn = (self.run[ids[r]] >= self.min_run) | ~free[r, heading]
-        self.seen[ids[r]] |= ~free[r, toward]
+        may_turn = (self.run[d] >= self.min_run) | ~free[r, heading]
+        free_toward = free[r, toward]
+        self.seen[d] |= ~free_toward
         # free toward the obstacle's side after a whole run without seeing it there: it is lost
         # (open space), so the follower would only circle; eq. 5 decides again. Not after a hit
         # no closer than an earlier one: leaving there led straight back (Bug2: follow until closer)
-        lost = may_turn & free[r, toward] & ~self.seen[ids[r]] & ~self.again[ids[r]]
+        lost = may_turn & free_toward & ~self.seen[d] & ~self.again[d]
         if lost.any():
-            self.heading[ids[r[lost]]] = -1
-            r, heading, toward, away, may_turn = (v[~lost] for v in (r, heading, toward, away, may_turn))
-        choice = np.full(len(r), -1, dtype=np.int64)
-        for option, allowed in ((toward, may_turn), (heading, True), (away, True), (REVERSE[heading], True)):
-            take = (choice < 0) & free[r, option] & allowed
-            choice[take] = option[take]
-        boxed = choice < 0  # nothing free: keep the detour, the controller makes it wait
+            self.heading[d[lost]] = -1
+            r, d, heading, toward, away, may_turn = (v[~lost] for v in (r, d, heading, toward, away, may_turn))
+        # the first move the gate permits of: toward the obstacle (when it may turn), ahead, away, back
+        options = np.stack([toward, heading, away, REVERSE[heading]], axis=1)
+        permitted = free[r[:, None], options]
+        permitted[:, 0] &= may_turn
+        boxed = ~permitted.any(axis=1)  # nothing free: keep the detour, the controller makes it wait
+        choice = np.where(boxed, -1, options[np.arange(len(r)), permitted.argmax(axis=1)])
         turned = ~boxed & (choice != heading)
-        self.run[ids[r]] = np.where(turned, 0, self.run[ids[r]] + 1)
-        self.seen[ids[r[turned]]] = False
-        self.heading[ids[r[~boxed]]] = choice[~boxed]
-        self.periods[ids[r]] += 1
+        self.run[d] = np.where(turned, 0, self.run[d] + 1)
+        self.seen[d[turned]] = False
+        self.heading[d[~boxed]] = choice[~boxed]
+        self.periods[d] += 1
         out[r, :4] = 0
         out[r[~boxed], choice[~boxed]] = 1
         return out
 
     def _grow(self, n: int) -> None:
+        if n <= len(self.heading):  # every array has as many rows
+            return
         grow_rows(self, n, {"heading": -1, "side": 0, "hit_distance": np.inf, "periods": 0, "run": 0,
                             "flip": False, "seen": False, "again": False, "target": np.nan})
 
@@ -216,11 +227,15 @@ class DetourPiece(Piece):
     Args:
         model: the CML (4 plain holonomic codes), for eq. 5 ungated; read live, as training replaces W_v.
         min_distance: as for :class:`Detour`.
+        planner_scores: the planner computes eq. 5's utilities from these very arrays (greedy, the read-out's
+            latent states passed to it): the utilities computed here stay on the decision, so the planner
+            gates them instead of computing the same product again (``Planner.act(..., scores=)``).
     """
 
-    def __init__(self, model: CognitiveMapLearner | Any, min_distance: float) -> None:
+    def __init__(self, model: CognitiveMapLearner | Any, min_distance: float, planner_scores: bool = False) -> None:
         self.model = model
         self.state = Detour(min_distance=min_distance)
+        self.planner_scores = bool(planner_scores)
 
     def reset(self) -> None:
         self.state.reset()
@@ -229,8 +244,11 @@ class DetourPiece(Piece):
                  mask: NDArray[np.integer] | None) -> NDArray[np.integer] | None:
         if mask is None:  # no gate: nothing vetoes the CML's choice
             return None
-        rows, s, t = decision.rows, period.states, period.targets
+        rows = decision.rows
         gap = decision.goals - decision.latent
-        u = as_numpy(gap @ self.model.W_v)  # eq. 5, ungated
+        scores = gap @ self.model.W_v  # eq. 5, ungated: the planner's (goal_states − s) @ W_v on the same arrays
+        if self.planner_scores and decision.scores is None:
+            decision.scores = scores
         latent_distance = as_numpy(norms(gap, 1))
-        return self.state.restrict(rows, u, latent_distance, np.hypot(*(s[rows, :2] - t[rows, :2]).T), t[rows, :2], mask)
+        return self.state.restrict(rows, as_numpy(scores), latent_distance, period.distances[rows],
+                                   period.targets[rows, :2], mask)

@@ -87,6 +87,8 @@ class Discretiser:
         self._heading_width = 2.0 * np.pi / self.n_headings
         self._steer_width = 2.0 * BICYCLE_MAX_STEER / self.n_steer
         self._dims = 2 + (agent_type != "holonomic") + (agent_type == "bicycle")
+        self._corners = np.array([0, 1, self.n_side, self.n_side + 1]) if self.n_side > 1 else np.zeros(4, np.int64)
+        """The four cells of :meth:`soft_cells` as offsets from the lower-left one."""
 
     def nodes(self, states: ArrayLike) -> NDArray[np.int64]:
         """Node index of each row of ``states`` (M×k: x, y[, theta[, steer]] — observations or poses).
@@ -145,19 +147,25 @@ class Discretiser:
         Raises:
             ValueError: non-finite x or y.
         """
-        s = self._finite_xy(xy)
+        return self._soft_cells(self._finite_xy(xy))
+
+    def _soft_cells(self, s: NDArray[np.float64]) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+        """:meth:`soft_cells` of finite rows (x, y first)."""
         half = self.arena_size / 2.0
         u = np.minimum(np.maximum((s[:, :2] + half) / self.cell_size - 0.5, 0.0), self.n_side - 1.0)
         low = np.minimum(np.floor(u), max(self.n_side - 2, 0)).astype(np.int64)
-        frac = u - low
-        high = np.minimum(low + 1, self.n_side - 1)
-        (x0, y0), (x1, y1), (fx, fy) = low.T, high.T, frac.T
-        cells = np.stack([y0 * self.n_side + x0, y0 * self.n_side + x1, y1 * self.n_side + x0, y1 * self.n_side + x1], 1)
-        weights = np.stack([(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy], 1)
+        frac = u - low  # fx, fy
+        # the corners (x0, y0), (x1, y0), (x0, y1), (x1, y1) as fixed offsets from the first (x1 = x0 + 1 when
+        # n_side > 1), and the weights (1 - fx)(1 - fy), fx(1 - fy), (1 - fx)fy, fx fy as one outer product
+        # per row: the values of four stacked terms, in a few calls instead of some twenty
+        cells = (low[:, 1] * self.n_side + low[:, 0])[:, None] + self._corners
+        g = np.concatenate([1 - frac, frac], axis=1).reshape(-1, 2, 2)  # [row, (1 - f, f), (x, y)]
+        weights = (g[:, :, None, 1] * g[:, None, :, 0]).reshape(-1, 4)
         return cells, weights
 
     def _finite_xy(self, xy: ArrayLike) -> NDArray[np.float64]:
-        s = np.atleast_2d(np.asarray(xy, dtype=np.float64))
+        s = xy if type(xy) is np.ndarray and xy.dtype == np.float64 and xy.ndim == 2 else np.atleast_2d(
+            np.asarray(xy, dtype=np.float64))  # the controller's arrays pass as they are
         if s.ndim != 2 or s.shape[1] < 2:
             raise ValueError(f"positions need at least 2 columns (x, y), got shape {s.shape}")
         if not np.isfinite(s[:, :2]).all():
@@ -167,9 +175,8 @@ class Discretiser:
     def _position_cells(self, s: NDArray[np.float64]) -> NDArray[np.int64]:
         """``iy * n_side + ix`` of finite rows (x, y first); np.minimum/np.maximum: np.clip's values, less overhead."""
         half, top = self.arena_size / 2.0, self.n_side - 1
-        ix = np.minimum(np.maximum(np.floor((s[:, 0] + half) / self.cell_size), 0), top).astype(np.int64)
-        iy = np.minimum(np.maximum(np.floor((s[:, 1] + half) / self.cell_size), 0), top).astype(np.int64)
-        return iy * self.n_side + ix
+        i = np.minimum(np.maximum(np.floor((s[:, :2] + half) / self.cell_size), 0), top).astype(np.int64)  # ix, iy
+        return i[:, 1] * self.n_side + i[:, 0]
 
     def node(self, state: ArrayLike) -> int:
         """Node index of one observation or pose (x, y[, theta[, steer]] first)."""

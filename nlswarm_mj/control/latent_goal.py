@@ -77,12 +77,14 @@ class LatentGoal:
             cells, weights = where.target_soft  # the heading bin does not matter: every bin is taken below
         else:
             cells, weights = where.target_cells[:, None], np.ones((len(targets), 1))
+        if self._per_cell == 1 and self.goal != "nearest":  # one node per cell: its embedding is the cell's
+            every = self._embeddings(cells)  # B × k × dim
+            return (every * like(every, weights)[:, :, None]).sum(axis=1)
         every = self._embeddings(self._cell_nodes(cells))  # B × k × per_cell × dim
         w = like(every, weights)
         if self.goal == "nearest":  # a goal set (B, per_cell, dim): any heading, scored by the nearest
             return (every * w[:, :, None, None]).sum(axis=1)
-        per_cell = every[:, :, 0] if self._per_cell == 1 else every.mean(axis=2)  # a mean of one is that one
-        return (per_cell * w[:, :, None]).sum(axis=1)
+        return (every.mean(axis=2) * w[:, :, None]).sum(axis=1)
 
     def latent_states(self, states: NDArray[np.float64], where: Located | None = None) -> Any:
         """s = W_q o of each robot (B, dim), o one-hot or interpolated as the read-out says (``where`` as above)."""

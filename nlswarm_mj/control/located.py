@@ -52,7 +52,10 @@ class Located:
         self._rows: NDArray[np.int64] | None = None
 
     def take(self, rows: NDArray[np.int64]) -> Located:
-        """The same figures for ``rows`` only (indexing this batch's, computed once for all rows)."""
+        """The same figures for ``rows`` only (indexing this batch's, computed once for all rows; all rows in
+        order: this batch itself)."""
+        if len(rows) == len(self.states) and (rows == np.arange(len(rows))).all():
+            return self
         child = Located(self.discretiser, self.states[rows], None if self.targets is None else self.targets[rows],
                         self.partial_targets)
         child._parent, child._rows = self, rows
@@ -74,28 +77,38 @@ class Located:
         if self._parent is not None:
             return self._inherit("soft")
         cells, weights = self.discretiser.soft_cells(self.states)
+        if self.per_cell == 1:  # one node per cell (holonomic): the cells are the nodes
+            return cells, weights
         return cells * self.per_cell + (self.nodes % self.per_cell)[:, None], weights
+
+    @_once
+    def distances(self) -> NDArray[np.float64]:
+        """Each robot's Euclidean distance (m) to its target (B,; NaN without one): read by the arrival, settle and detour pieces."""
+        if self._parent is not None:
+            return self._inherit("distances")
+        return target_distances(self.states, self.targets)
 
     @_once
     def target_cells(self) -> NDArray[np.int64]:
         """Each target's position cell (B,)."""
         if self._parent is not None:
             return self._inherit("target_cells")
-        return self._of_targets(self.discretiser.position_cells, lambda n: np.full(n, -1, dtype=np.int64))
+        return self._of_targets(self.discretiser._position_cells, lambda n: np.full(n, -1, dtype=np.int64))
 
     @_once
     def target_soft(self) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
         """Each target's four nearest position cells and their bilinear weights (B × 4 each)."""
         if self._parent is not None:
             return self._inherit("target_soft")
-        return self._of_targets(self.discretiser.soft_cells,
+        return self._of_targets(self.discretiser._soft_cells,
                                 lambda n: (np.full((n, 4), -1, dtype=np.int64), np.zeros((n, 4))))
 
     def _of_targets(self, figure, missing):
-        """``figure`` of the targets; with ``partial_targets``, only of the finite ones (``missing(n)`` elsewhere)."""
+        """``figure`` (the discretiser's, of finite rows) of the targets; with ``partial_targets``, only of the
+        finite ones (``missing(n)`` elsewhere), else a non-finite target raises ``ValueError``."""
         t = self.targets
         if not self.partial_targets:
-            return figure(t)
+            return figure(self.discretiser._finite_xy(t))
         finite = np.isfinite(t[:, :2]).all(axis=1)
         if finite.all():
             return figure(t)
@@ -113,3 +126,9 @@ class Located:
         if isinstance(value, tuple):
             return tuple(part[self._rows] for part in value)
         return value[self._rows]
+
+
+def target_distances(states: NDArray[np.float64], targets: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Per row, the Euclidean distance (m) from the state's x, y to the target's (NaN where the target is)."""
+    gap = states[:, :2] - targets[:, :2]
+    return np.hypot(gap[:, 0], gap[:, 1])

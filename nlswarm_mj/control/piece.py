@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from nlswarm_mj.control.located import Located
+from nlswarm_mj.control.located import Located, target_distances
 
 
 @dataclass
@@ -56,6 +56,11 @@ class Period:
     def active(self) -> NDArray[np.bool_]:
         """Robots still on their way: a target, not arrived."""
         return self.has_target & ~self.arrived
+
+    @property
+    def distances(self) -> NDArray[np.float64]:
+        """Each robot's distance (m) to its target (B,; NaN without one), from ``where`` when the controller set it."""
+        return self.where.distances if self.where is not None else target_distances(self.states, self.targets)
 
 
 @dataclass

@@ -47,8 +47,7 @@ class Settle(Piece):
         if len(self.keep) != n:
             self.keep = np.full(n, np.nan)
         has = period.has_target
-        distance = np.full(n, np.inf)
-        distance[has] = np.hypot(*(period.states[has, :2] - period.targets[has, :2]).T)
+        distance = np.where(has, period.distances, np.inf)
         held = distance <= self.keep  # NaN compares False
         arrived = has & (period.arrived | (distance <= self.radius) | held)
         newly = arrived & ~held

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from nlswarm_mj.control.located import target_distances
 from nlswarm_mj.control.piece import Decision, Period, Piece
 
 STALL_MOVE = 0.02
@@ -50,10 +51,11 @@ class Unstick(Piece):
 
     def restrict(self, period: Period, decision: Decision,
                  mask: NDArray[np.integer] | None) -> NDArray[np.integer] | None:
-        motion = np.ones((len(decision.rows), self.n_motion + 1), dtype=bool)
-        if mask is not None:
-            motion[:] = np.asarray(mask).astype(bool)
-        free = motion[:, : self.n_motion] & ~self.stuck[decision.rows]
+        motion = np.ones((len(decision.rows), self.n_motion + 1), dtype=bool) if mask is None else np.asarray(mask) != 0
+        stuck = self.stuck[decision.rows]
+        if not stuck.any():  # nothing ruled out: the gate's mask
+            return motion.astype(np.int8)
+        free = motion[:, : self.n_motion] & ~stuck
         use = free.any(axis=1)  # all motions ruled out: forget the memory, keep the gating
         motion[use, : self.n_motion] = free[use]
         return motion.astype(np.int8)
@@ -70,12 +72,14 @@ class Unstick(Piece):
             self._blocked_until = np.zeros((n, self.n_motion), dtype=np.int64)
             return self._blocked_until > self._period
         before, before_nodes, before_actions = self._previous
-        moved = np.hypot(*(states[:, :2] - before[:, :2]).T) >= STALL_MOVE
+        moved = target_distances(states, before) >= STALL_MOVE
         if states.shape[1] >= 3 and self.turns:
             turn = np.abs((states[:, 2] - before[:, 2] + np.pi) % (2 * np.pi) - np.pi)
             moved |= turn >= STALL_TURN
-        self._blocked_until[nodes != before_nodes] = 0
-        blocked = (~moved) & (before_actions < self.n_motion) & (nodes == before_nodes)
-        rows = np.flatnonzero(blocked)
-        self._blocked_until[rows, before_actions[rows]] = self._period + self.periods
+        same = nodes == before_nodes
+        self._blocked_until[~same] = 0
+        blocked = (~moved) & (before_actions < self.n_motion) & same
+        if blocked.any():
+            rows = np.flatnonzero(blocked)
+            self._blocked_until[rows, before_actions[rows]] = self._period + self.periods
         return self._blocked_until > self._period
