@@ -3,7 +3,8 @@
 The same interface as ``cml.CognitiveMapLearner`` where planning reads it (``W_q``, ``W_v``,
 ``embed``, ``goal_states``, ``gate``, ``node_indices``), without learning and without torch.
 ``W_q`` is a transposed view of a (n_states, dim) array, so taking the columns of some nodes
-(what every read-out does) copies contiguous rows.
+(what every read-out does) copies contiguous rows. Both are read-only copies: a planner that runs
+on a board never learns, and what is derived from them may be kept (``LatentGoal``'s goal states).
 """
 
 from __future__ import annotations
@@ -23,8 +24,8 @@ class EdgeCML:
         q, v = np.asarray(w_q), np.asarray(w_v)
         if q.ndim != 2 or v.ndim != 2 or q.shape[0] != v.shape[0]:
             raise ValueError(f"W_q and W_v must be (dim, n) matrices of one dim, got {q.shape} and {v.shape}")
-        self.W_q: NDArray[np.float32] = np.ascontiguousarray(q.T, dtype=np.float32).T
-        self.W_v: NDArray[np.float32] = np.asarray(v, dtype=np.float32)
+        self.W_q: NDArray[np.float32] = _read_only(q.T).T
+        self.W_v: NDArray[np.float32] = _read_only(v)
         self.dim, self.n_states = self.W_q.shape
         self.n_actions = self.W_v.shape[1]
 
@@ -61,3 +62,10 @@ class EdgeCML:
         if n.size and (n.min() < 0 or n.max() >= self.n_states):
             raise ValueError(f"node indices must be in [0, {self.n_states}), got {n[(n < 0) | (n >= self.n_states)][:5].tolist()}")
         return n.astype(np.int64, copy=False)
+
+
+def _read_only(a: NDArray) -> NDArray[np.float32]:
+    """A C-ordered float32 copy of ``a`` that cannot be written."""
+    out = np.array(a, dtype=np.float32, order="C")
+    out.flags.writeable = False
+    return out

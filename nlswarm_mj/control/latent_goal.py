@@ -21,6 +21,12 @@ o spreads over the four nearest cell centres with bilinear weights (``Discretise
 for the robot and for its target, so s and s* vary smoothly with position and eq. 5 keeps
 pointing at the target inside its cell. The learned W_q, W_v are the same; only eq. 1's
 observation vector is soft.
+
+Kept goal states. For ``cell`` and ``nearest`` s* depends on the targets alone, and targets stay put
+for many periods: with read-only numpy matrices (``cml.edge``, which never learns) the last call's s*
+is returned again while the targets are the same (bit for bit, the same rows), so a period skips the
+targets' population code and its gather (about a seventh of a holonomic edge step). Torch matrices
+change in training: their s* is computed every call.
 """
 
 from __future__ import annotations
@@ -58,12 +64,25 @@ class LatentGoal:
         self.goal = goal
         self.readout = readout
         self._per_cell = discretiser.n_headings * discretiser.n_steer
+        self._kept: tuple[Any, bytes, Any] | None = None
+        """(W_q, the targets' bytes, s*) of the last call, for read-only numpy W_q."""
 
     def goal_states(self, states: NDArray[np.float64], targets: NDArray[np.float64], where: Located | None = None) -> Any:
         """s* of each robot (B, dim) for its target (x, y); goal sets (B, G, dim) for ``nearest``.
 
         ``where``: the same rows' :class:`Located` (the controller's, discretised once per period); None = discretise here.
         """
+        if self.goal in ("cell", "nearest"):
+            w_q = self.model.W_q
+            if not (isinstance(w_q, np.ndarray) and not w_q.flags.writeable):
+                return self._target_goals(states, targets, where)
+            key = np.ascontiguousarray(targets[:, :2], dtype=np.float64).tobytes()  # the values the discretiser reads
+            kept = self._kept
+            if kept is None or kept[0] is not w_q or kept[1] != key:
+                goals = self._target_goals(states, targets, where)
+                goals.flags.writeable = False  # handed out again: nobody may write it
+                kept = self._kept = (w_q, key, goals)
+            return kept[2]
         where = Located(self.discretiser, states, targets) if where is None else where
         if self.goal in ("paper", "bearing"):
             masked = np.array(states, dtype=np.float64, copy=True)
@@ -73,6 +92,11 @@ class LatentGoal:
                 dx, dy = (targets[:, :2] - states[:, :2]).T
                 masked[far, 2] = np.arctan2(dy, dx)[far]
             return self.latent_states(masked)
+        raise AssertionError(self.goal)  # every goal mode is one of the above
+
+    def _target_goals(self, states: NDArray[np.float64], targets: NDArray[np.float64], where: Located | None) -> Any:
+        """s* (or the goal sets) of goal modes ``cell`` and ``nearest``: from the targets' cells alone."""
+        where = Located(self.discretiser, states, targets) if where is None else where
         if self.readout == "interpolated":
             cells, weights = where.target_soft  # the heading bin does not matter: every bin is taken below
         else:

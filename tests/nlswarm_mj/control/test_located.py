@@ -44,3 +44,13 @@ def test_one_of_is_isin() -> None:
     a = np.array([0, 1, 2, 3, 4, 1, 3])
     np.testing.assert_array_equal(one_of(a, (1, 3)), np.isin(a, (1, 3)))
     np.testing.assert_array_equal(one_of(a, np.array([], dtype=np.int64)), np.isin(a, []))
+
+
+def test_taking_every_row_in_order_is_the_batch_itself_and_distances_are_per_row() -> None:
+    d = Discretiser("holonomic", 10.0, 0.5)
+    states = np.array([[0.0, 0.0, 0, 0], [1.0, 1.0, 0, 0], [2.0, 0.0, 0, 0]])
+    targets = np.array([[3.0, 4.0], [np.nan, np.nan], [2.0, 1.0]])
+    where = Located(d, states, targets, partial_targets=True)
+    assert where.take(np.arange(3)) is where
+    np.testing.assert_array_equal(where.distances, [5.0, np.nan, 1.0])
+    np.testing.assert_array_equal(where.take(np.array([2, 0])).distances, [1.0, 5.0])
