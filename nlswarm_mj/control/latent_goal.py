@@ -25,8 +25,8 @@ observation vector is soft.
 Kept goal states. For ``cell`` and ``nearest`` s* depends on the targets alone, and targets stay put
 for many periods: with read-only numpy matrices (``cml.edge``, which never learns) the last call's s*
 is returned again while the targets are the same (bit for bit, the same rows), so a period skips the
-targets' population code and its gather (about a seventh of a holonomic edge step). Torch matrices
-change in training: their s* is computed every call.
+targets' population code and its gather (0.08 of 0.56 ms CPU per holonomic edge step, BENCHMARKS.md).
+Torch matrices change in training: their s* is computed every call.
 """
 
 from __future__ import annotations

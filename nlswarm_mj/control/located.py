@@ -3,7 +3,7 @@
 Why. Every piece reads the robots' nodes or cells: the arrival test, the hold, the commit, the
 tank detour, the goal state and the read-out each discretised the same observations again, about
 seven ``Discretiser`` calls per control period, most of a 10-robot period's time on an edge board
-(BENCHMARKS.md, edge controller). :class:`Located` computes each figure on first use, for all
+(BENCHMARKS.md, edge controller); the distance to the target was computed by three pieces. :class:`Located` computes each figure on first use, for all
 robots at once, and hands the pieces the rows they ask about (``take``). The discretisation is
 elementwise, so a row of the whole batch's figures equals the figure of that row alone: the
 actions do not change.
