@@ -12,6 +12,8 @@ rebuild the same world, discretiser, coding and planner.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
@@ -19,7 +21,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from cml import ReplayBuffer, action_successors
+from cml import CognitiveMapLearner, ReplayBuffer, action_successors
 from cml.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
 from cml.encoded import EncodedCML
 from cml.population import PopulationCML
@@ -140,16 +142,21 @@ class LearnConfig:
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> LearnConfig:
         """Inverse of :meth:`to_dict`; unknown keys are refused."""
-        known = {f.name for f in fields(cls)}
-        unknown = set(data) - known
-        if unknown:
-            raise ValueError(f"unknown training settings {sorted(unknown)}; allowed: {sorted(known)}")
+        refuse_unknown(cls, data, "training settings")
         data = dict(data)
         if isinstance(data.get("planner"), dict):
             data["planner"] = PlannerOptions(**data["planner"])
         if "obstacles" in data:  # JSON lists back to tuples (the dataclass is frozen and hashable)
             data["obstacles"] = tuple(tuple(float(v) for v in o) for o in data["obstacles"])
         return cls(**data)
+
+
+def refuse_unknown(cls: type, data: dict[str, Any], what: str) -> None:
+    """Raise ValueError naming the keys of ``data`` that are no field of the dataclass ``cls``."""
+    known = {f.name for f in fields(cls)}
+    unknown = set(data) - known
+    if unknown:
+        raise ValueError(f"unknown {what} {sorted(unknown)}; allowed: {sorted(known)}")
 
 
 @dataclass
@@ -221,36 +228,49 @@ def learn(config: LearnConfig, progress: bool = True, transitions: Transitions |
     buffer = ReplayBuffer(len(data), seed=config.seed)
     buffer.add(data.nodes, codes, data.next_nodes)
     successors = action_successors(data.nodes, codes, data.next_nodes, coding.n_codes, config.successor_fraction)
+    train_cfg, model = new_model(config, disc, coding.n_codes)
+    if start_weights is not None:
+        model.load_state_dict(start_weights)
+    controller = CMLController(model, coding, config.planner, successors)
+    with training_evaluation(config, controller) as evaluate_now:
+        log = train(model, buffer, evaluate_now, train_cfg, progress=progress)
+    graph = graph_from_transitions(data.nodes, data.actions, data.next_nodes, disc.n_nodes, coding.n_motion)
+    return Trained(controller, config, graph, log, len(data), data.control_steps)
+
+
+def new_model(config: LearnConfig, disc: Discretiser, n_codes: int) -> tuple[TrainConfig, CognitiveMapLearner]:
+    """The training settings and the untrained CML of ``config`` over ``disc``'s nodes with ``n_codes`` codes
+    (its observation code decides the model class: one-hot, factored population code or fixed pose code)."""
     train_cfg = TrainConfig(batch_size=config.batch_size, n_minibatches=config.n_minibatches,
                             eval_every=config.eval_every, patience=config.patience,
                             tie_tolerance=config.tie_tolerance, dim=config.dim,
                             lr_q=config.lr, lr_v=config.lr, seed=config.seed)
     if config.observation == "pose":  # fixed encoding, eq. 3 only, action steps keep their length
-        train_cfg = replace(train_cfg, normalise_actions=False)
-        model = EncodedCML(pose_features(disc, config.heading_weight), coding.n_codes, config.dim, config.lr,
+        model = EncodedCML(pose_features(disc, config.heading_weight), n_codes, config.dim, config.lr,
                            config.lr, seed=config.seed, normalise_actions=False)
-    elif config.observation == "factored":
-        model = PopulationCML(factored_features(disc), coding.n_codes, config.dim, config.lr, config.lr,
-                              seed=config.seed, normalise_actions=train_cfg.normalise_actions)
-    else:
-        model = train_cfg.new_model(disc.n_nodes, coding.n_codes)
-    if start_weights is not None:
-        model.load_state_dict(start_weights)
-    controller = CMLController(model, coding, config.planner, successors)
-    eval_env = parallel_env(**config.env_kwargs(), n_agents=config.eval_agents, gating=False,
-                            max_cycles=config.eval_steps)
+        return replace(train_cfg, normalise_actions=False), model
+    if config.observation == "factored":
+        return train_cfg, PopulationCML(factored_features(disc), n_codes, config.dim, config.lr, config.lr,
+                                        seed=config.seed, normalise_actions=train_cfg.normalise_actions)
+    return train_cfg, train_cfg.new_model(disc.n_nodes, n_codes)
 
-    def evaluate_now(_model) -> dict:
-        result = evaluate(eval_env, controller.act, episodes=config.eval_episodes, seed=config.seed + 1,
+
+@contextmanager
+def training_evaluation(config: LearnConfig, controller: Any) -> Iterator[Callable[[Any], dict]]:
+    """The ``evaluate`` that ``cml.train.train`` calls: ``config.eval_episodes`` episodes of
+    ``controller`` (anything with ``act`` and ``reset``) toward random targets in its world, gating off."""
+    env = parallel_env(**config.env_kwargs(), n_agents=config.eval_agents, gating=False,
+                       max_cycles=config.eval_steps)
+
+    def evaluate_now(_model: Any) -> dict:
+        result = evaluate(env, controller.act, episodes=config.eval_episodes, seed=config.seed + 1,
                           max_steps=config.eval_steps, cell_size=config.cell_size, reset=controller.reset)
         return result.as_dict()
 
     try:
-        log = train(model, buffer, evaluate_now, train_cfg, progress=progress)
+        yield evaluate_now
     finally:
-        eval_env.close()
-    graph = graph_from_transitions(data.nodes, data.actions, data.next_nodes, disc.n_nodes, coding.n_motion)
-    return Trained(controller, config, graph, log, len(data), data.control_steps)
+        env.close()
 
 
 WARM_START_MATCH = ("agent_type", "arena_size", "cell_size", "n_headings", "n_steer", "coding", "observation", "dim")
