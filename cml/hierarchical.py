@@ -33,7 +33,11 @@ import numpy as np
 import torch
 from numpy.typing import ArrayLike, NDArray
 
+from cml.graphs import GraphWorld
 from cml.model import CognitiveMapLearner, winner_take_all
+from cml.reference import graph_from_transitions
+from cml.replay import ReplayBuffer
+from cml.train import TrainConfig, TrainLog, graph_evaluator, train
 
 DIRECTIONS: tuple[tuple[int, int], ...] = ((1, 0), (0, 1), (-1, 0), (0, -1))
 """The coarse actions: the (dx, dy) of the neighbour region to head for (east, north, west, south)."""
@@ -217,3 +221,31 @@ def coarse_edges_from(regions: ArrayLike, directions: ArrayLike, n_regions: int)
     edges = np.zeros((n_regions, len(DIRECTIONS)), dtype=bool)
     edges[np.asarray(regions, dtype=np.int64), np.asarray(directions, dtype=np.int64)] = True
     return edges
+
+
+def train_coarse(lattice: RegionLattice, nodes: ArrayLike, next_nodes: ArrayLike, config: TrainConfig,
+                 progress: bool = False) -> tuple[CognitiveMapLearner, NDArray[np.bool_], TrainLog]:
+    """Learn the coarse map from arena transitions: their region crossings, eqs. 3-4, early stopping on
+    the region graph the crossings revealed (hops left after 64 walks to random goal regions).
+
+    Returns:
+        The coarse CML, its edge table (:func:`coarse_edges_from`) and the training log.
+
+    Raises:
+        ValueError: no transition crosses a region border.
+    """
+    regions, directions, next_regions = lattice.region_transitions(nodes, next_nodes)
+    if len(regions) == 0:
+        raise ValueError("the exploration crossed no region border; explore more or use smaller regions")
+    model = config.new_model(lattice.n_regions, len(DIRECTIONS))
+    table = graph_from_transitions(regions, directions, next_regions, lattice.n_regions, len(DIRECTIONS))
+    evaluate = graph_evaluator(GraphWorld(table), 64, 4 * lattice.regions_per_side, seed=config.seed + 1)
+    log = train(model, transition_buffer(regions, directions, next_regions, config.seed), evaluate, config, progress)
+    return model, coarse_edges_from(regions, directions, lattice.n_regions), log
+
+
+def transition_buffer(nodes: ArrayLike, actions: ArrayLike, next_nodes: ArrayLike, seed: int) -> ReplayBuffer:
+    """A replay buffer holding exactly these transitions."""
+    buffer = ReplayBuffer(len(np.asarray(nodes)), seed=seed)
+    buffer.add(nodes, actions, next_nodes)
+    return buffer

@@ -22,12 +22,11 @@ from typing import Any
 import numpy as np
 import torch
 
-from cml import CognitiveMapLearner, ReplayBuffer, action_successors
+from cml import CognitiveMapLearner, action_successors
 from cml.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
-from cml.graphs import GraphWorld
-from cml.hierarchical import DIRECTIONS, HierarchicalCML, RegionLattice, coarse_edges_from
+from cml.hierarchical import HierarchicalCML, RegionLattice, train_coarse, transition_buffer
 from cml.reference import graph_from_transitions
-from cml.train import TrainConfig, TrainLog, graph_evaluator, train
+from cml.train import TrainConfig, TrainLog, train
 from nlswarm_mj.app.exploration import Transitions
 from nlswarm_mj.app.training import (LearnConfig, Trained, explore_for, new_model, refuse_unknown,
                                      training_evaluation)
@@ -115,16 +114,8 @@ def learn_hierarchical(config: HierarchyConfig, progress: bool = True,
     arena_coding = ActionCoding(c.coding, disc)
     data = explore_for(c, progress) if transitions is None else transitions
 
-    regions, directions, next_regions = lattice.region_transitions(data.nodes, data.next_nodes)
-    if len(regions) == 0:
-        raise ValueError("the exploration crossed no region border; explore more or use smaller regions")
-    coarse_cfg = config.coarse_train_config()
-    coarse = coarse_cfg.new_model(lattice.n_regions, len(DIRECTIONS))
-    coarse_edges = coarse_edges_from(regions, directions, lattice.n_regions)
-    region_graph = graph_from_transitions(regions, directions, next_regions, lattice.n_regions, len(DIRECTIONS))
-    coarse_log = train(coarse, _buffer(regions, directions, next_regions, c.seed),
-                       graph_evaluator(GraphWorld(region_graph), 64, 4 * lattice.regions_per_side, seed=c.seed + 1),
-                       coarse_cfg, progress=progress)
+    coarse, coarse_edges, coarse_log = train_coarse(lattice, data.nodes, data.next_nodes,
+                                                    config.coarse_train_config(), progress)
 
     start, end, kept = lattice.window_transitions(data.nodes, data.next_nodes, seed=c.seed)
     codes = arena_coding.codes(data.nodes, data.actions)[kept]  # a window node keeps its heading bin
@@ -133,7 +124,7 @@ def learn_hierarchical(config: HierarchyConfig, progress: bool = True,
     hcml = HierarchicalCML(lattice, coarse, fine, coarse_edges)
     controller = HierarchicalController(hcml, disc, c.coding, c.planner, successors)
     with training_evaluation(c, controller) as evaluate_now:
-        log = train(fine, _buffer(start, codes, end, c.seed), evaluate_now, fine_cfg, progress=progress)
+        log = train(fine, transition_buffer(start, codes, end, c.seed), evaluate_now, fine_cfg, progress=progress)
     graph = graph_from_transitions(data.nodes, data.actions, data.next_nodes, disc.n_nodes, arena_coding.n_motion)
     return TrainedHierarchical(controller, c, graph, log, len(data), data.control_steps,
                                hierarchy=config, coarse_log=coarse_log)
@@ -203,9 +194,3 @@ def load_hierarchical(path: str | Path, arena_size: float | None = None,
     return TrainedHierarchical(controller, c, graph, None, int(meta.get("transitions", 0)),
                                int(meta.get("explore_steps", 0)), hierarchy=config)
 
-
-def _buffer(nodes: np.ndarray, actions: np.ndarray, next_nodes: np.ndarray, seed: int) -> ReplayBuffer:
-    """A replay buffer holding exactly these transitions."""
-    buffer = ReplayBuffer(len(nodes), seed=seed)
-    buffer.add(nodes, actions, next_nodes)
-    return buffer
