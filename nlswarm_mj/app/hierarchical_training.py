@@ -28,7 +28,7 @@ from cml.hierarchical import HierarchicalCML, RegionLattice, train_coarse, trans
 from cml.reference import graph_from_transitions
 from cml.train import TrainConfig, TrainLog, train
 from nlswarm_mj.app.exploration import Transitions
-from nlswarm_mj.app.training import (LearnConfig, Trained, explore_for, new_model, refuse_unknown,
+from nlswarm_mj.app.training import (LearnConfig, Trained, explore_for, load, new_model, refuse_unknown,
                                      training_evaluation)
 from nlswarm_mj.control.action_coding import ActionCoding
 from nlswarm_mj.control.controller import PlannerOptions
@@ -194,3 +194,19 @@ def load_hierarchical(path: str | Path, arena_size: float | None = None,
     return TrainedHierarchical(controller, c, graph, None, int(meta.get("transitions", 0)),
                                int(meta.get("explore_steps", 0)), hierarchy=config)
 
+
+
+def load_controller(path: str | Path, arena_size: float | None = None,
+                    options: PlannerOptions | None = None) -> Trained:
+    """A flat (``training.load``) or a hierarchical controller checkpoint, whichever ``path`` holds.
+
+    Raises:
+        FileNotFoundError: no such file.
+        CheckpointError: not a controller checkpoint, or one trained for another arena than ``arena_size``.
+    """
+    if load_checkpoint(path).metadata.get("kind") == KIND:
+        return load_hierarchical(path, arena_size, options)
+    trained = load(path, options)
+    if arena_size is not None and float(arena_size) != trained.config.arena_size:
+        raise CheckpointError(f"{path} was trained for a {trained.config.arena_size:g} m arena, not {float(arena_size):g} m")
+    return trained

@@ -7,8 +7,8 @@ import pytest
 
 from cml.checkpoint import CheckpointError
 from nlswarm_mj.app.hierarchical_training import (HierarchyConfig, TrainedHierarchical, learn_hierarchical,
-                                                  load_hierarchical, save_hierarchical)
-from nlswarm_mj.app.training import LearnConfig
+                                                  load_controller, load_hierarchical, save_hierarchical)
+from nlswarm_mj.app.training import LearnConfig, Trained, default_checkpoint
 from nlswarm_mj.control.controller import PlannerOptions
 from nlswarm_mj.control.hierarchical_controller import HierarchicalController
 
@@ -44,9 +44,18 @@ def test_a_checkpoint_refuses_another_arena_and_another_kind(grid_hierarchy, tmp
     path = save_hierarchical(grid_trained(grid_hierarchy), tmp_path / "h.safetensors")
     with pytest.raises(CheckpointError, match="trained for a 20 m arena, not 30 m"):
         load_hierarchical(path, arena_size=30.0)
-    from nlswarm_mj.app.training import default_checkpoint
+    flat = default_checkpoint("holonomic", "kinematic")
     with pytest.raises(CheckpointError, match="not a hierarchical"):
-        load_hierarchical(default_checkpoint("holonomic", "kinematic"))
+        load_hierarchical(flat)
+    with pytest.raises(CheckpointError, match="trained for a 10 m arena, not 30 m"):
+        load_controller(flat, arena_size=30.0)
+
+
+def test_load_controller_reads_either_kind(grid_hierarchy, tmp_path) -> None:
+    path = save_hierarchical(grid_trained(grid_hierarchy), tmp_path / "h.safetensors")
+    assert isinstance(load_controller(path, arena_size=20.0), TrainedHierarchical)
+    flat = load_controller(default_checkpoint("holonomic", "kinematic"), arena_size=10.0)
+    assert type(flat) is Trained and flat.config.arena_size == 10.0
 
 
 def test_a_block_that_does_not_tile_the_arena_is_refused_before_exploring() -> None:
