@@ -48,13 +48,18 @@ STEPS_PER_METRE = 40
 """Evaluation periods per metre of arena side (400 at 10 m, as ``nlswarm evaluate``)."""
 
 
-def run_row(agent_type: str, arena: float, kind: str, seeds: list[int], episodes: int) -> dict:
-    """Train one controller and evaluate it; the row's figures."""
+def train_row(agent_type: str, arena: float, kind: str) -> tuple:
+    """Train one controller from scratch: (trained, wall s, CPU s of this process)."""
     config = LearnConfig(agent_type=agent_type, arena_size=arena, seed=0, **RECIPES[agent_type])
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     trained = learn(config, progress=False) if kind == "flat" else learn_hierarchical(
         HierarchyConfig(learn=config), progress=False)
-    train_s = time.perf_counter() - start
+    return trained, time.perf_counter() - start, time.process_time() - cpu
+
+
+def run_row(agent_type: str, arena: float, kind: str, seeds: list[int], episodes: int) -> dict:
+    """Train one controller and evaluate it; the row's figures."""
+    trained, train_s, train_cpu_s = train_row(agent_type, arena, kind)
     act, spent = trained.controller.act, {"s": 0.0, "decisions": 0}
 
     def timed_act(states, targets, masks):
@@ -75,7 +80,7 @@ def run_row(agent_type: str, arena: float, kind: str, seeds: list[int], episodes
     return {
         "agent_type": agent_type, "arena_m": arena, "controller": kind,
         "exploration_samples": trained.transitions, "exploration_periods": trained.explore_steps,
-        "train_wall_s": train_s,
+        "train_wall_s": train_s, "train_cpu_s": train_cpu_s,
         "train_loop_s": {k: v.wall_time_s for k, v in logs.items()},
         "minibatches": {k: len(v.prediction_error) for k, v in logs.items()},
         "success_rate": result["success_rate"], "path_length_ratio": result["path_length_ratio"],
@@ -117,8 +122,24 @@ def main() -> None:
     parser.add_argument("--seeds", nargs="+", type=int, default=[100, 101, 102, 103, 104])
     parser.add_argument("--episodes", type=int, default=2)
     parser.add_argument("--out", default="bench/results/hierarchical")
+    parser.add_argument("--timing-only", action="store_true",
+                        help="train each row back to back, no evaluation; wall and CPU time to <out>-timing.json")
     args = parser.parse_args()
     torch.set_num_threads(1)
+    if args.timing_only:
+        timing = []
+        for t in args.types:
+            for a in args.arenas:
+                for k in args.controllers:
+                    _, wall, cpu = train_row(t, a, k)
+                    timing.append({"agent_type": t, "arena_m": a, "controller": k, "train_wall_s": wall,
+                                   "train_cpu_s": cpu})
+                    print(json.dumps(timing[-1]), flush=True)
+        path = Path(f"{args.out}-timing.json")
+        tmp = path.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps({"command": "bench/bench_hierarchical.py --timing-only", "rows": timing}, indent=1))
+        os.replace(tmp, path)
+        return
     out = Path(args.out)
     old = json.loads(out.with_suffix(".json").read_text()) if out.with_suffix(".json").is_file() else {"rows": []}
     done = {(t, a, k) for t in args.types for a in args.arenas for k in args.controllers}
