@@ -77,22 +77,46 @@ def _planner_options(args: argparse.Namespace, base):
     return replace(base, **changes)
 
 
+RECIPE_FLAGS: dict[str, str] = {
+    "coding": "coding", "headings": "n_headings", "minibatches": "n_minibatches", "observation": "observation",
+    "heading_weight": "heading_weight", "batch_size": "batch_size", "lr": "lr", "dim": "dim",
+    "eval_every": "eval_every", "explore_align": "explore_align", "warm_start": "warm_start",
+}
+"""``nlswarm train`` flags (dest) and the ``LearnConfig`` field each sets over the shipped recipe."""
+
+
+def _train_config(args: argparse.Namespace):
+    """The run's ``LearnConfig``: the shipped controller's recipe for the type and simulator, the
+    given flags over it, the arena's exploration (scaled with the area for a flat map)."""
+    from dataclasses import replace
+
+    from nlswarm_mj.app import training
+
+    base = training.shipped_recipe(args.agent_type, args.sim)
+    given = {field: getattr(args, dest) for dest, field in RECIPE_FLAGS.items() if getattr(args, dest) is not None}
+    exploration = {} if args.hierarchical else training.arena_exploration(base, args.arena)
+    if args.transitions is not None:
+        exploration["n_transitions"] = args.transitions
+    return replace(base, seed=args.seed, arena_size=args.arena, planner=_planner_options(args, base.planner),
+                   obstacles=OBSTACLE_LAYOUT if args.obstacles else (), **exploration, **given)
+
+
 def _cmd_train(args: argparse.Namespace) -> int:
     from nlswarm_mj.app import training
 
-    planner = _planner_options(args, training.shipped_planner(args.agent_type, args.sim))
-    config = training.LearnConfig(agent_type=args.agent_type, sim=args.sim, seed=args.seed, coding=args.coding,
-                                  arena_size=args.arena, n_minibatches=args.minibatches,
-                                  **training.arena_exploration(args.arena, args.transitions),
-                                  n_headings=args.headings, planner=planner,
-                                  **{k: getattr(args, k) for k in ("observation", "batch_size", "lr", "dim", "eval_every", "explore_align", "warm_start", "heading_weight")
-                                     if getattr(args, k, None) is not None},
-                                  obstacles=OBSTACLE_LAYOUT if args.obstacles else ())
+    config = _train_config(args)
     out = Path(args.out) if args.out else training.default_checkpoint(args.agent_type, args.sim, args.arena)
     if not out.parent.is_dir():
         raise UserError(f"--out {str(out)!r}: folder {str(out.parent)!r} does not exist")
-    trained = training.learn(config, progress=not args.quiet)
-    training.save(trained, out)
+    if args.hierarchical:
+        from nlswarm_mj.app import hierarchical_training as hierarchy
+
+        trained = hierarchy.learn_hierarchical(hierarchy.HierarchyConfig(learn=config, block=args.block),
+                                               progress=not args.quiet)
+        hierarchy.save_hierarchical(trained, out)
+    else:
+        trained = training.learn(config, progress=not args.quiet)
+        training.save(trained, out)
     log = trained.log
     print(f"saved {out}  (kept the model of minibatch {log.best_minibatch}: mean final distance "
           f"{log.kept_distance:.3f} m, lowest seen {log.best_distance:.3f} m; "
@@ -444,7 +468,7 @@ OBSTACLE_LAYOUT: tuple[tuple[float, float], ...] = ((-2.0, 1.5), (2.0, -1.5), (0
 
 def _add_planner_flags(parser: argparse.ArgumentParser) -> None:
     """The planner options, each left unset (None) unless given: ``_planner_options`` lays the
-    given ones over the checkpoint's own (train: over the shipped controller's, ``training.shipped_planner``)."""
+    given ones over the checkpoint's own (train: over the shipped controller's, ``training.shipped_recipe``)."""
     from nlswarm_mj.control.controller import GOALS, READOUTS
 
     p = parser.add_argument_group(
@@ -550,27 +574,34 @@ def _parse_flags(sub) -> None:
 
 def _train_flags(sub) -> None:
     """The ``train`` subcommand and its flags."""
-    from nlswarm_mj.app.training import LearnConfig
+    from nlswarm_mj.app.hierarchical_training import HierarchyConfig
 
     p = _subcommand(sub, "train", SUBCOMMANDS["train"])
     _add_world_flags(p)
     _add_arena_flag(p)
-    p.add_argument("--out", metavar="PATH", help="checkpoint to write (default: the shipped one for this type/sim)")
-    p.add_argument("--coding", default=LearnConfig.coding, choices=("plain", "heading"), help="CML action coding")
-    p.add_argument("--headings", type=int, default=LearnConfig.n_headings, help="heading bins of the graph (tank, bicycle)")
+    p.add_argument("--out", metavar="PATH",
+                   help="checkpoint to write (default: the one nlswarm run loads for this type, sim and arena)")
+    p.add_argument("--hierarchical", action="store_true",
+                   help="a hierarchical CML (coarse map over regions, window map that serves every place): "
+                        "trains in about the same time for any arena, where a flat map's grows with the area")
+    p.add_argument("--block", type=int, default=HierarchyConfig.block,
+                   help="with --hierarchical: cells along each side of a region")
+    recipe = " (default: the shipped controller's for the type and simulator)"
+    p.add_argument("--coding", choices=("plain", "heading"), help="CML action coding" + recipe)
+    p.add_argument("--headings", type=int, help="heading bins of the graph (tank, bicycle)" + recipe)
     p.add_argument("--transitions", type=int,
-                   help=f"graph edges to explore (default: {LearnConfig.n_transitions} per 100 m² of arena)")
-    p.add_argument("--minibatches", type=int, default=LearnConfig.n_minibatches, help="most minibatches")
-    p.add_argument("--observation", default=LearnConfig.observation, choices=("onehot", "factored", "pose"),
-                   help="node code while learning (onehot: the paper; pose: fixed encoding, only W_v learned)")
-    p.add_argument("--heading-weight", dest="heading_weight", type=float, default=LearnConfig.heading_weight,
-                   help="with --observation pose: latent distance (cells) between adjacent heading bins")
-    p.add_argument("--batch-size", dest="batch_size", type=int, default=LearnConfig.batch_size,
-                   help="transitions per minibatch")
-    p.add_argument("--lr", type=float, default=LearnConfig.lr, help="λ_q = λ_v of the delta rules")
-    p.add_argument("--dim", type=int, default=LearnConfig.dim, help="latent dimension of the CML")
-    p.add_argument("--eval-every", dest="eval_every", type=int, default=LearnConfig.eval_every,
-                   help="minibatches between training-time evaluations")
+                   help="graph edges to explore (default: the shipped recipe's, times the arena's area over 10 m × 10 m "
+                        "for a flat map)")
+    p.add_argument("--minibatches", type=int, help="most minibatches" + recipe)
+    p.add_argument("--observation", choices=("onehot", "factored", "pose"),
+                   help="node code while learning (onehot: the paper; pose: fixed encoding, only W_v learned)" + recipe)
+    p.add_argument("--heading-weight", dest="heading_weight", type=float,
+                   help="with --observation pose: latent distance (cells) between adjacent heading bins" + recipe)
+    p.add_argument("--batch-size", dest="batch_size", type=int, help="transitions per minibatch" + recipe)
+    p.add_argument("--lr", type=float, help="λ_q = λ_v of the delta rules" + recipe)
+    p.add_argument("--dim", type=int, help="latent dimension of the CML" + recipe)
+    p.add_argument("--eval-every", dest="eval_every", type=int,
+                   help="minibatches between training-time evaluations" + recipe)
     p.add_argument("--explore-align", dest="explore_align", action="store_true", default=None,
                    help="explore with aligned turns and drives (tank), as an aligned controller acts")
     p.add_argument("--warm-start", dest="warm_start", metavar="PATH",

@@ -203,10 +203,7 @@ def load_controllers(
         if kind in given:
             trained, path = given[kind]
         elif train_missing and not path.is_file():
-            trained = training.learn(training.LearnConfig(
-                agent_type=kind, sim=sim, arena_size=arena_size, planner=training.shipped_planner(kind, sim),
-                **training.arena_exploration(arena_size)))
-            training.save(trained, path)
+            trained = _train_default(kind, sim, arena_size, path)
         else:
             try:
                 trained = training.load_default(kind, sim, arena_size=arena_size)
@@ -221,6 +218,24 @@ def load_controllers(
             )
         out[kind] = (trained, path)
     return out
+
+
+def _train_default(kind: str, sim: str, arena_size: float, path: Path) -> training.Trained:
+    """Train and save the default controller of a type for an arena, with the shipped recipe: a
+    flat map for the shipped arena, a hierarchical one beyond it (``nlswarm train --arena A
+    --hierarchical``: its training time does not grow with the area)."""
+    from dataclasses import replace
+
+    recipe = replace(training.shipped_recipe(kind, sim), arena_size=arena_size)
+    if arena_size == training.DEFAULT_ARENA:
+        trained = training.learn(recipe)
+        training.save(trained, path)
+        return trained
+    from nlswarm_mj.app import hierarchical_training as hierarchy
+
+    trained = hierarchy.learn_hierarchical(hierarchy.HierarchyConfig(learn=recipe))
+    hierarchy.save_hierarchical(trained, path)
+    return trained
 
 
 @dataclass

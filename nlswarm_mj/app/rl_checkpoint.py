@@ -119,12 +119,12 @@ def load_rl(path: str | os.PathLike[str]) -> RLTrained:
 
 
 def load_any(path: str | os.PathLike[str]):
-    """An RL policy (``RLTrained``) or a CML controller (``training.Trained``), by the file's metadata."""
+    """An RL policy (``RLTrained``) or a CML controller (flat or hierarchical, a ``training.Trained``), by the file's metadata."""
     if header(path) is not None:
         return load_rl(path)
-    from nlswarm_mj.app import training
+    from nlswarm_mj.app.hierarchical_training import load_controller
 
-    return training.load(path)
+    return load_controller(path)
 
 
 def shipped_rl_checkpoint(agent_type: str, sim: str = "kinematic") -> Path:

@@ -86,13 +86,10 @@ class CMLSweepController:
 
     def recipe(self, agent_type: str, sim: str, seed: int, budget: TrainBudget):
         """The ``LearnConfig`` a cell trains with."""
-        from cml.checkpoint import load_checkpoint
-        from nlswarm_mj.app.training import LearnConfig, default_checkpoint
+        from nlswarm_mj.app.training import shipped_recipe
 
-        shipped = default_checkpoint(agent_type, sim)
-        base = (LearnConfig.from_dict(load_checkpoint(shipped).metadata["learn"]) if shipped.is_file()
-                else LearnConfig(agent_type=agent_type, sim=sim))
-        changes = {"seed": seed, "warm_start": None}
+        base = shipped_recipe(agent_type, sim)
+        changes = {"seed": seed}
         if budget.transitions is not None:
             changes["n_transitions"] = budget.transitions
         if budget.minibatches is not None:

@@ -363,14 +363,13 @@ def load(path: str | Path, options: PlannerOptions | None = None) -> Trained:
     return Trained(controller, config, graph, None, int(meta.get("transitions", 0)), int(meta.get("explore_steps", 0)))
 
 
-def arena_exploration(arena_size: float, n_transitions: int | None = None) -> dict[str, int]:
-    """Exploration for an arena: the 10 m defaults scaled with its area, so that each cell is
-    seen about as often (a 30 m arena has 9× the cells: 9× the transitions, from 9× the robots,
-    which keeps the wall time of exploration per transition unchanged). ``n_transitions`` given:
-    that many, from the scaled robots."""
-    area = (arena_size / DEFAULT_ARENA) ** 2
-    agents = max(1, round(LearnConfig.explore_agents * area))
-    return {"n_transitions": n_transitions or round(LearnConfig.n_transitions * area), "explore_agents": agents}
+def arena_exploration(config: LearnConfig, arena_size: float) -> dict[str, int]:
+    """A flat map's exploration for another arena: ``config``'s scaled with the area, so that each
+    cell is seen about as often (a 30 m arena has 9× the cells of a 10 m one: 9× the transitions,
+    from 9× the robots, which keeps the wall time of exploration per transition unchanged). A
+    hierarchical map needs no scaling: its window map's size does not depend on the arena."""
+    area = (arena_size / config.arena_size) ** 2
+    return {"n_transitions": round(config.n_transitions * area), "explore_agents": max(1, round(config.explore_agents * area))}
 
 
 def default_checkpoint(agent_type: str, sim: str, arena_size: float = DEFAULT_ARENA) -> Path:
@@ -385,17 +384,21 @@ def default_checkpoint(agent_type: str, sim: str, arena_size: float = DEFAULT_AR
 
 
 def train_command(agent_type: str, sim: str, arena_size: float = DEFAULT_ARENA) -> str:
-    """The ``nlswarm train`` command that writes ``default_checkpoint(agent_type, sim, arena_size)``."""
-    arena = "" if arena_size == DEFAULT_ARENA else f" --arena {arena_size:g}"
+    """The ``nlswarm train`` command that writes ``default_checkpoint(agent_type, sim, arena_size)``
+    (hierarchical beyond the default arena: it scales, a flat map does not)."""
+    arena = "" if arena_size == DEFAULT_ARENA else f" --arena {arena_size:g} --hierarchical"
     return f"nlswarm train --agent-type {agent_type} --sim {sim}{arena}"
 
 
-def shipped_planner(agent_type: str, sim: str) -> PlannerOptions:
-    """The planner options of the shipped controller for this type and simulator (tuned per type:
-    a controller trained for another arena should plan as the shipped one does), else the bare
-    ``PlannerOptions()``."""
+def shipped_recipe(agent_type: str, sim: str) -> LearnConfig:
+    """How the shipped controller for this type and simulator was trained (its checkpoint's
+    settings: lattice, coding, observation code, budget, planner), without its warm start; the
+    defaults where none is shipped. ``nlswarm train`` starts from it, so a controller trained for
+    another arena or seed learns and plans as the shipped one does."""
     path = default_checkpoint(agent_type, sim)
-    return load(path).controller.options if path.is_file() else PlannerOptions()
+    if not path.is_file():
+        return LearnConfig(agent_type=agent_type, sim=sim)
+    return replace(LearnConfig.from_dict(load_checkpoint(path).metadata["learn"]), warm_start=None)
 
 
 def load_default(agent_type: str, sim: str, options: PlannerOptions | None = None,
@@ -412,4 +415,6 @@ def load_default(agent_type: str, sim: str, options: PlannerOptions | None = Non
             f"no trained controller for {agent_type} robots on the {sim} simulator{where} ({path} is missing); "
             f"train one with: {train_command(agent_type, sim, arena_size)}"
         )
-    return load(path, options)
+    from nlswarm_mj.app.hierarchical_training import load_controller  # it builds on this module
+
+    return load_controller(path, arena_size, options)

@@ -4,6 +4,7 @@ command that trains one, and a controller trained for a small arena drives a swa
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -15,22 +16,32 @@ SMALL_ARENA = 6.0
 
 @pytest.fixture(scope="module")
 def small_arena_checkpoint(tmp_path_factory) -> Path:
-    """A holonomic controller for a 6 m arena, trained as ``nlswarm train --arena 6`` would (exploration
-    scaled to the area, the shipped controller's planner)."""
-    config = training.LearnConfig(agent_type="holonomic", sim="kinematic", arena_size=SMALL_ARENA,
-                                  eval_agents=4, eval_steps=120, planner=training.shipped_planner("holonomic", "kinematic"),
-                                  **training.arena_exploration(SMALL_ARENA))
+    """A holonomic controller for a 6 m arena, trained as ``nlswarm train --arena 6`` would (the
+    shipped recipe and planner, exploration scaled to the area)."""
+    recipe = training.shipped_recipe("holonomic", "kinematic")
+    config = replace(recipe, arena_size=SMALL_ARENA, eval_agents=4, eval_steps=120,
+                     **training.arena_exploration(recipe, SMALL_ARENA))
     path = tmp_path_factory.mktemp("arena") / "holonomic-6m.safetensors"
     training.save(training.learn(config, progress=False), path)
     return path
 
 
-def test_exploration_scales_with_the_arena_area():
-    assert training.arena_exploration(10.0) == {"n_transitions": training.LearnConfig.n_transitions,
-                                                "explore_agents": training.LearnConfig.explore_agents}
-    assert training.arena_exploration(30.0) == {"n_transitions": 9 * training.LearnConfig.n_transitions,
-                                                "explore_agents": 9 * training.LearnConfig.explore_agents}
-    assert training.arena_exploration(20.0, n_transitions=5000)["n_transitions"] == 5000
+def test_a_flat_maps_exploration_scales_with_the_arena_area():
+    recipe = training.shipped_recipe("tank", "kinematic")
+    assert training.arena_exploration(recipe, 10.0) == {"n_transitions": recipe.n_transitions,
+                                                        "explore_agents": recipe.explore_agents}
+    assert training.arena_exploration(recipe, 30.0) == {"n_transitions": 9 * recipe.n_transitions,
+                                                        "explore_agents": 9 * recipe.explore_agents}
+
+
+def test_train_starts_from_the_shipped_recipe(tmp_path):
+    args = cli.build_parser("train").parse_args(["train", "--agent-type", "tank", "--sim", "kinematic", "--arena", "20",
+                                                 "--hierarchical", "--lr", "0.2"])
+    config = cli._train_config(args)
+    shipped = training.load_default("tank", "kinematic")
+    assert config.coding == shipped.config.coding == "heading" and config.observation == shipped.config.observation
+    assert config.planner == shipped.controller.options and config.lr == 0.2 and config.arena_size == 20.0
+    assert config.n_transitions == shipped.config.n_transitions  # a hierarchical map explores as on 10 m
 
 
 def test_default_checkpoints_are_per_arena():
@@ -83,3 +94,18 @@ def test_a_controller_for_a_small_arena_drives_a_formation_there(small_arena_che
                      "--episodes", "2", "--agents", "5", "--seed", "7", "--json", str(evaluated)]) == 0
     figures = json.loads(evaluated.read_text())
     assert figures["arena_size"] == SMALL_ARENA and figures["success_rate"] >= 0.8
+
+
+@pytest.mark.slow
+def test_nlswarm_train_hierarchical_gives_a_controller_that_forms_a_swarm_in_a_20m_arena(tmp_path, capsys):
+    """``nlswarm train --arena 20 --hierarchical`` (a small budget), then ``nlswarm run --arena 20`` with it."""
+    path = tmp_path / "holonomic-20m.safetensors"
+    assert cli.main(["train", "--agent-type", "holonomic", "--sim", "kinematic", "--arena", "20", "--hierarchical",
+                     "--seed", "3", "--transitions", "12000", "--minibatches", "1000", "--dim", "256",
+                     "--out", str(path), "--quiet"]) == 0
+    out = tmp_path / "run.json"
+    code = cli.main(["run", "form a square around the center", "--arena", "20", "--agents", "12", "--sim", "kinematic",
+                     "--checkpoint", str(path), "--steps", "1200", "--no-video", "--no-plot", "--json", str(out)])
+    assert code == 0, capsys.readouterr()
+    result = json.loads(out.read_text())
+    assert result["config"]["arena_size"] == 20.0 and all(s["reached"] for s in result["segments"])
