@@ -146,9 +146,17 @@ def _cmd_rl(args: argparse.Namespace) -> int:
         check_figure_path(args.plot)
     tuned = {k: getattr(args, k) for k in ("lr", "ent_coef", "width", "depth", "swarms", "n_steps", "transitions")
              if getattr(args, k) is not None}
+    warm = None
+    if args.sim == "kinematic":
+        if args.warm_start is not None:
+            raise UserError("--warm-start is for --sim mujoco (fine-tuning a kinematic policy there)")
+    elif args.warm_start != "none":
+        from nlswarm_mj.app.rl_checkpoint import load_warm_start
+
+        warm, tuned = load_warm_start(args.warm_start, args.agent_type, tuned)
     config = RLConfig(agent_type=args.agent_type, sim=args.sim, seed=args.seed,
                       budget_s=args.budget_s if args.budget_s > 0 else None, **tuned)
-    trained = learn_rl(config, progress=not args.quiet)
+    trained = learn_rl(config, progress=not args.quiet, warm_start=warm)
     save_rl(trained, out)
     rates = [p["arrival_rate"] for p in trained.curve if math.isfinite(p["arrival_rate"])]
     last = f"{100 * rates[-1]:.0f} %" if rates else "n/a"
@@ -650,7 +658,10 @@ def _rl_flags(sub) -> None:
     p.add_argument("action", choices=("train",), help="train: a masked-PPO policy for one robot type")
     p.add_argument("--agent-type", default="holonomic", choices=AGENT_TYPES, help="robot type")
     p.add_argument("--sim", default="kinematic", choices=BACKENDS,
-                   help="simulator to train on (kinematic only: the batched env; evaluate it on mujoco with nlswarm evaluate --sim mujoco)")
+                   help="simulator to train on: kinematic (the batched env) or mujoco (fine-tunes --warm-start there)")
+    p.add_argument("--warm-start", dest="warm_start", metavar="POLICY",
+                   help="--sim mujoco: the policy to fine-tune (default: the shipped <type>-kinematic-rl policy; "
+                        "'none': train on MuJoCo from fresh weights)")
     p.add_argument("--budget-s", dest="budget_s", type=float, default=RLConfig.budget_s,
                    help="wall-time budget in seconds (0: only --transitions bounds the run)")
     p.add_argument("--transitions", type=int, help="environment-sample budget (robot-periods), with or instead of --budget-s")

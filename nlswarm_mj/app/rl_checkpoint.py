@@ -4,7 +4,8 @@ Nothing is pickled and nothing in the file is executed on load (SB3's own ``.zip
 Python objects: it is not used). Layout: float32 tensors ``hidden.K.weight``, ``hidden.K.bias``,
 ``logits.weight``, ``logits.bias`` (``control.rl_policy.RLController``'s) and one metadata entry
 ``nlswarm_rl`` holding JSON: ``{"kind": "nlswarm-rl-policy", "format_version": 1, "config":
-RLConfig, "wall_time_s", "env_samples", "curve": [...]}``; the network is rebuilt from the tensors'
+RLConfig (``sim`` = what it was trained on), "wall_time_s", "env_samples", "fine_tuned_from":
+null or the warm start's record (``RLTrained.fine_tuned_from``), "curve": [...]}``; the network is rebuilt from the tensors'
 shapes and the config. Written atomically (temporary file, then ``os.replace``).
 
 :func:`load_any` is how ``nlswarm evaluate`` and ``nlswarm run`` read a ``--checkpoint``: an RL
@@ -58,14 +59,10 @@ def header(path: str | os.PathLike[str]) -> dict[str, Any] | None:
 
 def to_bytes(trained: RLTrained) -> bytes:
     """The checkpoint file's bytes (what :func:`save_rl` writes; the sweep keeps them in memory)."""
-    c = trained.controller
-    names = [f"hidden.{k}" for k in range(len(c.layers) - 1)] + ["logits"]
-    tensors = {}
-    for name, (w, b) in zip(names, c.layers):
-        tensors[f"{name}.weight"] = np.ascontiguousarray(w, dtype=np.float32)
-        tensors[f"{name}.bias"] = np.ascontiguousarray(b, dtype=np.float32)
+    tensors = trained.controller.weights()
     head = {"kind": KIND, "format_version": FORMAT_VERSION, "config": trained.config.to_dict(),
             "wall_time_s": trained.wall_time_s, "env_samples": trained.env_samples,
+            "fine_tuned_from": trained.fine_tuned_from,
             "curve": [{k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in p.items()}
                       for p in trained.curve]}
     return safetensors.numpy.save(tensors, metadata={METADATA_KEY: json.dumps(head, allow_nan=False)})
@@ -103,7 +100,8 @@ def from_bytes(blob: bytes, name: str = "checkpoint") -> RLTrained:
         curve = [{k: (float("nan") if v is None else v) for k, v in p.items()} for p in head.get("curve", [])]
     except (KeyError, ValueError, TypeError) as err:
         raise CheckpointError(f"{name}: inconsistent RL checkpoint: {err}") from None
-    return RLTrained(controller, config, curve, float(head.get("wall_time_s", 0.0)), int(head.get("env_samples", 0)))
+    return RLTrained(controller, config, curve, float(head.get("wall_time_s", 0.0)), int(head.get("env_samples", 0)),
+                     head.get("fine_tuned_from"))
 
 
 def load_rl(path: str | os.PathLike[str]) -> RLTrained:
@@ -132,3 +130,32 @@ def shipped_rl_checkpoint(agent_type: str, sim: str = "kinematic") -> Path:
     from nlswarm_mj.app.training import CHECKPOINT_DIR
 
     return CHECKPOINT_DIR / f"{agent_type}-{sim}-rl.safetensors"
+
+
+def load_warm_start(policy: str | os.PathLike[str] | None, agent_type: str,
+                    tuned: dict[str, Any]) -> tuple[RLTrained, dict[str, Any]]:
+    """The policy a MuJoCo fine-tune starts from (None: the shipped kinematic one of ``agent_type``)
+    and the ``RLConfig`` settings of the fine-tune: ``tuned`` over the fine-tune defaults
+    (``rl_training.FINE_TUNE``), the network shape of the warm start, ``warm_start`` its name.
+
+    Raises:
+        FileNotFoundError: no such file.
+        CheckpointError: not an RL policy.
+        ValueError: another robot type, or a network shape that ``tuned`` contradicts.
+    """
+    from nlswarm_mj.app.rl_training import FINE_TUNE
+
+    path = Path(policy) if policy is not None else shipped_rl_checkpoint(agent_type, "kinematic")
+    if not path.is_file():
+        raise FileNotFoundError(f"--warm-start {str(path)!r}: no such policy file"
+                                + ("" if policy is not None else
+                                   f"; train one with nlswarm rl train --agent-type {agent_type} --sim kinematic --out {path}"))
+    warm = load_rl(path)
+    w = warm.config
+    if w.agent_type != agent_type:
+        raise ValueError(f"--warm-start {str(path)!r} is for {w.agent_type} robots, not {agent_type}")
+    for key in ("width", "depth"):
+        if key in tuned and tuned[key] != getattr(w, key):
+            raise ValueError(f"--{key} {tuned[key]} does not fit --warm-start {str(path)!r} ({key} {getattr(w, key)})")
+    name = path.name if policy is None else str(policy)
+    return warm, {**FINE_TUNE, **tuned, "width": w.width, "depth": w.depth, "warm_start": name}

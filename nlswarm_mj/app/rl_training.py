@@ -9,7 +9,12 @@ at many times the install and start-up cost on a 2-core CPU. SB3 only trains: th
 saved as its tensors (``app/rl_checkpoint.py``) and acts through ``control/rl_policy.py``.
 
 Experience: ``nlswarm_mj.batched_env`` (B swarms of N robots, the kinematic baseline) through
-``app/rl_vec_env.py``. Reward per robot and period (the batched env's, documented there): metres
+``app/rl_vec_env.py``; on MuJoCo (``sim="mujoco"``), B single MuJoCo swarms
+(``rl_vec_env.SingleEnvSwarms``) with the same features, reward and episodes. A MuJoCo run is
+normally a fine-tune: ``learn_rl(config, warm_start=policy)`` starts the actor from a (kinematic)
+policy's weights, and during the first ``critic_warmup`` rollouts trains only the value network
+(the checkpoint holds no critic; a fresh one would otherwise steer the first updates at random).
+The checkpoint records what it was fine-tuned from (``RLTrained.fine_tuned_from``). Reward per robot and period (the batched env's, documented there): metres
 of progress toward the target, + ``arrival_bonus`` in the period it stops within 0.5 m of it,
 - ``collision_penalty`` in a period it touches a wall, obstacle or robot. The budget is wall
 time (``budget_s``) and/or environment samples (``transitions``, robot-periods); training stops
@@ -20,6 +25,7 @@ episodes, so the report seeds stay unseen).
 from __future__ import annotations
 
 import time
+from functools import partial
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
@@ -30,9 +36,14 @@ from nlswarm_mj.control.rl_policy import RLController
 from nlswarm_mj.sim.batched_env import batched_env
 from nlswarm_mj.sim.env import parallel_env
 
-TRAIN_SIMS = ("kinematic",)
-"""Simulators an RL policy trains on: the batched env is kinematic only (MuJoCo has no batched
-form); a kinematic policy is evaluated and run on MuJoCo as it is."""
+TRAIN_SIMS = ("kinematic", "mujoco")
+"""Simulators an RL policy trains on: kinematic through the batched env, MuJoCo through B single
+MuJoCo envs (``rl_vec_env.SingleEnvSwarms``, slower: normally a fine-tune of a kinematic policy)."""
+
+
+FINE_TUNE = {"critic_warmup": 2}
+"""What a MuJoCo fine-tune changes from the recipe (``RLConfig``'s defaults otherwise): the
+critic learns alone for the first two rollouts."""
 
 
 @dataclass(frozen=True)
@@ -73,15 +84,20 @@ class RLConfig:
     clip_range: float = 0.2
     arrival_bonus: float = 1.0
     collision_penalty: float = 0.1
+    critic_warmup: int = 0
+    """Rollouts at the start in which only the value network learns (the actor is frozen): for a
+    warm start, whose checkpoint has no critic."""
+    warm_start: str | None = None
+    """What the actor started from (a checkpoint's name, or None: fresh weights); a record only,
+    the weights are ``learn_rl``'s ``warm_start``."""
 
     def __post_init__(self) -> None:
         if self.agent_type not in AGENT_TYPES:
             raise ValueError(f"unknown agent type {self.agent_type!r}; allowed: {', '.join(AGENT_TYPES)}")
         if self.sim not in TRAIN_SIMS:
-            raise ValueError(
-                f"RL policies train on the {', '.join(TRAIN_SIMS)} simulator only (the batched env has no MuJoCo "
-                f"form); train with --sim kinematic and evaluate it on mujoco with nlswarm evaluate --sim mujoco"
-            )
+            raise ValueError(f"unknown simulator {self.sim!r} to train on; allowed: {', '.join(TRAIN_SIMS)}")
+        if self.critic_warmup < 0:
+            raise ValueError(f"critic_warmup must be >= 0 rollouts, got {self.critic_warmup}")
         if self.budget_s is None and self.transitions is None:
             raise ValueError("give a budget: seconds, transitions or both")
         if self.budget_s is not None and not self.budget_s > 0:
@@ -110,6 +126,9 @@ class RLTrained:
     robot episodes that ended in it."""
     wall_time_s: float = 0.0
     env_samples: int = 0
+    fine_tuned_from: dict[str, Any] | None = None
+    """The warm start's record (its ``warm_start`` name, simulator, seed, wall time, env samples,
+    and its own ``fine_tuned_from``), or None for a policy trained from fresh weights."""
 
     def with_options(self, options: Any) -> RLTrained:
         """The CML's planner options do not apply to a policy: the same policy."""
@@ -164,13 +183,14 @@ def policy_weights(model: Any) -> dict[str, np.ndarray]:
 
 
 def make_model(config: RLConfig):
-    """The MaskablePPO model over ``config``'s batched env (not yet trained)."""
+    """The MaskablePPO model over ``config``'s env (batched kinematic, or single MuJoCo swarms; not yet trained)."""
     from sb3_contrib import MaskablePPO
     from torch import nn
 
-    from nlswarm_mj.app.rl_vec_env import RobotVecEnv
+    from nlswarm_mj.app.rl_vec_env import RobotVecEnv, SingleEnvSwarms
 
-    env = RobotVecEnv(batched_env(
+    make = batched_env if config.sim == "kinematic" else partial(SingleEnvSwarms, backend=config.sim)
+    env = RobotVecEnv(make(
         config.swarms, agent_types=config.agent_type, n_agents=config.n_agents, seed=config.seed,
         arena_size=config.arena_size, gating=config.gating, max_cycles=config.max_cycles,
         arrival_radius=config.cell_size, arrival_bonus=config.arrival_bonus,
@@ -185,12 +205,60 @@ def make_model(config: RLConfig):
     )
 
 
-def learn_rl(config: RLConfig, progress: bool = True) -> RLTrained:
-    """Train a policy within ``config``'s budget and return it as a controller."""
+def load_actor(model: Any, weights: dict[str, np.ndarray]) -> None:
+    """Set the actor of an SB3 model to ``weights`` (``policy_weights``'s form); the critic's hidden
+    layers start as copies of the actor's (features that already see the target), its head at 0.
+
+    Raises:
+        ValueError: weights of another network shape than the model's.
+    """
+    import torch
+    from torch import nn
+
+    pi = [m for m in model.policy.mlp_extractor.policy_net if isinstance(m, nn.Linear)]
+    vf = [m for m in model.policy.mlp_extractor.value_net if isinstance(m, nn.Linear)]
+    pairs = [(layer, f"hidden.{k}") for k, layer in enumerate(pi)] + [(model.policy.action_net, "logits")]
+    with torch.no_grad():
+        for layer, name in pairs:
+            w, b = weights.get(f"{name}.weight"), weights.get(f"{name}.bias")
+            if w is None or b is None or tuple(w.shape) != tuple(layer.weight.shape):
+                raise ValueError(f"the warm-start policy's {name} layer does not fit the network "
+                                 f"({None if w is None else tuple(w.shape)} vs {tuple(layer.weight.shape)})")
+            layer.weight.copy_(torch.as_tensor(w))
+            layer.bias.copy_(torch.as_tensor(b))
+        for v, p in zip(vf, pi):
+            v.weight.copy_(p.weight)
+            v.bias.copy_(p.bias)
+        model.policy.value_net.weight.zero_()
+        model.policy.value_net.bias.zero_()
+
+
+def _freeze_actor(model: Any, frozen: bool) -> None:
+    for module in (model.policy.mlp_extractor.policy_net, model.policy.action_net):
+        for param in module.parameters():
+            param.requires_grad_(not frozen)
+
+
+def learn_rl(config: RLConfig, progress: bool = True, warm_start: RLTrained | None = None) -> RLTrained:
+    """Train a policy within ``config``'s budget and return it as a controller.
+
+    Args:
+        warm_start: a policy of the same type and network shape to start the actor from (a
+            fine-tune); ``config.critic_warmup`` rollouts then train only the critic.
+
+    Raises:
+        ValueError: a warm start of another robot type or network shape.
+    """
     from stable_baselines3.common.callbacks import BaseCallback
     from tqdm import tqdm
 
     model = make_model(config)
+    if warm_start is not None:
+        if warm_start.config.agent_type != config.agent_type:
+            raise ValueError(f"the warm-start policy is for {warm_start.config.agent_type} robots, not {config.agent_type}")
+        load_actor(model, warm_start.controller.weights())
+    warmup = config.critic_warmup if warm_start is not None else 0
+    _freeze_actor(model, warmup > 0)
     venv = model.get_env()
     curve: list[dict[str, float]] = []
     started = time.perf_counter()
@@ -223,6 +291,8 @@ def learn_rl(config: RLConfig, progress: bool = True) -> RLTrained:
             bar.refresh()
 
         def _on_rollout_start(self) -> None:
+            if warmup and len(curve) == warmup:
+                _freeze_actor(model, False)
             over_time = by_time and time.perf_counter() - started >= config.budget_s
             over_samples = config.transitions is not None and venv.samples >= config.transitions
             self.over = over_time or over_samples
@@ -231,7 +301,13 @@ def learn_rl(config: RLConfig, progress: bool = True) -> RLTrained:
         model.learn(total_timesteps=10**12, callback=Budget())
     finally:
         bar.close()
+        venv.close()
     wall = time.perf_counter() - started
     controller = RLController(config.agent_type, policy_weights(model), config.arena_size)
     trained_on = int(curve[-1]["samples"]) if curve else 0  # the last rollout's step past the budget is not learned from
-    return RLTrained(controller, config, curve, wall, trained_on)
+    origin = None
+    if warm_start is not None:
+        w = warm_start.config
+        origin = {"warm_start": config.warm_start, "sim": w.sim, "seed": w.seed, "wall_time_s": warm_start.wall_time_s,
+                  "env_samples": warm_start.env_samples, "fine_tuned_from": warm_start.fine_tuned_from}
+    return RLTrained(controller, config, curve, wall, trained_on, origin)

@@ -22,7 +22,7 @@ import tempfile
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Protocol
+from typing import Any, Protocol
 
 from nlswarm_mj.app.evaluation import EvalResult
 
@@ -133,9 +133,11 @@ class RLSweepController:
     """The deep-RL baseline (masked PPO, ``nlswarm_mj.app.rl_training``), trained per cell or shipped.
 
     For RL, ``budget.transitions`` counts environment samples (robot-periods); without it a cell
-    trains for ``budget_s`` seconds. ``budget.minibatches`` (the CML's unit) does not apply. The
-    batched env that RL learns in is kinematic, so a MuJoCo cell trains there and is evaluated on
-    MuJoCo (``details["trained_on"]`` says so).
+    trains for ``budget_s`` seconds. ``budget.minibatches`` (the CML's unit) does not apply. A MuJoCo
+    cell spends ``1 - mujoco_share`` of its budget (seconds or samples) training on the batched
+    kinematic env, then fine-tunes that policy on MuJoCo with the rest (``rl_training.FINE_TUNE``;
+    ``details["trained_on"]`` says so, with each stage's samples and seconds). A shipped MuJoCo
+    cell takes the shipped ``<type>-mujoco-rl`` policy when there is one, else the kinematic one.
     """
 
     name: str = "rl"
@@ -143,26 +145,47 @@ class RLSweepController:
     """Training wall time of a cell without ``budget.transitions`` (BENCHMARKS.md: 60 s, twice the
     smallest budget at which the holonomic policy saturated)."""
 
+    mujoco_share: float = 0.5
+    """Share of a MuJoCo cell's budget spent fine-tuning on MuJoCo (the rest trains on kinematic)."""
+
     def train(self, agent_type: str, sim: str, seed: int, budget: TrainBudget) -> TrainedCell:
         from nlswarm_mj.app.rl_checkpoint import from_bytes, shipped_rl_checkpoint, to_bytes
-        from nlswarm_mj.app.rl_training import RLConfig, learn_rl
+        from nlswarm_mj.app.rl_training import FINE_TUNE, RLConfig, learn_rl
 
-        shipped = shipped_rl_checkpoint(agent_type, "kinematic")
         if budget.shipped:
+            shipped = shipped_rl_checkpoint(agent_type, sim)
+            if not shipped.is_file():
+                shipped = shipped_rl_checkpoint(agent_type, "kinematic")
             if not shipped.is_file():
                 raise FileNotFoundError(f"no shipped RL policy for {agent_type} robots ({shipped} is missing); "
                                         f"train one with: nlswarm rl train --agent-type {agent_type} --sim kinematic "
                                         f"--out {shipped}")
             blob = shipped.read_bytes()
             policy = from_bytes(blob, str(shipped))
-            return TrainedCell(blob, None, None, {"checkpoint": f"shipped {shipped.name}", "trained_on": "kinematic",
+            return TrainedCell(blob, None, None, {"checkpoint": f"shipped {shipped.name}", "trained_on": policy.config.sim,
                                                   "config": policy.config.to_dict()})
-        config = RLConfig(agent_type=agent_type, seed=seed, transitions=budget.transitions,
-                          budget_s=None if budget.transitions is not None else self.budget_s)
+        share = self.mujoco_share if sim == "mujoco" else 0.0
+
+        def part(fraction: float) -> dict[str, Any]:
+            if budget.transitions is not None:
+                return {"transitions": max(1, round(budget.transitions * fraction)), "budget_s": None}
+            return {"budget_s": self.budget_s * fraction}
+
+        config = RLConfig(agent_type=agent_type, seed=seed, **part(1.0 - share))
         trained = learn_rl(config, progress=False)
-        return TrainedCell(to_bytes(trained), trained.wall_time_s, trained.env_samples,
-                           {"checkpoint": "trained in this cell", "trained_on": "kinematic", "config": config.to_dict(),
-                            "minibatches_ignored": budget.minibatches is not None})
+        details: dict[str, Any] = {"checkpoint": "trained in this cell", "trained_on": "kinematic",
+                                   "config": config.to_dict(), "minibatches_ignored": budget.minibatches is not None}
+        wall, samples = trained.wall_time_s, trained.env_samples
+        if share:
+            tune = RLConfig(agent_type=agent_type, sim="mujoco", seed=seed, warm_start="trained in this cell (kinematic)",
+                            **FINE_TUNE, **part(share))
+            kinematic = trained
+            trained = learn_rl(tune, progress=False, warm_start=kinematic)
+            wall, samples = wall + trained.wall_time_s, samples + trained.env_samples
+            details.update(trained_on="kinematic, then fine-tuned on mujoco", config=tune.to_dict(),
+                           kinematic={"wall_time_s": kinematic.wall_time_s, "env_samples": kinematic.env_samples},
+                           mujoco={"wall_time_s": trained.wall_time_s, "env_samples": trained.env_samples})
+        return TrainedCell(to_bytes(trained), wall, samples, details)
 
     def evaluate(self, trained: TrainedCell, agent_type: str, sim: str, seed: int, spec: EvalSpec) -> EvalResult:
         from nlswarm_mj.app.rl_checkpoint import from_bytes

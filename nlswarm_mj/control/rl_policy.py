@@ -111,6 +111,15 @@ class RLController:
         if width != len(SPECS[agent_type].actions):
             raise ValueError(f"policy gives {width} logits; {agent_type} robots have {len(SPECS[agent_type].actions)} actions")
 
+    def weights(self) -> dict[str, NDArray[np.float32]]:
+        """The policy's tensors by name (``hidden.K.weight``, ..., ``logits.bias``), float32 copies."""
+        names = [f"hidden.{k}" for k in range(len(self.layers) - 1)] + ["logits"]
+        out = {}
+        for n, (w, b) in zip(names, self.layers):
+            out[f"{n}.weight"] = np.ascontiguousarray(w, dtype=np.float32)
+            out[f"{n}.bias"] = np.ascontiguousarray(b, dtype=np.float32)
+        return out
+
     def logits(self, states: ArrayLike, targets: ArrayLike) -> NDArray[np.float64]:
         """(B, A) action logits before masking."""
         h = policy_features(self.agent_type, states, targets, self.arena_size).astype(np.float64)

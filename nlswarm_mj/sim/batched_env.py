@@ -221,16 +221,15 @@ class BatchedSwarmEnv:
         hit = self.backend.step(applied)
         self._cycles += 1
         distance = np.linalg.norm(self.backend.positions() - self._targets, axis=-1)
-        arrived_now = active & (distance <= self.arrival_radius) & (applied == self._stop)
-        reward = self._distance - distance - self.collision_penalty * hit + self.arrival_bonus * arrived_now
-        rewards = np.where(active, reward, 0.0).astype(np.float32)
+        rewards, arrived_now = period_rewards(
+            self._distance, distance, hit, applied == self._stop, active,
+            self.arrival_radius, self.arrival_bonus, self.collision_penalty,
+        )
         self._distance = distance
         self._arrived |= arrived_now
-        terminations = self._arrived.copy()
-        truncations = ~terminations & (self._cycles >= self.max_cycles)[:, None]
+        terminations, truncations, done = episode_ends(self._arrived, self._cycles, self.max_cycles)
         obs = self._observe()
         final = obs
-        done = (terminations | truncations).all(axis=1)
         if done.any():
             final = obs.copy()
             self._start(np.flatnonzero(done), None, None)
@@ -356,6 +355,43 @@ class BatchedSwarmEnv:
                 f"is not in 0..{self.n_actions[i] - 1}"
             )
         return arr.astype(np.int64, copy=False)
+
+
+def period_rewards(
+    before: NDArray[np.float64],
+    after: NDArray[np.float64],
+    hit: NDArray[Any],
+    stopped: NDArray[np.bool_],
+    active: NDArray[np.bool_],
+    arrival_radius: float,
+    arrival_bonus: float,
+    collision_penalty: float,
+) -> tuple[NDArray[np.float32], NDArray[np.bool_]]:
+    """The reward of one period and who arrived in it, (B, N) arrays (the module docstring's rule).
+
+    Args:
+        before, after: distances to the targets at the period's start and end (m).
+        hit: 1 where the robot touched a wall, obstacle or robot in the period.
+        stopped: where the robot's applied action was ``stop``.
+        active: robots not yet arrived (the others get 0 and cannot arrive again).
+
+    Returns:
+        (rewards float32, arrived_now bool). Shared with every adapter that gives a learner this
+        reward over another simulator (``app/rl_vec_env.py``'s single-env swarms).
+    """
+    arrived_now = active & (after <= arrival_radius) & stopped
+    reward = before - after - collision_penalty * hit + arrival_bonus * arrived_now
+    return np.where(active, reward, 0.0).astype(np.float32), arrived_now
+
+
+def episode_ends(
+    arrived: NDArray[np.bool_], cycles: NDArray[np.int64], max_cycles: int
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_]]:
+    """(terminations (B, N), truncations (B, N), done (B,)) of swarms whose robots have
+    ``arrived`` after ``cycles`` periods: the module docstring's episode rule."""
+    terminations = arrived.copy()
+    truncations = ~terminations & (cycles >= max_cycles)[:, None]
+    return terminations, truncations, (terminations | truncations).all(axis=1)
 
 
 def batched_env(

@@ -32,9 +32,10 @@ def test_controller_acts_as_the_sb3_policy_it_was_taken_from(agent_type):
         features, *_ = venv.step(expected)
 
 
-def test_untrained_rl_config_refuses_mujoco_and_no_budget():
-    with pytest.raises(ValueError, match="kinematic"):
-        RLConfig(sim="mujoco")
+def test_untrained_rl_config_refuses_unknown_sim_and_no_budget():
+    assert RLConfig(sim="mujoco").sim == "mujoco"
+    with pytest.raises(ValueError, match="kinematic, mujoco"):
+        RLConfig(sim="isaac")
     with pytest.raises(ValueError, match="budget"):
         RLConfig(budget_s=None, transitions=None)
 
@@ -94,12 +95,20 @@ def test_cli_rl_train_then_evaluate_and_run_with_the_policy(tmp_path, capsys):
     assert json.loads((tmp_path / "run" / "result.json").read_text())
 
 
-def test_cli_rl_train_refuses_mujoco_in_one_line(capsys, tmp_path):
+def test_cli_rl_train_refuses_a_warm_start_it_cannot_use_in_one_line(capsys, tmp_path):
     from nlswarm_mj.app.cli import main
 
-    assert main(["rl", "train", "--sim", "mujoco", "--out", str(tmp_path / "p.safetensors")]) == 2
+    out = str(tmp_path / "p.safetensors")
+    assert main(["rl", "train", "--sim", "kinematic", "--warm-start", "x.safetensors", "--out", out]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "kinematic" in err[0]
+    assert len(err) == 1 and "--sim mujoco" in err[0]
+    assert main(["rl", "train", "--sim", "mujoco", "--warm-start", str(tmp_path / "none.safetensors"), "--out", out]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no such policy" in err[0]
+    cml = default_checkpoint("holonomic", "kinematic")
+    assert main(["rl", "train", "--sim", "mujoco", "--warm-start", str(cml), "--out", out]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not an nlswarm RL policy" in err[0]
 
 
 @pytest.mark.slow
