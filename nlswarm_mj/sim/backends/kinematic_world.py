@@ -35,6 +35,13 @@ def _directions(
     return c, s
 
 
+DENSE_CAST_MAX = 32
+"""Up to this many robots one swarm casts every ray at every other disc in one vectorised op;
+beyond, only the rays that can hit a near disc (``_disc_ranges_near``, the same ranges to the
+bit). The dense cast's N²·R work made a 200-robot kinematic step 32 ms of CPU (158 µs per
+robot against 26 µs at 50): BENCHMARKS.md, "Swarms of a hundred"."""
+
+
 class KinematicWorld:
     """Walls, box obstacles and the disc robots of one swarm size, for any number of swarms.
 
@@ -147,7 +154,7 @@ class KinematicWorld:
             hit = t_far >= np.maximum(t_near, 0.0)
             np.minimum(best, np.where(hit, np.maximum(t_near, 0.0), np.inf).min(axis=-1), out=best)
         if pos.shape[-2] > 1:
-            if pos.ndim == 2:
+            if pos.ndim == 2 and pos.shape[0] <= DENSE_CAST_MAX:
                 np.minimum(best, self._disc_ranges_dense(pos, c, s), out=best)
             else:
                 self._disc_ranges_near(best, pos, theta, c, s)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from nlswarm_mj.sim.backends.kinematic_world import KinematicWorld
+from nlswarm_mj.sim.backends.kinematic_world import KinematicWorld, _directions
 from nlswarm_mj.sim.world import Obstacle, WorldConfig
 
 
@@ -33,3 +33,23 @@ def test_batched_lidar_and_contacts_equal_each_swarm_alone(rays):
     again = world.cast_rays(pos, theta)
     for k in range(len(pos)):
         np.testing.assert_array_equal(again[k], world.cast_rays(pos[k], theta[k]))
+
+
+def test_a_large_swarm_casts_only_near_rays_with_the_dense_casts_ranges():
+    """Beyond DENSE_CAST_MAX robots one swarm casts the near pairs' rays only: the same ranges to the bit."""
+    from nlswarm_mj.sim.backends.kinematic_world import DENSE_CAST_MAX
+
+    n = 3 * DENSE_CAST_MAX
+    world = KinematicWorld(WorldConfig(agent_types=("holonomic",) * n, arena_size=8.0, obstacles=(Obstacle(1.0, 1.0),)))
+    rng = np.random.default_rng(5)
+    pos = rng.uniform(-3.8, 3.8, size=(n, 2))
+    pos[1] = pos[0] + [0.399999, 0.0]  # just touching
+    pos[3] = pos[2]  # coincident centres
+    theta = rng.uniform(-np.pi, np.pi, size=n)
+    theta[:5] = 0.0
+    ranges = world.cast_rays(pos, theta)
+    walls_only = KinematicWorld(WorldConfig(agent_types=("holonomic",), arena_size=8.0, obstacles=(Obstacle(1.0, 1.0),)))
+    dense = np.minimum(np.stack([walls_only.cast_rays(pos[i:i + 1], theta[i:i + 1])[0] for i in range(n)]),
+                       world._disc_ranges_dense(pos, *_directions(theta, world.ray_angles)))
+    assert (ranges < world.config.lidar_range).mean() > 0.3
+    np.testing.assert_array_equal(ranges, dense)
