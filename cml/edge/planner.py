@@ -3,9 +3,12 @@
 Same interface and arithmetic as the torch planner (``cml/planner.py`` explains both options), so a
 ``CMLController`` built with it takes the same actions; the edge replay checks that on a recorded
 episode. What depends only on the matrices is computed once here: the prefix norms ‖Σ_{i≤j} v_{a_i}‖²
-of every imagined sequence, and where each first action's sequences start (they are generated in
-order of their first action), so scoring is a gather and a running sum per sequence position and a
-``maximum.reduceat``.
+of every imagined sequence, and the sequences' prefix tree: the sequences are generated in order
+of their prefixes, so the k-step sequences share their (k−1)-step prefixes (a tank's 576 sequences of
+3 codes have 96 distinct 2-code prefixes and 16 first codes). Scoring walks that tree: each prefix's
+utility sum is one float32 addition to its parent's (the additions ``cumsum`` makes, in its order),
+and the best closeness of a prefix's sequences is a ``maximum.reduceat`` into the parent level, so
+each prefix is scored once, not once per sequence (a third of the old elementwise work for the tank).
 """
 
 from __future__ import annotations
@@ -42,10 +45,10 @@ class EdgePlanner:
         gram = model.W_v.T @ model.W_v
         pair = gram[seq[:, :, None], seq[:, None, :]]
         self._prefix_norm2 = pair.cumsum(1).cumsum(2).diagonal(axis1=1, axis2=2)  # (n_seq, k)
-        self._positions = [(np.ascontiguousarray(seq[:, j]), np.ascontiguousarray(self._prefix_norm2[:, j]))
-                           for j in range(self.lookahead)]
-        """Per position j in the sequences: the codes there and the prefix norms up to there, (n_seq,) each."""
-        self._firsts, self._starts = np.unique(seq[:, 0], return_index=True)
+        self._levels = _prefix_tree(seq, self._prefix_norm2)
+        """Per prefix length j + 1: the prefixes' last codes, their prefix norms, and where each parent's children
+        start (None at the first level)."""
+        self._firsts = self._levels[0][0]
         self.reset()
 
     def reset(self, agents: ArrayLike | None = None) -> None:
@@ -101,16 +104,20 @@ class EdgePlanner:
             if self.lookahead == 1:
                 return u[:, 0]
             offset = 0.0
-        # the cumulative sum and the max over the k prefixes one position at a time: the same float32
-        # additions as cumsum along an axis of length k, whose per-row loop took most of a tank's step
-        closeness = prefix = None
-        for codes, norm2 in self._positions:
-            prefix = u[:, :, codes] if prefix is None else prefix + u[:, :, codes]  # Σ_{i≤j} u_{a_i}, (B, G, n_seq)
+        # Σ_{i≤j} u_{a_i} per distinct prefix, (B, G, n_prefixes_j): the same float32 additions as cumsum along
+        # the sequence, in its order; the max over the prefixes, sequences and members is exact in any order
+        prefixes, prefix = [], None
+        for last, _, parent, _ in self._levels:
+            prefix = u[:, :, last] if prefix is None else prefix[:, :, parent] + u[:, :, last]
+            prefixes.append(prefix)
+        closeness = None
+        for prefix, (_, norm2, _, starts) in zip(prefixes[::-1], self._levels[::-1]):
             here = 2 * prefix - norm2 - offset
-            closeness = here if closeness is None else np.maximum(closeness, here)
-        closeness = closeness.max(axis=1)  # the nearest member
+            if closeness is not None:  # the best of this prefix's longer sequences
+                here = np.maximum(here, closeness)
+            closeness = here if starts is None else np.maximum.reduceat(here, starts, axis=2)
         best = np.full((len(s), self.model.n_actions), -np.inf, dtype=closeness.dtype)
-        best[:, self._firsts] = np.maximum.reduceat(closeness, self._starts, axis=1)
+        best[:, self._firsts] = closeness.max(axis=1)  # the nearest member
         return best
 
     def _agent_ids(self, agents: ArrayLike | None, batch: int) -> NDArray[np.int64]:
@@ -146,3 +153,18 @@ class EdgePlanner:
         np.add.at(repeats, (np.arange(len(ids))[:, None], self._actions[ids]), here)
         repeats = np.where(permitted, repeats, np.inf)
         return permitted & (repeats == repeats.min(axis=1, keepdims=True))
+
+
+def _prefix_tree(seq: NDArray[np.int64], prefix_norm2: NDArray[np.float32]) -> list[tuple]:
+    """Per prefix length j + 1 of the sequences ``seq`` (n_seq, k), sorted by prefix: (last code, prefix norm,
+    parent index into level j − 1, where each parent's children start), the last two None at j = 0."""
+    levels, parents = [], None
+    for j in range(seq.shape[1]):
+        keep = np.ones(len(seq), bool)
+        keep[1:] = (seq[1:, : j + 1] != seq[:-1, : j + 1]).any(axis=1)  # first sequence of each distinct prefix
+        first = np.flatnonzero(keep)
+        parent = None if parents is None else np.searchsorted(parents, first, side="right") - 1
+        starts = None if parent is None else np.flatnonzero(np.r_[True, parent[1:] != parent[:-1]])
+        levels.append((np.ascontiguousarray(seq[first, j]), np.ascontiguousarray(prefix_norm2[first, j]), parent, starts))
+        parents = first
+    return levels
