@@ -124,7 +124,7 @@ class EdgePlanner:
         if agents is None:
             return np.arange(batch)
         ids = np.asarray(agents, dtype=np.int64).reshape(-1)
-        if len(ids) != batch or (ids < 0).any() or len(np.unique(ids)) != batch:
+        if len(ids) != batch or (ids < 0).any() or (batch and np.bincount(ids).max() > 1):  # bincount: unique's check, cheaper
             raise ValueError(f"agents must be {batch} distinct ids >= 0, got {np.asarray(agents).tolist()}")
         return ids
 
@@ -148,9 +148,11 @@ class EdgePlanner:
     def _least_repeated(self, ids: NDArray[np.int64], nodes: NDArray[np.int64],
                         permitted: NDArray[np.bool_]) -> NDArray[np.bool_]:
         """Restrict ``permitted`` to the actions each agent repeated least at its current node."""
-        here = (self._nodes[ids] == nodes[:, None]).astype(np.float32)  # (B, M)
-        repeats = np.zeros(permitted.shape, dtype=np.float32)
-        np.add.at(repeats, (np.arange(len(ids))[:, None], self._actions[ids]), here)
+        here = self._nodes[ids] == nodes[:, None]  # (B, M)
+        # per action, how often it was taken here: whole counts, so the order of the additions (``np.add.at``'s
+        # before, much slower on 10 robots) does not matter
+        taken = self._actions[ids][:, :, None] == np.arange(permitted.shape[1])  # (B, M, n_actions)
+        repeats = (taken & here[:, :, None]).sum(axis=1, dtype=np.float32)
         repeats = np.where(permitted, repeats, np.inf)
         return permitted & (repeats == repeats.min(axis=1, keepdims=True))
 

@@ -30,16 +30,16 @@ class Commit(Piece):
         self.hold, self.model, self.coding, self.latent = hold, model, coding, latent
 
     def start(self, period: Period) -> None:
-        active = period.active
-        if active.any():
-            self.hold.due &= ~self._committed(active & self.hold.due, period)
+        asking = period.active & self.hold.due
+        if asking.any():  # no robot due: nobody to keep driving
+            self.hold.due &= ~self._committed(asking, period)
 
     def _committed(self, asking: NDArray[np.bool_], period: Period) -> NDArray[np.bool_]:
         """Robots (of ``asking``) that keep their held drive at their new node."""
         hold = self.hold.state
         nodes, states, targets = period.nodes, period.states, period.targets
-        held = hold.held()
-        keep = asking & one_of(held, hold.drives) & (nodes != hold.node()) & (hold.node() >= 0)
+        held, began = hold.held(), hold.node()
+        keep = asking & one_of(held, hold.drives) & (nodes != began) & (began >= 0)
         if period.action_mask is not None:
             keep &= period.action_mask[np.arange(len(held)), held] != 0
         rows = np.flatnonzero(keep)

@@ -66,6 +66,8 @@ class LatentGoal:
         self._per_cell = discretiser.n_headings * discretiser.n_steer
         self._kept: tuple[Any, bytes, Any] | None = None
         """(W_q, the targets' bytes, s*) of the last call, for read-only numpy W_q."""
+        self._gathered = readout == "cell" and (goal == "nearest" or self._per_cell == 1)
+        """s* is W_q's columns of the target cell's nodes, no arithmetic (× 1, sums of one term): row by row exact."""
 
     def goal_states(self, states: NDArray[np.float64], targets: NDArray[np.float64], where: Located | None = None) -> Any:
         """s* of each robot (B, dim) for its target (x, y); goal sets (B, G, dim) for ``nearest``.
@@ -76,6 +78,11 @@ class LatentGoal:
             w_q = self.model.W_q
             if not (isinstance(w_q, np.ndarray) and not w_q.flags.writeable):
                 return self._target_goals(states, targets, where)
+            whole = where._parent if where is not None else None
+            if whole is not None and whole.targets is not None and self._gathered:
+                # some robots of the period (commit's, the deciding ones): their rows of the whole period's s*,
+                # which is kept while the targets are; a gather per row, so the same values as for these rows alone
+                return self.goal_states(whole.states, whole.targets, whole)[where._rows]
             key = np.ascontiguousarray(targets[:, :2], dtype=np.float64).tobytes()  # the values the discretiser reads
             kept = self._kept
             if kept is None or kept[0] is not w_q or kept[1] != key:

@@ -51,6 +51,8 @@ from nlswarm_mj.control.piece import Decision, Period, Piece, grow_rows
 
 FORWARD, BACKWARD, LEFT, RIGHT = 0, 1, 2, 3
 """The tank's motion actions (``agents.SPECS['tank']``: forward, backward, rotate_left, rotate_right, stop)."""
+_MOTIONS = np.arange(4)
+"""The four motion actions, in order."""
 UNKNOWN, BLOCKED, FREE = -1, 0, 1
 """What the follower has seen of a world move in the current cell."""
 
@@ -127,7 +129,7 @@ class TankDetour(Piece):
                  mask: NDArray[np.integer] | None) -> NDArray[np.integer] | None:
         if mask is None:  # no gate: nothing vetoes the CML's choice
             return None
-        ids, s, t = decision.rows, period.states, period.targets
+        ids = decision.rows
         out = np.array(mask, dtype=np.int8, copy=True)
         nodes = period.nodes[ids]
         heading = nodes % 4
@@ -135,26 +137,34 @@ class TankDetour(Piece):
         fwd, bwd = out[:, FORWARD] != 0, out[:, BACKWARD] != 0
         self.seen[ids, heading] = np.where(fwd, FREE, BLOCKED)
         self.seen[ids, (heading + 2) % 4] = np.where(bwd, FREE, BLOCKED)
-        codes = self.codes(nodes[:, None].repeat(4, axis=1), np.arange(4)[None, :].repeat(len(ids), axis=0))
+        codes = self.codes(nodes[:, None], _MOTIONS[None, :])  # (K, 4)
         scores = self.scores(decision, nodes)
-        best = np.argmax(np.take_along_axis(scores, codes, axis=1), axis=1)  # env action, ungated
+        best = np.argmax(scores[rows[:, None], codes], axis=1)  # env action, ungated
         cells = period.where.cells[ids]
-        distance = self._cell_distance(cells, decision.goals)
         on = self.move[ids] >= 0
-        leave = on & (out[rows, best] != 0) & (distance < self.hit_distance[ids])
+        # the cell's latent distance is read by the detouring robots' leave test and by a hit: neither, not computed
+        distance = leave = None
+        if on.any():
+            distance = self._cell_distance(cells, decision.goals)
+            leave = on & (out[rows, best] != 0) & (distance < self.hit_distance[ids])
+        else:
+            leave = on.copy()  # nobody detours: nobody leaves
         timed_out = on & (self.periods[ids] >= self.max_periods)
         self.side[ids[timed_out]] *= -1  # that side led nowhere: the next detour takes the other
         self.hit_distance[ids[timed_out]] = np.inf
         leave |= timed_out
         self.move[ids[leave]] = -1
         on &= ~leave
-        far = np.hypot(*(s[ids, :2] - t[ids, :2]).T) > self.min_distance
-        hit = ~on & one_of(best, (FORWARD, BACKWARD)) & (out[rows, best] == 0) & far
+        far = period.distances[ids] > self.min_distance
+        vetoed = one_of(best, (FORWARD, BACKWARD)) & (out[rows, best] == 0)
+        hit = ~on & vetoed & far
         if hit.any():
+            if distance is None:
+                distance = self._cell_distance(cells, decision.goals)
             self._hit(ids, np.flatnonzero(hit), heading, best, distance, cells, decision.goals)
             on |= hit
         # within min_distance, a vetoed drive means waiting: turning instead is the spin on the spot
-        wait = ~on & one_of(best, (FORWARD, BACKWARD)) & (out[rows, best] == 0) & ~far
+        wait = ~on & vetoed & ~far
         out[wait, :4] = 0
         if not on.any():
             return out
@@ -184,34 +194,38 @@ class TankDetour(Piece):
         self.driven[ids[h]] = False
 
     def _follow(self, ids: NDArray[np.int64], heading: NDArray[np.int64]) -> NDArray[np.int64]:
-        """The one action of each detouring robot: drive along the first way not seen blocked, or turn to it."""
-        move, side = self.move[ids], self.side[ids]
-        toward, away, reverse = (move + side) % 4, (move - side) % 4, (move + 2) % 4
-        seen = self.seen[ids]
-        k = np.arange(len(ids))
-        choice = np.full(len(ids), -1, dtype=np.int64)
-        way = np.full(len(ids), -1, dtype=np.int64)
-        may_turn = ((self.run[ids] >= 1) | (seen[k, move] == BLOCKED)) & self.driven[ids]
-        # before its first drive, the side it took may be blocked too (a wall): then the other side
-        fresh = ~self.driven[ids]
-        other = np.where(fresh, reverse, away)
-        for option, allowed in ((toward, may_turn), (move, True), (other, True), (np.where(fresh, away, reverse), True)):
-            pick = (choice < 0) & allowed & (seen[k, option] != BLOCKED)
-            drive_on = pick & (option == heading) & (seen[k, option] == FREE)
-            back_on = pick & (option == (heading + 2) % 4) & (seen[k, option] == FREE)
-            turn = pick & ~drive_on & ~back_on
-            choice[drive_on], choice[back_on] = FORWARD, BACKWARD
-            # face the way: a quarter turn left (counter-clockwise) or right; half a turn: left
-            choice[turn] = np.where(option[turn] == (heading[turn] - 1) % 4, RIGHT, LEFT)
-            way[pick] = option[pick]
-        drives = one_of(choice, (FORWARD, BACKWARD))
-        flipped = drives & fresh & (way == reverse)  # the other side: the obstacle is on the other hand
-        self.side[ids[flipped]] *= -1
-        self.driven[ids[drives]] = True
-        changed = drives & (way != move)
-        self.run[ids[changed]] = 0
-        self.move[ids[drives]] = way[drives]
-        return choice
+        """The one action of each detouring robot: drive along the first way not seen blocked, or turn to it.
+
+        Integer logic on a few robots: row by row in Python (the vectorised form made some 50 numpy calls on
+        one or two rows, a tenth of a tank's decision)."""
+        choices = []
+        for i, h in zip(ids.tolist(), heading.tolist()):
+            move, side, seen, driven = int(self.move[i]), int(self.side[i]), self.seen[i].tolist(), bool(self.driven[i])
+            toward, away, reverse = (move + side) % 4, (move - side) % 4, (move + 2) % 4
+            may_turn = (self.run[i] >= 1 or seen[move] == BLOCKED) and driven
+            # before its first drive, the side it took may be blocked too (a wall): then the other side
+            options = ((toward, may_turn), (move, True), (reverse, True), (away, True)) if not driven else \
+                ((toward, may_turn), (move, True), (away, True), (reverse, True))
+            choice = way = -1
+            for option, allowed in options:
+                if allowed and seen[option] != BLOCKED:
+                    if option == h and seen[option] == FREE:
+                        choice = FORWARD
+                    elif option == (h + 2) % 4 and seen[option] == FREE:
+                        choice = BACKWARD
+                    else:  # face the way: a quarter turn left (counter-clockwise) or right; half a turn: left
+                        choice = RIGHT if option == (h - 1) % 4 else LEFT
+                    way = option
+                    break
+            if choice in (FORWARD, BACKWARD):
+                if not driven and way == reverse:  # the other side: the obstacle is on the other hand
+                    self.side[i] = -side
+                self.driven[i] = True
+                if way != move:
+                    self.run[i] = 0
+                self.move[i] = way
+            choices.append(choice)
+        return np.array(choices, dtype=np.int64)
 
     def _cell_distance(self, cells: NDArray[np.int64], goals: Any) -> NDArray[np.float64]:
         """min over the cell's headings and the goal's members of ‖s* − s‖: the CML's cost-to-go of the cell."""
