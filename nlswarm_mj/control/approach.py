@@ -18,6 +18,6 @@ class Approach(Piece):
         self.hold = hold
 
     def start(self, period: Period) -> None:
-        coast = self.hold.state.coasting(period.states, period.targets, period.arrived)
+        coast = self.hold.state.coasting(period.states, period.targets, period.arrived, period.distances)
         period.coasting |= coast
         period.actions[coast] = self.hold.state.held()[coast]

@@ -31,7 +31,7 @@ class Commit(Piece):
 
     def start(self, period: Period) -> None:
         asking = period.active & self.hold.due
-        if asking.any():  # no robot due: nobody to keep driving
+        if np.count_nonzero(asking):  # no robot due: nobody to keep driving
             self.hold.due &= ~self._committed(asking, period)
 
     def _committed(self, asking: NDArray[np.bool_], period: Period) -> NDArray[np.bool_]:
@@ -42,7 +42,7 @@ class Commit(Piece):
         keep = asking & one_of(held, hold.drives) & (nodes != began) & (began >= 0)
         if period.action_mask is not None:
             keep &= period.action_mask[np.arange(len(held)), held] != 0
-        rows = np.flatnonzero(keep)
+        rows = keep.nonzero()[0]
         if len(rows) == 0:
             return keep
         where = period.where.take(rows)

@@ -236,7 +236,7 @@ class CMLController:
         has_target = np.isfinite(t).all(axis=1)
         where = Located(self.discretiser, s, t, partial_targets=True)  # discretised once, for every piece
         arrived = np.zeros(len(s), dtype=bool)
-        if self._arrive_by_cell and has_target.any():  # the paper's arrival: in the target's cell (its node, for goal "paper")
+        if self._arrive_by_cell and np.count_nonzero(has_target):  # the paper's arrival: in the target's cell (its node, for goal "paper")
             arrived[has_target] = where.cells[has_target] == where.target_cells[has_target]
         period = Period(states=s, targets=t, nodes=where.nodes,
                         action_mask=None if action_mask is None else np.asarray(action_mask),
@@ -245,7 +245,7 @@ class CMLController:
                         coasting=np.zeros(len(s), dtype=bool), where=where)
         for piece in self.pieces:
             piece.start(period)
-        rows = np.flatnonzero(period.active)
+        rows = period.active.nonzero()[0]
         if len(rows):
             for piece in self.pieces:
                 rows = piece.ask(period, rows)
@@ -276,7 +276,7 @@ class CMLController:
             mask = piece.restrict(period, decision, mask)
         code_mask = self.coding.code_mask(nodes, mask)
         blocked = ~code_mask.any(axis=1)  # every motion gated: the robot waits (stop)
-        if blocked.any():
+        if np.count_nonzero(blocked):
             code_mask[blocked] = self.coding.code_mask(nodes[blocked])
         latent = None if self.options.readout == "cell" else decision.latent  # "cell": the planner embeds the nodes
         codes = self.planner.act(nodes, decision.goals, code_mask, agents=rows, states=latent, scores=decision.scores)

@@ -47,6 +47,6 @@ class Hold(Piece):
 
     def finish(self, period: Period, rows: NDArray[np.int64]) -> None:
         self.state.release(~period.active & ~period.coasting)
-        if period.active.any():
+        if np.count_nonzero(period.active):
             period.actions[rows] = self.state.record(rows, period.nodes[rows], period.actions[rows],
                                                      period.targets[rows], period.states[rows])

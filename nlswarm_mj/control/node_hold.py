@@ -94,8 +94,9 @@ class NodeHold:
             self._distance = np.full(n, np.inf)
         pose = np.zeros((n, 3))
         pose[:, : min(3, states.shape[1])] = states[:, :3]
-        moved = np.hypot(*(pose[:, :2] - self._pose[:, :2]).T) >= STALL_MOVE
-        moved |= np.abs(np.remainder(pose[:, 2] - self._pose[:, 2] + np.pi, 2 * np.pi) - np.pi) >= STALL_TURN
+        step = pose - self._pose
+        moved = np.hypot(step[:, 0], step[:, 1]) >= STALL_MOVE
+        moved |= np.abs(np.remainder(step[:, 2] + np.pi, 2 * np.pi) - np.pi) >= STALL_TURN
         stalled = ~moved & (self._periods >= 2) & (self._node >= 0)  # ~np.isnan: compare is False
         self._pose = pose
         same_target = np.hypot(*(targets[:, :2] - self._target).T) < TARGET_MOVE  # NaN: not the same
@@ -112,15 +113,16 @@ class NodeHold:
         return due
 
     def coasting(self, states: NDArray[np.float64], targets: NDArray[np.float64],
-                 arrived: NDArray[np.bool_]) -> NDArray[np.bool_]:
+                 arrived: NDArray[np.bool_], distances: NDArray[np.float64] | None = None) -> NDArray[np.bool_]:
         """Robots that entered their goal cell and keep their held motion while it still closes in.
 
         Entering the target's cell is not being at the target: the target may lie anywhere in the
         cell, up to a cell diagonal away. A robot that arrived this way keeps driving as it was
         while its distance to the target falls, and stops at the closest approach. Call after
-        :meth:`due` every period; it remembers each robot's distance.
+        :meth:`due` every period; it remembers each robot's distance (``distances``: those of the states to the
+        targets, when the caller has them).
         """
-        distance = np.hypot(*(states[:, :2] - targets[:, :2]).T)
+        distance = np.hypot(*(states[:, :2] - targets[:, :2]).T) if distances is None else distances
         closing = distance < self._distance - 1e-3
         self._distance = np.where(np.isfinite(distance), distance, np.inf)
         return arrived & closing & (self._node >= 0) & (self._after < 0)

@@ -144,7 +144,7 @@ class TankDetour(Piece):
         on = self.move[ids] >= 0
         # the cell's latent distance is read by the detouring robots' leave test and by a hit: neither, not computed
         distance = leave = None
-        if on.any():
+        if np.count_nonzero(on):
             distance = self._cell_distance(cells, decision.goals)
             leave = on & (out[rows, best] != 0) & (distance < self.hit_distance[ids])
         else:
@@ -158,17 +158,17 @@ class TankDetour(Piece):
         far = period.distances[ids] > self.min_distance
         vetoed = one_of(best, (FORWARD, BACKWARD)) & (out[rows, best] == 0)
         hit = ~on & vetoed & far
-        if hit.any():
+        if np.count_nonzero(hit):
             if distance is None:
                 distance = self._cell_distance(cells, decision.goals)
-            self._hit(ids, np.flatnonzero(hit), heading, best, distance, cells, decision.goals)
+            self._hit(ids, hit.nonzero()[0], heading, best, distance, cells, decision.goals)
             on |= hit
         # within min_distance, a vetoed drive means waiting: turning instead is the spin on the spot
         wait = ~on & vetoed & ~far
         out[wait, :4] = 0
-        if not on.any():
+        if not np.count_nonzero(on):
             return out
-        r = np.flatnonzero(on)
+        r = on.nonzero()[0]
         choice = self._follow(ids[r], heading[r])
         out[r, :4] = 0
         go = choice >= 0  # every way seen blocked: the controller makes it wait
