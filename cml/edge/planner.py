@@ -46,8 +46,8 @@ class EdgePlanner:
         pair = gram[seq[:, :, None], seq[:, None, :]]
         self._prefix_norm2 = pair.cumsum(1).cumsum(2).diagonal(axis1=1, axis2=2)  # (n_seq, k)
         self._levels = _prefix_tree(seq, self._prefix_norm2)
-        """Per prefix length j + 1: the prefixes' last codes, their prefix norms, and where each parent's children
-        start (None at the first level)."""
+        """Per prefix length j + 1: the prefixes' last codes, their prefix norms (a column), the index of each one's
+        parent prefix and where each parent's children start (None at the first level)."""
         self._firsts = self._levels[0][0]
         self.reset()
 
@@ -98,26 +98,31 @@ class EdgePlanner:
         if goal_states.ndim == 3:
             r = goal_states - s[:, None, :]  # (B, G, dim)
             u = r @ self.model.W_v  # (B, G, n_actions)
-            offset = (r * r).sum(axis=2)[:, :, None]
+            offset = (r * r).sum(axis=2).reshape(-1)  # (B·G,)
         else:
             u = ((goal_states - s) @ self.model.W_v)[:, None, :]  # eq. 5, one member
             if self.lookahead == 1:
                 return u[:, 0]
             offset = 0.0
-        # Σ_{i≤j} u_{a_i} per distinct prefix, (B, G, n_prefixes_j): the same float32 additions as cumsum along
-        # the sequence, in its order; the max over the prefixes, sequences and members is exact in any order
+        # the prefixes as rows, the (agent, member) pairs as columns: gathers of whole rows (``take`` along axis 0
+        # was 4x faster than indexing the last axis of a (B, G, n) array). Σ_{i≤j} u_{a_i} per distinct prefix:
+        # the same float32 additions as cumsum along the sequence, in its order; the max over the prefixes,
+        # sequences and members is exact in any order
+        batch, members = u.shape[:2]
+        per_code = u.reshape(batch * members, -1).T  # (n_actions, B·G)
         prefixes, prefix = [], None
         for last, _, parent, _ in self._levels:
-            prefix = u[:, :, last] if prefix is None else prefix[:, :, parent] + u[:, :, last]
+            step = np.take(per_code, last, axis=0)
+            prefix = step if prefix is None else np.take(prefix, parent, axis=0) + step
             prefixes.append(prefix)
         closeness = None
         for prefix, (_, norm2, _, starts) in zip(prefixes[::-1], self._levels[::-1]):
-            here = 2 * prefix - norm2 - offset
+            here = 2 * prefix - norm2 - offset  # norm2: (n_prefixes, 1)
             if closeness is not None:  # the best of this prefix's longer sequences
                 here = np.maximum(here, closeness)
-            closeness = here if starts is None else np.maximum.reduceat(here, starts, axis=2)
-        best = np.full((len(s), self.model.n_actions), -np.inf, dtype=closeness.dtype)
-        best[:, self._firsts] = closeness.max(axis=1)  # the nearest member
+            closeness = here if starts is None else np.maximum.reduceat(here, starts, axis=0)
+        best = np.full((batch, self.model.n_actions), -np.inf, dtype=closeness.dtype)
+        best[:, self._firsts] = closeness.reshape(-1, batch, members).max(axis=2).T  # the nearest member
         return best
 
     def _agent_ids(self, agents: ArrayLike | None, batch: int) -> NDArray[np.int64]:
@@ -159,7 +164,8 @@ class EdgePlanner:
 
 def _prefix_tree(seq: NDArray[np.int64], prefix_norm2: NDArray[np.float32]) -> list[tuple]:
     """Per prefix length j + 1 of the sequences ``seq`` (n_seq, k), sorted by prefix: (last code, prefix norm,
-    parent index into level j − 1, where each parent's children start), the last two None at j = 0."""
+    parent index into level j − 1, where each parent's children start), the last two None at j = 0; the
+    norms as a column (n_prefixes, 1), for the prefixes-as-rows layout of ``EdgePlanner._scores``."""
     levels, parents = [], None
     for j in range(seq.shape[1]):
         keep = np.ones(len(seq), bool)
@@ -167,6 +173,6 @@ def _prefix_tree(seq: NDArray[np.int64], prefix_norm2: NDArray[np.float32]) -> l
         first = np.flatnonzero(keep)
         parent = None if parents is None else np.searchsorted(parents, first, side="right") - 1
         starts = None if parent is None else np.flatnonzero(np.r_[True, parent[1:] != parent[:-1]])
-        levels.append((np.ascontiguousarray(seq[first, j]), np.ascontiguousarray(prefix_norm2[first, j]), parent, starts))
+        levels.append((np.ascontiguousarray(seq[first, j]), np.ascontiguousarray(prefix_norm2[first, j, None]), parent, starts))
         parents = first
     return levels
