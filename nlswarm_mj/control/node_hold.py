@@ -106,7 +106,8 @@ class NodeHold:
             turning = one_of(self._action, self.rotations) & (self._node >= 0) & (self._periods < self.max_hold)
             due &= ~(turning & same_target & (offset > ALIGN_TOLERANCE))
             squared = (self._after >= 0) & (offset <= ALIGN_TOLERANCE) & ~due
-            self._action[squared], self._after[squared] = self._after[squared], -1
+            if np.count_nonzero(squared):
+                self._action[squared], self._after[squared] = self._after[squared], -1
             self._after[due] = -1
         if action_mask is not None:
             due |= np.asarray(action_mask)[np.arange(n), self._action] == 0
@@ -150,8 +151,9 @@ class NodeHold:
         if self.align and states is not None and len(rows):
             offset = self._offset(states)
             square = one_of(actions, self.drives) & (np.abs(offset) > ALIGN_TOLERANCE)
-            self._after[rows[square]] = actions[square]
-            actions[square] = np.where(offset[square] > 0, self.rotations[-1], self.rotations[0])
+            if np.count_nonzero(square):
+                self._after[rows[square]] = actions[square]
+                actions[square] = np.where(offset[square] > 0, self.rotations[-1], self.rotations[0])
         self._action[rows] = actions
         self._periods[rows] = 0
         self._target[rows] = targets[:, :2]

@@ -112,9 +112,10 @@ class TankDetour(Piece):
         self._grow(n)
         moved = ~(np.hypot(*(period.targets[:, :2] - self.target[:n]).T) < TARGET_MOVE)  # NaN: moved
         self.move[:n][moved | ~period.active] = -1
-        self.hit_distance[:n][moved] = np.inf
-        self.side[:n][moved] = 0
-        self.target[:n][moved] = period.targets[moved, :2]
+        if np.count_nonzero(moved):  # most periods no target moves
+            self.hit_distance[:n][moved] = np.inf
+            self.side[:n][moved] = 0
+            self.target[:n][moved] = period.targets[moved, :2]
         cells = period.where.cells
         new_cell = cells != self.cell[:n]
         self.run[:n][new_cell & (self.move[:n] >= 0)] += 1
@@ -134,29 +135,31 @@ class TankDetour(Piece):
         nodes = period.nodes[ids]
         heading = nodes % 4
         rows = np.arange(len(ids))
-        fwd, bwd = out[:, FORWARD] != 0, out[:, BACKWARD] != 0
-        self.seen[ids, heading] = np.where(fwd, FREE, BLOCKED)
-        self.seen[ids, (heading + 2) % 4] = np.where(bwd, FREE, BLOCKED)
+        self.seen[ids, heading] = out[:, FORWARD] != 0  # True = FREE (1), False = BLOCKED (0)
+        self.seen[ids, (heading + 2) % 4] = out[:, BACKWARD] != 0
         codes = self.codes(nodes[:, None], _MOTIONS[None, :])  # (K, 4)
         scores = self.scores(decision, nodes)
         best = np.argmax(scores[rows[:, None], codes], axis=1)  # env action, ungated
         cells = period.where.cells[ids]
         on = self.move[ids] >= 0
+        best_free = out[rows, best] != 0
         # the cell's latent distance is read by the detouring robots' leave test and by a hit: neither, not computed
         distance = leave = None
         if np.count_nonzero(on):
             distance = self._cell_distance(cells, decision.goals)
-            leave = on & (out[rows, best] != 0) & (distance < self.hit_distance[ids])
+            leave = on & best_free & (distance < self.hit_distance[ids])
         else:
             leave = on.copy()  # nobody detours: nobody leaves
         timed_out = on & (self.periods[ids] >= self.max_periods)
-        self.side[ids[timed_out]] *= -1  # that side led nowhere: the next detour takes the other
-        self.hit_distance[ids[timed_out]] = np.inf
-        leave |= timed_out
-        self.move[ids[leave]] = -1
-        on &= ~leave
+        if np.count_nonzero(timed_out):
+            self.side[ids[timed_out]] *= -1  # that side led nowhere: the next detour takes the other
+            self.hit_distance[ids[timed_out]] = np.inf
+            leave |= timed_out
+        if np.count_nonzero(leave):
+            self.move[ids[leave]] = -1
+            on &= ~leave
         far = period.distances[ids] > self.min_distance
-        vetoed = one_of(best, (FORWARD, BACKWARD)) & (out[rows, best] == 0)
+        vetoed = (best < 2) & ~best_free  # best is a motion, 0-3: FORWARD or BACKWARD
         hit = ~on & vetoed & far
         if np.count_nonzero(hit):
             if distance is None:
@@ -241,5 +244,7 @@ class TankDetour(Piece):
         return as_numpy(amin(norms(g - s[:, None, :], 2), 1))
 
     def _grow(self, n: int) -> None:
+        if len(self.move) >= n:
+            return
         grow_rows(self, n, {"move": -1, "side": 0, "hit_distance": np.inf, "periods": 0, "run": 0,
                             "seen": UNKNOWN, "cell": -1, "driven": False, "target": np.nan})
