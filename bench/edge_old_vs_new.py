@@ -4,8 +4,8 @@
 
 Per file and controller (``edge``, ``torch``): ``reps`` alternations of old then new, ``rounds`` replays per process,
 pinned with ``taskset -c 0``; then per version ``python -m cml.edge FILE --bench`` (one replay, the shipped check, as a user runs it), also
-alternating. Writes ``OUT_DIR/compare.jsonl`` (one line per process), ``OUT_DIR/<type>-<version>.json`` (the
-``cml.edge`` reports) and prints the table of BENCHMARKS.md's edge section (means over the alternations). Why
+alternating. Writes ``OUT_DIR/compare.jsonl`` (one line per process), ``OUT_DIR/<file>-<version>-<rep>.json`` (the
+``cml.edge`` reports; ``<file>`` is the edge file's name without ``.edge``) and prints the table of BENCHMARKS.md's edge section (means over the alternations). Why
 alternating: the machine is shared, and load drifts by the minute.
 """
 
@@ -45,22 +45,23 @@ def main() -> None:
     with open(a.out / "compare.jsonl", "w") as log:
         for path in a.files:
             kind_of = read_edge_file(path)[1]["controller"]["agent_type"]
+            label = Path(path).stem  # several files of one type (seeds) keep their own reports and rows
             for kind in ("edge", "torch"):
                 got = {"old": [], "new": []}
                 for rep in range(1, a.reps + 1):
                     for version, src in (("old", a.old), ("new", a.new)):
                         r = _run(src, [str(STEP_TIME), str(Path(path).resolve()), kind, str(a.rounds)])
                         got[version].append(r)
-                        line = {"type": kind_of, "kind": kind, "version": version, "rep": rep, "r": r}
+                        line = {"type": kind_of, "file": label, "kind": kind, "version": version, "rep": rep, "r": r}
                         log.write(json.dumps(line) + "\n")
                         log.flush()
-                rows.append((kind_of, kind, got))
+                rows.append((label, kind, got))
             for rep in range(a.reps):
                 for version, src in (("old", a.old), ("new", a.new)):
                     report = _run(src, ["-m", "cml.edge", str(Path(path).resolve()), "--bench"], one_thread=False)
-                    (a.out / f"{kind_of}-{version}-{rep + 1}.json").write_text(json.dumps(report, indent=2) + "\n")
-                    table.append((kind_of, version, report["median_ms_per_step"], report["agreement"]))
-    print("| type | controller | median ms/step old → new | p99 ms/step old → new | CPU ms/step old → new | CPU ratio | same |")
+                    (a.out / f"{label}-{version}-{rep + 1}.json").write_text(json.dumps(report, indent=2) + "\n")
+                    table.append((label, version, report["median_ms_per_step"], report["agreement"]))
+    print("| file | controller | median ms/step old → new | p99 ms/step old → new | CPU ms/step old → new | CPU ratio | same |")
     print("|---|---|---|---|---|---|---|")
     for t, kind, got in rows:
         m = {v: {k: float(np.mean([r[k] for r in got[v]])) for k in ("median_ms", "p99_ms", "cpu_ms")} for v in got}
