@@ -117,9 +117,11 @@ class EdgePlanner:
             prefixes.append(prefix)
         closeness = None
         for prefix, (_, norm2, _, starts) in zip(prefixes[::-1], self._levels[::-1]):
-            here = 2 * prefix - norm2 - offset  # norm2: (n_prefixes, 1)
+            here = 2 * prefix  # then − norm2 (n_prefixes, 1) − offset, in place: the same float32 operations
+            here -= norm2
+            here -= offset
             if closeness is not None:  # the best of this prefix's longer sequences
-                here = np.maximum(here, closeness)
+                np.maximum(here, closeness, out=here)
             closeness = here if starts is None else np.maximum.reduceat(here, starts, axis=0)
         best = np.full((batch, self.model.n_actions), -np.inf, dtype=closeness.dtype)
         best[:, self._firsts] = closeness.reshape(-1, batch, members).max(axis=2).T  # the nearest member

@@ -55,7 +55,10 @@ def nearest_distance(points: Any, others: Any) -> Any:
 def one_of(a: NDArray[np.integer], values: Any) -> NDArray[np.bool_]:
     """``np.isin(a, values)`` for a handful of integer values: one comparison per value, without
     ``isin``'s sorting and set-up, which took more of a 10-robot control period than the CML's arithmetic."""
-    out = np.zeros(np.shape(a), dtype=bool)
-    for value in values:
-        out |= a == value
-    return out
+    out = None
+    for value in values:  # the first comparison is the result's array: no zeros to start from
+        if out is None:
+            out = np.asarray(a == value)
+        else:
+            out |= a == value
+    return np.zeros(np.shape(a), dtype=bool) if out is None else out
