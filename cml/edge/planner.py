@@ -3,9 +3,12 @@
 Same interface and arithmetic as the torch planner (``cml/planner.py`` explains both options), so a
 ``CMLController`` built with it takes the same actions; the edge replay checks that on a recorded
 episode. What depends only on the matrices is computed once here: the prefix norms ‖Σ_{i≤j} v_{a_i}‖²
-of every imagined sequence, and where each first action's sequences start (they are generated in
-order of their first action), so scoring is a gather and a running sum per sequence position and a
-``maximum.reduceat``.
+of every imagined sequence, and the sequences' prefix tree: the sequences are generated in order
+of their prefixes, so the k-step sequences share their (k−1)-step prefixes (a tank's 576 sequences of
+3 codes have 96 distinct 2-code prefixes and 16 first codes). Scoring walks that tree: each prefix's
+utility sum is one float32 addition to its parent's (the additions ``cumsum`` makes, in its order),
+and the best closeness of a prefix's sequences is a ``maximum.reduceat`` into the parent level, so
+each prefix is scored once, not once per sequence (a third of the old elementwise work for the tank).
 """
 
 from __future__ import annotations
@@ -42,10 +45,10 @@ class EdgePlanner:
         gram = model.W_v.T @ model.W_v
         pair = gram[seq[:, :, None], seq[:, None, :]]
         self._prefix_norm2 = pair.cumsum(1).cumsum(2).diagonal(axis1=1, axis2=2)  # (n_seq, k)
-        self._positions = [(np.ascontiguousarray(seq[:, j]), np.ascontiguousarray(self._prefix_norm2[:, j]))
-                           for j in range(self.lookahead)]
-        """Per position j in the sequences: the codes there and the prefix norms up to there, (n_seq,) each."""
-        self._firsts, self._starts = np.unique(seq[:, 0], return_index=True)
+        self._levels = _prefix_tree(seq, self._prefix_norm2)
+        """Per prefix length j + 1: the prefixes' last codes, their prefix norms (a column), the index of each one's
+        parent prefix and where each parent's children start (None at the first level)."""
+        self._firsts = self._levels[0][0]
         self.reset()
 
     def reset(self, agents: ArrayLike | None = None) -> None:
@@ -95,29 +98,40 @@ class EdgePlanner:
         if goal_states.ndim == 3:
             r = goal_states - s[:, None, :]  # (B, G, dim)
             u = r @ self.model.W_v  # (B, G, n_actions)
-            offset = (r * r).sum(axis=2)[:, :, None]
+            offset = (r * r).sum(axis=2).reshape(-1)  # (B·G,)
         else:
             u = ((goal_states - s) @ self.model.W_v)[:, None, :]  # eq. 5, one member
             if self.lookahead == 1:
                 return u[:, 0]
             offset = 0.0
-        # the cumulative sum and the max over the k prefixes one position at a time: the same float32
-        # additions as cumsum along an axis of length k, whose per-row loop took most of a tank's step
-        closeness = prefix = None
-        for codes, norm2 in self._positions:
-            prefix = u[:, :, codes] if prefix is None else prefix + u[:, :, codes]  # Σ_{i≤j} u_{a_i}, (B, G, n_seq)
-            here = 2 * prefix - norm2 - offset
-            closeness = here if closeness is None else np.maximum(closeness, here)
-        closeness = closeness.max(axis=1)  # the nearest member
-        best = np.full((len(s), self.model.n_actions), -np.inf, dtype=closeness.dtype)
-        best[:, self._firsts] = np.maximum.reduceat(closeness, self._starts, axis=1)
+        # the prefixes as rows, the (agent, member) pairs as columns: gathers of whole rows (``take`` along axis 0
+        # was 4x faster than indexing the last axis of a (B, G, n) array). Σ_{i≤j} u_{a_i} per distinct prefix:
+        # the same float32 additions as cumsum along the sequence, in its order; the max over the prefixes,
+        # sequences and members is exact in any order
+        batch, members = u.shape[:2]
+        per_code = u.reshape(batch * members, -1).T  # (n_actions, B·G)
+        prefixes, prefix = [], None
+        for last, _, parent, _ in self._levels:
+            step = np.take(per_code, last, axis=0)
+            prefix = step if prefix is None else np.take(prefix, parent, axis=0) + step
+            prefixes.append(prefix)
+        closeness = None
+        for prefix, (_, norm2, _, starts) in zip(prefixes[::-1], self._levels[::-1]):
+            here = 2 * prefix  # then − norm2 (n_prefixes, 1) − offset, in place: the same float32 operations
+            here -= norm2
+            here -= offset
+            if closeness is not None:  # the best of this prefix's longer sequences
+                np.maximum(here, closeness, out=here)
+            closeness = here if starts is None else np.maximum.reduceat(here, starts, axis=0)
+        best = np.full((batch, self.model.n_actions), -np.inf, dtype=closeness.dtype)
+        best[:, self._firsts] = closeness.reshape(-1, batch, members).max(axis=2).T  # the nearest member
         return best
 
     def _agent_ids(self, agents: ArrayLike | None, batch: int) -> NDArray[np.int64]:
         if agents is None:
             return np.arange(batch)
         ids = np.asarray(agents, dtype=np.int64).reshape(-1)
-        if len(ids) != batch or (ids < 0).any() or len(np.unique(ids)) != batch:
+        if len(ids) != batch or (ids < 0).any() or (batch and np.bincount(ids).max() > 1):  # bincount: unique's check, cheaper
             raise ValueError(f"agents must be {batch} distinct ids >= 0, got {np.asarray(agents).tolist()}")
         return ids
 
@@ -141,8 +155,26 @@ class EdgePlanner:
     def _least_repeated(self, ids: NDArray[np.int64], nodes: NDArray[np.int64],
                         permitted: NDArray[np.bool_]) -> NDArray[np.bool_]:
         """Restrict ``permitted`` to the actions each agent repeated least at its current node."""
-        here = (self._nodes[ids] == nodes[:, None]).astype(np.float32)  # (B, M)
-        repeats = np.zeros(permitted.shape, dtype=np.float32)
-        np.add.at(repeats, (np.arange(len(ids))[:, None], self._actions[ids]), here)
+        here = self._nodes[ids] == nodes[:, None]  # (B, M)
+        # per action, how often it was taken here: whole counts, so the order of the additions (``np.add.at``'s
+        # before, much slower on 10 robots) does not matter
+        taken = self._actions[ids][:, :, None] == np.arange(permitted.shape[1])  # (B, M, n_actions)
+        repeats = (taken & here[:, :, None]).sum(axis=1, dtype=np.float32)
         repeats = np.where(permitted, repeats, np.inf)
         return permitted & (repeats == repeats.min(axis=1, keepdims=True))
+
+
+def _prefix_tree(seq: NDArray[np.int64], prefix_norm2: NDArray[np.float32]) -> list[tuple]:
+    """Per prefix length j + 1 of the sequences ``seq`` (n_seq, k), sorted by prefix: (last code, prefix norm,
+    parent index into level j − 1, where each parent's children start), the last two None at j = 0; the
+    norms as a column (n_prefixes, 1), for the prefixes-as-rows layout of ``EdgePlanner._scores``."""
+    levels, parents = [], None
+    for j in range(seq.shape[1]):
+        keep = np.ones(len(seq), bool)
+        keep[1:] = (seq[1:, : j + 1] != seq[:-1, : j + 1]).any(axis=1)  # first sequence of each distinct prefix
+        first = np.flatnonzero(keep)
+        parent = None if parents is None else np.searchsorted(parents, first, side="right") - 1
+        starts = None if parent is None else np.flatnonzero(np.r_[True, parent[1:] != parent[:-1]])
+        levels.append((np.ascontiguousarray(seq[first, j]), np.ascontiguousarray(prefix_norm2[first, j, None]), parent, starts))
+        parents = first
+    return levels
