@@ -27,7 +27,6 @@ import re
 from collections.abc import Sequence
 
 import numpy as np
-from scipy import stats
 
 FIRST_UNSEEN_SEED = 100
 """Seeds below this were used while developing and tuning (docs/seeds.md); figures in
@@ -79,6 +78,8 @@ def wilson(k: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float
     """Wilson score interval of the rate k/n (None when n is 0)."""
     if n <= 0:
         return None
+    from scipy import stats  # here: scipy.stats takes ~1 s to import, and every CLI command loads this module
+
     z = float(stats.norm.ppf(0.5 + confidence / 2.0))
     p = k / n
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
@@ -92,6 +93,8 @@ def t_interval(means: Sequence[float], confidence: float = CONFIDENCE) -> tuple[
     if len(values) < 2:
         return None
     centre = float(values.mean())
+    from scipy import stats
+
     half = float(stats.t.ppf(0.5 + confidence / 2.0, len(values) - 1) * values.std(ddof=1) / math.sqrt(len(values)))
     return centre - half, centre + half
 
