@@ -41,6 +41,8 @@ from nlp.command_vectors import MAX_AGENT_NUMBER, command_space
 from nlp.errors import ParseError
 from nlp.lexicon import (
     ABILITY_WORDS,
+    CANCEL_PHRASES,
+    CONDITION_OPENERS,
     COMPASS_ABBREVIATIONS,
     CORNER_OF,
     CORRECTION_CLAUSES,
@@ -828,10 +830,94 @@ shape word a modifier of the robot: it names no shape."""
 
 
 def _opens_reason(words: list[str], clauses: list[int], position: int) -> bool:
-    """True if the word's clause opens with "because", "since", ... (a reason, not the command)."""
+    """True if the word's clause opens with "because", "since", ... (a reason, not the command)
+    or is a condition before another clause ("once robot 4 has stopped, ...")."""
     clause = clauses[position]
     first = next(q for q in range(len(words)) if clauses[q] == clause)
-    return words[first] in SUBORDINATORS
+    return words[first] in SUBORDINATORS or _opens_condition(words, clauses, first)
+
+
+_AUXILIARIES = frozenset({"is", "are", "was", "were", "will", "would", "can", "could", "do",
+                          "does", "did", "should", "shall", "must", "may", "might", "am"})
+"""After "when" these make a question ("when will agent 3 move?"), not a condition."""
+
+
+def _opens_condition(words: list[str], clauses: list[int], q: int) -> bool:
+    """True if the word at ``q`` opens a clause of condition ("once", "when", "after", "until",
+    ...: :data:`CONDITION_OPENERS`) followed by another clause: "once robot 4 has stopped
+    moving, make a square", "when agent 2 arrives, surround it". Not "when" before an
+    auxiliary ("when will ...": a question), nor a clause that is the whole sentence."""
+    if words[q] not in CONDITION_OPENERS or (q > 0 and clauses[q - 1] == clauses[q]):
+        return False
+    if q + 1 < len(words) and words[q + 1] in _AUXILIARIES:
+        return False
+    return clauses[-1] > clauses[q]
+
+
+def _condition_clauses(words: list[str], clauses: list[int]) -> set[int]:
+    """The clauses of reason or condition before another clause ("because agent 4 can't move,
+    ...", "once robot 4 has stopped moving, ..."): what they name is background."""
+    return {clauses[q] for q in range(len(words))
+            if (q == 0 or clauses[q - 1] != clauses[q]) and clauses[-1] > clauses[q]
+            and (words[q] in SUBORDINATORS or _opens_condition(words, clauses, q))}
+
+
+_CANCEL_FIRST = frozenset(phrase[0] for phrase in CANCEL_PHRASES)
+
+
+def _cancelled(words: list[str], clauses: list[int], items: list) -> int | None:
+    """Where the last clause that calls the command off starts, or None.
+
+    A cancellation (:data:`CANCEL_PHRASES`: "forget it", "never mind", "scratch that",
+    "cancel") that ends a clause of its own, with nothing chosen in that clause ("form a
+    circle... actually, forget it", "a square, oh never mind"). "never mind the square" names
+    what it cancels and is a negation, not such a clause."""
+    found = None
+    for q in range(len(words)):
+        if words[q] not in _CANCEL_FIRST:
+            continue
+        for phrase in CANCEL_PHRASES:
+            end = q + len(phrase)
+            if tuple(words[q:end]) != phrase or clauses[end - 1] != clauses[q]:
+                continue
+            if end < len(words) and clauses[end] == clauses[q]:
+                continue  # the clause goes on: "never mind the square"
+            if any(it.kind in _CHOICES and clauses[it.position] == clauses[q] for it in items):
+                continue
+            found = q
+    return found
+
+
+_TURNED = frozenset({"tilted", "tilt", "tilting", "rotated", "rotate", "rotating", "turned",
+                     "angled", "twisted", "spun"})
+"""Participles that turn a shape ("a square tilted 45 degrees")."""
+
+_TURNED_45 = {"square": "diamond", "diamond": "square"}
+"""The diamond is the square turned by 45° (tasks/shapes.py): each turned by 45° is the other."""
+
+
+def _turn_by_45(cues: _Cues, words: list[str], clauses: list[int]) -> None:
+    """A square turned by 45 degrees is a diamond, and a diamond so turned a square: a turning
+    word (:data:`_TURNED`) at most three words after the shape, in its clause, then 45 at most
+    two words on ("form a square tilted 45 degrees", "a square rotated by 45°"). Other angles
+    and other shapes keep their shape (a turned triangle is still a triangle)."""
+    for k, (shape, weight, word, grade) in enumerate(cues.shapes):
+        p = cues.shape_at[k]
+        if shape not in _TURNED_45:
+            continue
+        turn = next((q for q in range(p + 1, min(p + 4, len(words)))
+                     if words[q] in _TURNED and clauses[q] == clauses[p]), None)
+        if turn is not None and "45" in words[turn + 1:turn + 3]:
+            cues.shapes[k] = (_TURNED_45[shape], weight, word, grade)
+
+
+def _go_ahead(words: list[str], item: _Item) -> bool:
+    """True for the "ahead" of "go ahead (and ...)": leave to proceed, no heading-relative
+    place ("Go ahead and shape up into a diamond"); "ahead of agent 3" is still one."""
+    q = item.position
+    return (item.kind is Kind.UNSUPPORTED and words[q] == "ahead" and q > 0
+            and words[q - 1] in ("go", "goes", "going", "went")
+            and (q + 1 >= len(words) or words[q + 1] != "of"))
 
 
 def _agent_follows(words: list[str], start: int, end: int) -> bool:
@@ -1044,7 +1130,7 @@ def _cues(items: list[_Item], text: str, words: list[str], clauses: list[int],
                 f"{item.text!r} negates the command; there is nothing to carry out "
                 f"(in {_quote(text)})"
             )
-        elif kind is Kind.QUESTION:
+        elif kind is Kind.QUESTION and not _opens_condition(words, clauses, p):
             raise ParseError(f"this is a question, not a command: {_quote(text)}")
         elif kind is Kind.UNSUPPORTED:
             raise ParseError(f"{item.value} (in {_quote(text)})")
@@ -1081,7 +1167,7 @@ def _cues(items: list[_Item], text: str, words: list[str], clauses: list[int],
     for i, item in enumerate(items):
         said = len(cues.relations) + len(cues.objects)
         counts = (len(cues.shapes), len(cues.relations), len(cues.objects))
-        if item.kind is Kind.NEGATION and retracted is not None and item.position < retracted:
+        if item.kind is Kind.NEGATION and retracted is not None and item.position <= retracted:
             continue  # "don't do a circle, do a star ...": the choice after it replaces it
         handle(i, item)
         cues.shape_at += [item.position] * (len(cues.shapes) - counts[0])
@@ -1159,6 +1245,31 @@ def _contrasted(words: list[str], clauses: list[int], items: list[_Item]) -> set
     return dropped
 
 
+_DROP_VERBS = frozenset({"forget", "ignore", "disregard", "scrap", "ditch"})
+"""Verbs that drop a choice: "forget the square, make a circle" is a circle (a later clause
+chooses the same slot again), as after a negation."""
+
+
+def _dropped_choice(words: list[str], clauses: list[int], items: list[_Item], text: str) -> None:
+    """Refuse a choice a drop verb takes back with nothing chosen instead: "forget the square
+    around agent 3", "ignore the circle at the top" (the shape is its object, at most two words
+    on); "forget the square, make a circle" chooses again and is a circle."""
+    for q, word in enumerate(words):
+        if word not in _DROP_VERBS:
+            continue
+        own = [it for it in items if it.position > q and clauses[it.position] == clauses[q]]
+        if not own or own[0].kind not in _CHOICES or own[0].position > q + 3:
+            continue
+        negated = {_CHOICES[it.kind] for it in own if it.kind in _CHOICES}
+        later = {_CHOICES[it.kind] for it in items
+                 if it.kind in _CHOICES and clauses[it.position] > clauses[q]}
+        if not negated <= later:
+            raise ParseError(
+                f"{word!r} takes back {own[0].text!r} in {_quote(text)}, and nothing is asked "
+                f"for instead"
+            )
+
+
 def _retraction(words: list[str], clauses: list[int], items: list[_Item]) -> int | None:
     """Where the last correction starts: what is said after it replaces what came before.
 
@@ -1179,12 +1290,17 @@ def _retraction(words: list[str], clauses: list[int], items: list[_Item]) -> int
                 end += 1
             if all(w in CORRECTION_CLAUSES for w in words[q:end + 1]) and end + 1 < len(words):
                 marker = q
-    for item in items:
-        if item.kind is not Kind.NEGATION or (marker is not None and item.position < marker):
+    cancel = _cancelled(words, clauses, items)
+    if cancel is not None and (marker is None or cancel > marker):
+        marker = cancel  # "a square, never mind, a pentagon": what comes after replaces it
+    dropping = [it.position for it in items if it.kind is Kind.NEGATION]
+    dropping += [q for q, w in enumerate(words) if w in _DROP_VERBS]
+    for at in sorted(dropping):
+        if marker is not None and at < marker:
             continue
-        clause = clauses[item.position]
+        clause = clauses[at]
         negated = {_CHOICES[it.kind] for it in items if it.kind in _CHOICES
-                   and it.position > item.position and clauses[it.position] == clause}
+                   and it.position > at and clauses[it.position] == clause}
         later = {_CHOICES[it.kind] for it in items
                  if it.kind in _CHOICES and clauses[it.position] > clause}
         if negated and negated <= later:
@@ -1253,7 +1369,7 @@ def _set_background_aside(cues: _Cues, words: list[str], clauses: list[int]) -> 
     agent it names stays the object only for a pronoun of the asking clauses ("it", "its")
     that names no agent of its own. Returns the background clauses (none if no clause asks).
     """
-    stated = _statement_clauses(words, clauses)
+    stated = _statement_clauses(words, clauses) | _condition_clauses(words, clauses)
     if not stated or not any(c not in stated for c in cues.shape_clauses):
         return frozenset()
     asking = [q for q in range(len(words)) if clauses[q] not in stated]
@@ -1271,6 +1387,16 @@ def _set_background_aside(cues: _Cues, words: list[str], clauses: list[int]) -> 
                or (isinstance(o, int) and refer_back)]
     for values in (cues.objects, cues.object_clauses, cues.object_at):
         values[:] = [values[k] for k in objects]
+    if not cues.objects:
+        # "until agent 8 returns, make a hexagon at the centre": the centre that read as
+        # "around agent 8" is the arena's again once agent 8 is background
+        for k, (value, weight, word) in enumerate(cues.relations):
+            if value == "around" and (_entry(word) or _NO_ENTRY).kind is Kind.CENTER:
+                cues.objects.append(("center", weight, word))
+                cues.object_clauses.append(clauses[cues.relation_at[k]])
+                cues.object_at.append(cues.relation_at[k])
+                del cues.relations[k], cues.relation_at[k]
+                break
     return frozenset(stated)
 
 
@@ -1496,21 +1622,32 @@ def parse_hdc(text: str) -> Command:
     tokens, heard = _join_heard(tokenize(text))
     words = [t.text for t in tokens]
     clauses = [t.clause for t in tokens]
-    items = _concepts(tokens, heard)
+    items = [it for it in _concepts(tokens, heard) if not _go_ahead(words, it)]
     opening = words[0] if words else ""
-    if (items and items[0].kind is Kind.QUESTION) or (
+    if (items and items[0].kind is Kind.QUESTION and not _opens_condition(
+        words, clauses, items[0].position
+    )) or (
         opening in _YES_NO and not _polite_question(words)
     ):
         raise ParseError(f"this is a question, not a command: {_quote(text)}")
     items, unknown = _read_in_context(items, words)
     items = _merge_numbers(items)
     items = _quantities(items, words)
-    unknown = [w for w in unknown if w not in QUANTITY_UNITS]
+    unknown = [w for w in unknown if w not in QUANTITY_UNITS and w not in _TURNED]
     items = _agent_references(items, text, words)
     items = _bare_agent_numbers(items, words)
     items = _describe_shapes(items)
     items = _group_places(items, text, clauses, words)
     _one_robot_moved(items, words, text)
+    _dropped_choice(words, clauses, items, text)
+    cancel = _cancelled(words, clauses, items)
+    if cancel is not None and not any(
+        it.kind in _CHOICES and it.position > cancel for it in items
+    ):
+        raise ParseError(
+            f"{words[cancel]!r}: the command is called off in {_quote(text)}; there is nothing "
+            f"to carry out"
+        )
     contrasted = _contrasted(words, clauses, items)
     if contrasted:
         items = [it for it in items if it.position not in contrasted]
@@ -1528,6 +1665,7 @@ def parse_hdc(text: str) -> Command:
     if not cues.shapes or (suggestion and strongest <= DEFAULT):
         # no shape, or only a default one while an unknown word looks like a shape ("satr")
         raise ParseError(f"no shape in {_quote(text)}; allowed: {', '.join(SHAPES)}{suggestion}")
+    _turn_by_45(cues, words, clauses)
     background = _set_background_aside(cues, words, clauses)
     _prefer_the_object_clause(cues)
     _formation_evidence(cues, unknown, words, clauses, text, background)

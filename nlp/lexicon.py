@@ -179,6 +179,8 @@ ONE_ROBOT_VERBS = frozenset({
     "ride", "roll", "bring", "bringing", "take", "taking", "return", "returning", "spin",
     "spinning", "guide", "guiding", "tow", "push", "pull", "teleport", "reboot", "restart",
     "charge", "recharge",
+    # turning one robot in place ("turn robot 6 around", "rotate agent 2 by 90 degrees")
+    "turn", "turns", "turning", "rotate", "rotates", "rotating", "spins", "flip", "flips",
 })
 """Verbs that order one vehicle about: with one agent as their object ("drive robot 5 to the
 charging dock", "send agent 3 home", "spin agent 0 in place") the command is that robot's
@@ -203,6 +205,20 @@ CORRECTION_PHRASES = frozenset({
     ("second", "thought"), ("second", "thoughts"), ("change", "that"), ("strike", "that"),
 })
 """Two-word retractions ("a square, no wait, a pentagon", "make that a hexagon")."""
+
+CANCEL_PHRASES = frozenset({
+    ("forget", "it"), ("forget", "that"), ("forget", "this"), ("forget", "everything"),
+    ("scratch", "that"), ("disregard", "that"), ("ignore", "that"), ("belay", "that"),
+    ("never", "mind"), ("cancel", "that"), ("cancel", "it"), ("nevermind",), ("cancel",),
+    ("abort",), ("forget", "about", "it"),
+})
+"""Phrases that call off what was said: ending a clause of their own, they cancel the command
+unless a later clause chooses again ("form a circle... actually, forget it" is refused; "a
+square, never mind, a pentagon" is a pentagon)."""
+
+CONDITION_OPENERS = frozenset({"once", "when", "whenever", "after", "before", "until", "till"})
+"""Opening a clause before the command's, these say when to do it ("once robot 4 has stopped
+moving, make a square around robot 9"): that clause is background, like a reason."""
 
 CORRECTION_CLAUSES = frozenset({"no", "wait", "nope", "nah", "sorry", "correction", "oops"})
 """A clause of only these words retracts ("hexagon below rover 4, wait, rover 9")."""

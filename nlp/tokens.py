@@ -48,8 +48,9 @@ _TOKEN = re.compile(
 _ORDINAL_SUFFIX = re.compile(r"(\d+)(st|nd|rd|th)")
 _APOSTROPHE_S = re.compile(r"['’]s\b")
 _APOSTROPHES = re.compile(r"['’`]")
-_CLAUSE_BREAK = re.compile(r"[,;:!?]|\.(?!\s*\d)|--")
-"""Clause breaks; a full stop before a number is an abbreviation ("unit no. 4"), not one."""
+_CLAUSE_BREAK = re.compile(r"[,;:!?]|\.(?!\s*\d)|--|(?<=\s)-(?=\s)")
+"""Clause breaks; a full stop before a number is an abbreviation ("unit no. 4"), not one; a
+hyphen between spaces is a dash ("robot 7 looks lonely - surround it")."""
 
 
 def normalize(text: str) -> str:

@@ -251,8 +251,47 @@ BLIND_R4: list[tuple[str, tuple[str, str, str]]] = [
     ("form a ring in the surrounding area", ("circle", "at", "center")),
 ]
 
+
+BLIND_R5: list[tuple[str, tuple[str, str, str]]] = [
+    # a cancellation clause followed by a new choice corrects, like "no wait"
+    ("form a star at the top left... scratch that, a circle around agent 5",
+        ("circle", "around", "agent 5")),
+    ("put a diamond at the right, never mind, a line at the left", ("line", "at", "left")),
+    ("forget the square, make a circle", ("circle", "at", "center")),
+    ("ignore the hexagon, a star below robot 2 please", ("star", "below", "agent 2")),
+    # a clause of condition before the command is background; "it" still takes its agent
+    ("when bot 3 gets back, form a pentagon around robot 5", ("pentagon", "around", "agent 5")),
+    ("after unit 1 finishes, make a star above unit 2", ("star", "above", "agent 2")),
+    ("as soon as agent 6 is charged, build a line to the left of it",
+        ("line", "left_of", "agent 6")),
+    ("until agent 8 returns, make a hexagon at the centre", ("hexagon", "at", "center")),
+    ("when you are ready, form a circle", ("circle", "at", "center")),
+    # a spaced hyphen is a dash between clauses: a statement, then the request
+    ("agent 5 seems tired - form a ring around it", ("circle", "around", "agent 5")),
+    ("the floor is wet -- make a square at the top", ("square", "at", "top")),
+    # "shape up" is a formation verb; "go ahead" is leave to proceed, no heading
+    ("shape up into a triangle around agent 0", ("triangle", "around", "agent 0")),
+    ("go ahead, form a star below robot 2", ("star", "below", "agent 2")),
+    # the diamond is the square turned by 45 degrees, and the other way round
+    ("arrange a square turned 45 degrees below robot 2", ("diamond", "below", "agent 2")),
+    ("build a diamond rotated by 45 degrees around agent 3", ("square", "around", "agent 3")),
+    ("make a triangle tilted 45 degrees", ("triangle", "at", "center")),
+    ("a square tilted above agent 1", ("square", "above", "agent 1")),
+    # turning is still a formation verb without one robot as its object
+    ("turn into a circle around agent 4", ("circle", "around", "agent 4")),
+]
+
 REFUSALS: list[tuple[str, str]] = [
     ("", "empty"),
+    # blind_r5: a command called off, a choice taken back, one robot turned in place
+    ("make a hexagon below agent 2. oh, never mind", "called off"),
+    ("line up at the bottom - cancel that", "called off"),
+    ("a triangle around unit 3, no, forget that", "called off"),
+    ("forget the square around agent 3", "takes back"),
+    ("ignore the circle at the top", "takes back"),
+    ("please turn agent 2 around", "moves one robot"),
+    ("rotate unit 8 in place", "moves one robot"),
+    ("when will agent 3 form a circle", "question"),
     ("    ", "empty"),
     ("asdfgh qwerty", "no shape"),
     ("the cat sat on the mat", "no shape"),
@@ -358,7 +397,7 @@ REFUSALS: list[tuple[str, str]] = [
 
 
 @pytest.mark.parametrize(("text", "expected"), GOLDEN + REPORTED + BLIND_R2 + BLIND_R3
-                         + BLIND_R4)
+                         + BLIND_R4 + BLIND_R5)
 def test_golden_command(text: str, expected: tuple[str, str, str]) -> None:
     assert nlp.parse(text) == Command(*expected)
 
