@@ -138,6 +138,25 @@ def load_checkpoint(path: str | os.PathLike[str], device: str | torch.device = "
     )
 
 
+def read_metadata(path: str | os.PathLike[str]) -> dict:
+    """The caller's metadata of a checkpoint (``Checkpoint.metadata``) from its header alone, the
+    tensors left unread: enough to tell what kind of controller a file holds, or its settings.
+
+    Raises:
+        FileNotFoundError: there is no such file.
+        CheckpointError: the file is not a checkpoint's safetensors file (the message says why).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no checkpoint at {path}")
+    try:
+        with safetensors.safe_open(str(path), framework="pt") as f:
+            raw_metadata = f.metadata() or {}
+    except Exception as err:  # safetensors raises its own error types for every kind of corruption
+        raise CheckpointError(f"{path} is not a readable safetensors file (truncated or corrupt?): {err}") from err
+    return _header(path, raw_metadata)["metadata"]
+
+
 def _header(path: Path, raw_metadata: dict[str, str]) -> dict:
     """The parsed and checked JSON header of a checkpoint."""
     if METADATA_KEY not in raw_metadata:

@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 from cml import CognitiveMapLearner, action_successors
-from cml.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
+from cml.checkpoint import CheckpointError, load_checkpoint, read_metadata, save_checkpoint
 from cml.hierarchical import HierarchicalCML, RegionLattice, train_coarse, transition_buffer
 from cml.reference import graph_from_transitions
 from cml.train import TrainConfig, TrainLog, train
@@ -204,7 +204,7 @@ def load_controller(path: str | Path, arena_size: float | None = None,
         FileNotFoundError: no such file.
         CheckpointError: not a controller checkpoint, or one trained for another arena than ``arena_size``.
     """
-    if load_checkpoint(path).metadata.get("kind") == KIND:
+    if read_metadata(path).get("kind") == KIND:
         return load_hierarchical(path, arena_size, options)
     trained = load(path, options)
     if arena_size is not None and float(arena_size) != trained.config.arena_size:

@@ -22,7 +22,7 @@ import numpy as np
 import torch
 
 from cml import CognitiveMapLearner, ReplayBuffer, action_successors
-from cml.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
+from cml.checkpoint import CheckpointError, load_checkpoint, read_metadata, save_checkpoint
 from cml.encoded import EncodedCML
 from cml.population import PopulationCML
 from cml.reference import graph_from_transitions
@@ -398,7 +398,7 @@ def shipped_recipe(agent_type: str, sim: str) -> LearnConfig:
     path = default_checkpoint(agent_type, sim)
     if not path.is_file():
         return LearnConfig(agent_type=agent_type, sim=sim)
-    return replace(LearnConfig.from_dict(load_checkpoint(path).metadata["learn"]), warm_start=None)
+    return replace(LearnConfig.from_dict(read_metadata(path)["learn"]), warm_start=None)
 
 
 def load_default(agent_type: str, sim: str, options: PlannerOptions | None = None,
