@@ -29,6 +29,7 @@ import safetensors.torch
 import torch
 
 from cml.model import CognitiveMapLearner
+from cml.safetensors_file import read_metadata as read_string_metadata
 from cml.safetensors_file import read_tensors, write_atomically
 
 FORMAT = "nlswarm-cml"
@@ -149,12 +150,7 @@ def read_metadata(path: str | os.PathLike[str]) -> dict:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no checkpoint at {path}")
-    try:
-        with safetensors.safe_open(str(path), framework="pt") as f:
-            raw_metadata = f.metadata() or {}
-    except Exception as err:  # safetensors raises its own error types for every kind of corruption
-        raise CheckpointError(f"{path} is not a readable safetensors file (truncated or corrupt?): {err}") from err
-    return _header(path, raw_metadata)["metadata"]
+    return _header(path, read_string_metadata(path, CheckpointError))["metadata"]
 
 
 def _header(path: Path, raw_metadata: dict[str, str]) -> dict:

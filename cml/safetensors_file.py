@@ -30,6 +30,19 @@ def write_atomically(path: Path, blob: bytes) -> Path:
     return path
 
 
+def read_metadata(path: Path, error: type[Exception]) -> dict[str, str]:
+    """The string metadata of a safetensors file, its tensors left unread.
+
+    Raises:
+        error: the file is not readable safetensors (truncated or corrupt).
+    """
+    try:
+        with safetensors.safe_open(str(path), framework="numpy") as f:
+            return f.metadata() or {}
+    except Exception as err:  # safetensors raises its own error types for every kind of corruption
+        raise error(f"{path} is not a readable safetensors file (truncated or corrupt?): {err}") from err
+
+
 def read_tensors(path: Path, framework: str, error: type[Exception]) -> tuple[dict, dict[str, str]]:
     """The tensors (``framework`` "pt" or "numpy") and the string metadata of a safetensors file.
 

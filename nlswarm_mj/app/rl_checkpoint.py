@@ -20,11 +20,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import safetensors
 import safetensors.numpy
 
 from cml.checkpoint import CheckpointError
-from cml.safetensors_file import write_atomically
+from cml.safetensors_file import read_metadata, write_atomically
 from nlswarm_mj.app.rl_training import RLConfig, RLTrained
 from nlswarm_mj.control.rl_policy import RLController
 
@@ -43,11 +42,7 @@ def header(path: str | os.PathLike[str]) -> dict[str, Any] | None:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no checkpoint file {str(path)!r}")
-    try:
-        with safetensors.safe_open(str(path), framework="numpy") as f:
-            meta = f.metadata() or {}
-    except Exception as err:  # safetensors raises its own error types for a corrupt header
-        raise CheckpointError(f"{path} is not a safetensors checkpoint: {err}") from None
+    meta = read_metadata(path, CheckpointError)
     if METADATA_KEY not in meta:
         return None
     try:
