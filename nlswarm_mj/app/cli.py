@@ -189,10 +189,8 @@ def _load_trained(args: argparse.Namespace):
         trained = load_any(args.checkpoint)
         if args.agent_type is not None:
             _refuse_other_agent_type(args.checkpoint, trained, args.agent_type)
-        if arena is not None and trained.config.arena_size != arena:
-            raise UserError(f"--checkpoint {str(args.checkpoint)!r} covers a {trained.config.arena_size:g} m arena, "
-                            f"not --arena {arena:g}; train one for it with: "
-                            f"{training.train_command(trained.config.agent_type, trained.config.sim, arena)}")
+        if arena is not None:
+            training.refuse_other_arena(trained, args.checkpoint, arena)
     else:
         trained = training.load_default(args.agent_type or "holonomic", args.sim or "mujoco",
                                         arena_size=training.DEFAULT_ARENA if arena is None else arena)

@@ -210,12 +210,7 @@ def load_controllers(
             except FileNotFoundError as missing:
                 hint = "or let nlswarm run train it: --train-missing"
                 raise FileNotFoundError(f"{missing}; {hint}") from None
-        if trained.config.arena_size != arena_size:
-            raise ValueError(
-                f"the {kind} controller {str(path)!r} covers a {trained.config.arena_size:g} m arena, "
-                f"this world's is {arena_size:g} m; train one for it with: "
-                f"{training.train_command(kind, trained.config.sim, arena_size)}"
-            )
+        training.refuse_other_arena(trained, path, arena_size)
         out[kind] = (trained, path)
     return out
 

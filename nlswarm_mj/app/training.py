@@ -401,6 +401,20 @@ def shipped_recipe(agent_type: str, sim: str) -> LearnConfig:
     return replace(LearnConfig.from_dict(read_metadata(path)["learn"]), warm_start=None)
 
 
+def refuse_other_arena(trained: Any, path: str | Path, arena_size: float) -> None:
+    """A controller (CML, hierarchical or RL) drives the arena it was trained for: another is refused
+    with the command that trains one for it.
+
+    Raises:
+        ValueError: ``trained`` covers another arena than ``arena_size``.
+    """
+    covered = trained.config.arena_size
+    if covered != arena_size:
+        kind = trained.config.agent_type
+        raise ValueError(f"the {kind} controller {str(path)!r} covers a {covered:g} m arena, not --arena "
+                         f"{arena_size:g}; train one for it with: {train_command(kind, trained.config.sim, arena_size)}")
+
+
 def load_default(agent_type: str, sim: str, options: PlannerOptions | None = None,
                  arena_size: float = DEFAULT_ARENA) -> Trained:
     """The default controller for this type, simulator and arena (the shipped one for 10 m).
