@@ -108,15 +108,9 @@ def _cmd_train(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else training.default_checkpoint(args.agent_type, args.sim, args.arena)
     if not out.parent.is_dir():
         raise UserError(f"--out {str(out)!r}: folder {str(out.parent)!r} does not exist")
-    if args.hierarchical:
-        from nlswarm_mj.app import hierarchical_training as hierarchy
+    from nlswarm_mj.app.hierarchical_training import learn_and_save
 
-        trained = hierarchy.learn_hierarchical(hierarchy.HierarchyConfig(learn=config, block=args.block),
-                                               progress=not args.quiet)
-        hierarchy.save_hierarchical(trained, out)
-    else:
-        trained = training.learn(config, progress=not args.quiet)
-        training.save(trained, out)
+    trained = learn_and_save(config, out, args.hierarchical, args.block, progress=not args.quiet)
     log = trained.log
     print(f"saved {out}  (kept the model of minibatch {log.best_minibatch}: mean final distance "
           f"{log.kept_distance:.3f} m, lowest seen {log.best_distance:.3f} m; "

@@ -28,8 +28,8 @@ from cml.hierarchical import HierarchicalCML, RegionLattice, train_coarse, trans
 from cml.reference import graph_from_transitions
 from cml.train import TrainConfig, TrainLog, train
 from nlswarm_mj.app.exploration import Transitions
-from nlswarm_mj.app.training import (LearnConfig, Trained, explore_for, load, new_model, refuse_unknown,
-                                     training_evaluation)
+from nlswarm_mj.app.training import (LearnConfig, Trained, explore_for, learn, load, new_model, refuse_unknown,
+                                     save, training_evaluation)
 from nlswarm_mj.control.action_coding import ActionCoding
 from nlswarm_mj.control.controller import PlannerOptions
 from nlswarm_mj.control.hierarchical_controller import HierarchicalController, window_discretiser
@@ -194,6 +194,19 @@ def load_hierarchical(path: str | Path, arena_size: float | None = None,
     return TrainedHierarchical(controller, c, graph, None, int(meta.get("transitions", 0)),
                                int(meta.get("explore_steps", 0)), hierarchy=config)
 
+
+
+def learn_and_save(config: LearnConfig, path: str | Path, hierarchical: bool, block: int = HierarchyConfig.block,
+                   progress: bool = True) -> Trained:
+    """Train a flat (``training.learn``) or a hierarchical controller from ``config`` and save it
+    atomically at ``path``: what ``nlswarm train`` and ``nlswarm run --train-missing`` do."""
+    if hierarchical:
+        trained = learn_hierarchical(HierarchyConfig(learn=config, block=block), progress=progress)
+        save_hierarchical(trained, path)
+    else:
+        trained = learn(config, progress=progress)
+        save(trained, path)
+    return trained
 
 
 def load_controller(path: str | Path, arena_size: float | None = None,

@@ -221,16 +221,10 @@ def _train_default(kind: str, sim: str, arena_size: float, path: Path) -> traini
     --hierarchical``: its training time does not grow with the area)."""
     from dataclasses import replace
 
-    recipe = replace(training.shipped_recipe(kind, sim), arena_size=arena_size)
-    if arena_size == training.DEFAULT_ARENA:
-        trained = training.learn(recipe)
-        training.save(trained, path)
-        return trained
-    from nlswarm_mj.app import hierarchical_training as hierarchy
+    from nlswarm_mj.app.hierarchical_training import learn_and_save
 
-    trained = hierarchy.learn_hierarchical(hierarchy.HierarchyConfig(learn=recipe))
-    hierarchy.save_hierarchical(trained, path)
-    return trained
+    recipe = replace(training.shipped_recipe(kind, sim), arena_size=arena_size)
+    return learn_and_save(recipe, path, hierarchical=arena_size != training.DEFAULT_ARENA)
 
 
 @dataclass
