@@ -194,7 +194,8 @@ def markdown(data: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _write_json(path: Path, payload: dict[str, Any]) -> None:
+def write_json(path: Path, payload: dict[str, Any]) -> None:
+    """``payload`` as JSON at ``path``, atomically (a temporary file, then a rename)."""
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text(json.dumps(payload, indent=2) + "\n")
     os.replace(tmp, path)
@@ -253,12 +254,12 @@ def main(argv: list[str] | None = None) -> int:
     for n, (sim, swarm, text, seed) in enumerate(todo, 1):
         record = episode_record(sim, swarm, text, seed)
         episodes.append(record)
-        _write_json(json_path, {"config": config, "episodes": episodes, "summary": summary(episodes)})
+        write_json(json_path, {"config": config, "episodes": episodes, "summary": summary(episodes)})
         missed = ", ".join(f"{m['agent']} {m['type']} {m['reason']}" for m in record["missed"]) or "none"
         print(f"[{n}/{len(todo)} {time.perf_counter() - started:.0f} s] {sim} {swarm} seed {seed} {text!r}: "
               f"{'reached' if record['reached'] else 'NOT reached'}; missed: {missed}", file=sys.stderr, flush=True)
     data = {"config": config, "episodes": episodes, "summary": summary(episodes)}
-    _write_json(json_path, data)
+    write_json(json_path, data)
     md = markdown(data)
     tmp = out.with_suffix(".md.tmp")
     tmp.write_text(md)

@@ -25,8 +25,6 @@ from __future__ import annotations
 
 import argparse
 import cProfile
-import json
-import os
 import pstats
 import sys
 import time
@@ -35,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from bench_formations import episode_figures
+from bench_formations import episode_figures, write_json
 from nlswarm_mj.app.pipeline import RoomNotReached, RunConfig, run_commands
 from nlswarm_mj.app.seeds import parse_seeds
 from nlswarm_mj.app.sequence import parse_sequence
@@ -124,12 +122,6 @@ def markdown(result: dict[str, Any]) -> str:
     for name, parts in result["profile"].items():
         lines.append(f"| {name} | " + " | ".join(f"{100 * parts[p]:.0f} %" for p in PARTS) + " |")
     return "\n".join(lines) + "\n"
-
-
-def write_json(path: Path, payload: dict[str, Any]) -> None:
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(payload, indent=1))
-    os.replace(tmp, path)
 
 
 def main(argv: list[str] | None = None) -> int:
