@@ -87,3 +87,9 @@ class FormationTracker:
             self._assigned_at = anchor.copy()
         self.formation = moved
         return moved
+
+    def reassign(self, assignment: NDArray[np.intp]) -> Formation:
+        """The same formation with agent i sent to point ``assignment[i]`` from now on (a goal
+        swap, :mod:`tasks.goal_swap`); later updates keep it."""
+        self.formation = with_assignment(self.formation, np.asarray(assignment, dtype=np.intp))
+        return self.formation

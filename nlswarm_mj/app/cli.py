@@ -255,7 +255,7 @@ def _run_config(args: argparse.Namespace, render: bool, steps: int | None = None
 
     return RunConfig(n_agents=args.agents, agent_type=args.agent_type, sim=args.sim,
                      parser=args.backend, gating=args.gating, steps=steps or args.steps, seed=args.seed,
-                     render=render, camera=args.camera, arena_size=args.arena)
+                     render=render, camera=args.camera, arena_size=args.arena, goal_swap=args.goal_swap)
 
 
 def _episode_files(args: argparse.Namespace):
@@ -869,6 +869,8 @@ def _add_episode_flags(p: argparse.ArgumentParser, steps_help: str | None = None
                    help=f"lidar gating: a move is vetoed when a lidar ray within ±{cone_deg:g} degrees of it "
                         f"reads less than {clearance:g} m beyond the hull (a wider, closer gate than "
                         "evaluate's: see nlswarm evaluate --help)")
+    p.add_argument("--goal-swap", action=argparse.BooleanOptionalAction, default=RunConfig.goal_swap,
+                   help="a robot stalled behind one parked at its target trades targets with it")
     p.add_argument("--steps", type=int, default=RunConfig.steps,
                    help=steps_help or "most control periods per command (0.1 s each)")
     p.add_argument("--seed", type=int, default=RunConfig.seed, help="seeds the start poses")

@@ -48,6 +48,7 @@ from nlswarm_mj.control.controller import CMLController
 from nlswarm_mj.sim.env import SwarmParallelEnv, parallel_env
 from tasks import Command, Formation, FormationConfig, FormationTracker, formation_targets
 from tasks.formation import check_object_agent
+from tasks.goal_swap import GoalSwapper
 from tasks.room import fit_scale, room_for
 
 class RoomNotReached(ValueError):
@@ -104,6 +105,9 @@ class RunConfig:
     """Preferred spacing of neighbouring targets (m), ``FormationConfig.spacing``."""
     assignment: str = "optimal"
     """How robots are matched to the formation's points (``tasks.ASSIGNMENTS``)."""
+    goal_swap: bool = True
+    """A robot that stalls behind one parked at its target trades targets with it
+    (``tasks.goal_swap``): the formation's far points are filled from inside it."""
     render: bool = False
     """Render a frame per control period (for the video)."""
     render_size: tuple[int, int] = (480, 480)
@@ -157,6 +161,7 @@ class RunConfig:
             "parser": self.parser, "gating": self.gating, "clearance": self.clearance,
             "gate_cone_deg": self.gate_cone_deg, "steps": self.steps, "seed": self.seed,
             "arena_size": self.arena_size, "spacing": self.spacing, "assignment": self.assignment,
+            "goal_swap": self.goal_swap,
             "obstacles": [[o.x, o.y, o.half_x, o.half_y] for o in self.obstacles],
             "camera": self.camera,
         }  # fmt: skip
@@ -256,6 +261,8 @@ class Segment:
     """The robot a driver moved (player mode), or None."""
     room_point: tuple[float, float] | None = None
     """Where the object agent first drove alone for the shape to fit (m), or None (it fitted)."""
+    swaps: tuple[tuple[int, int], ...] = ()
+    """Goal swaps made, as (stalled robot, parked robot) in order (``tasks.goal_swap``)."""
 
     @property
     def reached(self) -> bool:
@@ -293,6 +300,7 @@ class Segment:
             "final_distances": [None if np.isnan(d) else float(d) for d in self.final_distances],
             "formation_scale": self.formation.scale,
             "room_point": None if self.room_point is None else list(self.room_point),
+            "goal_swaps": [list(pair) for pair in self.swaps],
         }  # fmt: skip
 
 
@@ -532,6 +540,7 @@ def hold_formation(
     tracker = FormationTracker(command, swarm.positions(), swarm.config.formation_config())
     formation = tracker.formation
     swarm.set_targets(formation.targets)
+    swapper = GoalSwapper(formation.assignment, swarm.success_radius) if swarm.config.goal_swap else None
     refusals = 0
     reached_at = None
     tracking: list[float] = []
@@ -545,6 +554,8 @@ def hold_formation(
         collisions += swarm.step(overrides)
         formation = tracker.update(swarm.positions())
         refusals += tracker.refusal is not None
+        if swapper is not None:
+            formation = _swap_goals(swapper, tracker, swarm.positions())
         swarm.set_targets(formation.targets)
         distances = _distances(swarm.positions(), formation.targets)
         active = np.isfinite(distances)
@@ -563,7 +574,16 @@ def hold_formation(
         max_tracking_distance=max(half) if half else float("nan"), refusals=refusals,
         driven=driven if driver is not None else None,
         room_point=None if room_point is None else (float(room_point[0]), float(room_point[1])),
+        swaps=() if swapper is None else tuple(swapper.swaps),
     )  # fmt: skip
+
+
+def _swap_goals(swapper: GoalSwapper, tracker: FormationTracker, positions: NDArray[np.float64]) -> Formation:
+    """The tracker's formation after this period's goal swap, if any."""
+    if not np.array_equal(swapper.assignment, tracker.formation.assignment):
+        swapper.follow(tracker.formation.assignment)  # the tracker matched afresh
+    swapped = swapper.update(positions, tracker.formation.targets)
+    return tracker.formation if swapped is None else tracker.reassign(swapped)
 
 
 ROOM_STALL_STEPS = 20

@@ -12,6 +12,7 @@ import json
 import os
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import imageio.v2 as imageio
@@ -236,3 +237,16 @@ def test_checkpoints_must_match_the_swarm(tiny_checkpoints: dict) -> None:
     twice = [tiny_checkpoints["tank"]] * 2
     with pytest.raises(ValueError, match="two checkpoints for tank robots"):
         run("form a circle", RunConfig(agent_type="mixed", sim="kinematic", steps=1), twice)
+
+
+@pytest.mark.slow
+def test_a_robot_fenced_out_of_its_corner_trades_goals_and_the_square_forms() -> None:
+    # Development seed 52: the first arrivals park on a square pressed into the top left corner,
+    # and robot 9 (holonomic), whose point lies beyond them, circles outside that fence until the
+    # time runs out. With goal swapping a parked robot moves on to that point and 9 takes its place.
+    text, config = "form a square in the top left corner", RunConfig(agent_type="mixed", sim="kinematic", seed=52)
+    fenced = run(text, replace(config, goal_swap=False)).last
+    assert not fenced.reached and fenced.final_distances[9] > 2.0, fenced.final_distances
+    swapped = run(text, config).last
+    assert swapped.reached, swapped.final_distances
+    assert swapped.swaps and swapped.swaps[0][0] == 9, swapped.swaps

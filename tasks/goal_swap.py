@@ -1,0 +1,118 @@
+"""Goal swapping: a robot that stalls behind a parked one trades targets with it.
+
+A formation fills from whatever side the robots come from. Where the first arrivals park on the
+shape's outline, a later robot whose point lies beyond them (a corner of a square pressed into an
+arena corner, the far side of a circle) finds every gap between parked robots closed by its lidar
+gate and circles outside the fence until the time runs out. The robot in its way, however, stands
+nearer that point and has the whole inside of the shape free behind it.
+
+:class:`GoalSwapper` watches each robot's distance to its target. A robot that has got no
+``progress`` m closer for ``stall_periods`` control periods, while a robot already parked at its own
+target stands within ``reach`` m of it and nearer the stalled robot's target, swaps targets with
+that robot: the parked one moves on to the farther point, the stalled one takes the place that is
+being vacated right in front of it. This is the deadlock rule of concurrent assignment and planning
+(goal assignments are interchangeable among robots that can reach any point): the total remaining
+travel does not grow by more than the two robots' distance, and a chain of swaps pushes the gap
+outward until it reaches the stalled robot. A pair that swapped does not swap again
+(no ping-pong), and every move stays the robots' own controllers'.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+
+@dataclass(frozen=True)
+class SwapRule:
+    """When a stalled robot trades targets with a parked one (metres and control periods)."""
+
+    stall_periods: int = 30
+    """Periods without getting ``progress`` m closer to its target after which a robot has stalled."""
+    progress: float = 0.1
+    """Metres closer than its best so far that count as progress."""
+    reach: float = 1.5
+    """Farthest a parked robot may stand from the stalled one to be the one in its way (m)."""
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.stall_periods, int) and self.stall_periods >= 1):
+            raise ValueError(f"stall_periods must be a whole number >= 1, got {self.stall_periods!r}")
+        for name in ("progress", "reach"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a finite number of metres > 0, got {value!r}")
+
+
+class GoalSwapper:
+    """Tracks each robot's progress toward its target and proposes swaps.
+
+    Args:
+        assignment: ``assignment[i]`` the formation point of robot i, -1 for none (the object
+            agent, robots left out).
+        arrive_radius: a robot within this distance of its target (m) counts as parked there.
+        rule: the thresholds.
+    """
+
+    def __init__(
+        self, assignment: NDArray[np.intp], arrive_radius: float, rule: SwapRule = SwapRule()
+    ) -> None:
+        self.rule = rule
+        self.arrive_radius = float(arrive_radius)
+        self.assignment = np.asarray(assignment, dtype=np.intp).copy()
+        n = len(self.assignment)
+        self._best = np.full(n, np.inf)
+        self._since = np.zeros(n, dtype=np.intp)
+        self._swapped: set[frozenset[int]] = set()
+        self.swaps: list[tuple[int, int]] = []
+        """Every swap made, as (stalled robot, parked robot), in order."""
+
+    def update(self, positions: NDArray[np.float64], targets: NDArray[np.float64]) -> NDArray[np.intp] | None:
+        """One control period: the new assignment after a swap, or None when nothing changes.
+
+        Args:
+            positions: ``N × 2`` robot positions (m).
+            targets: ``N × 2`` their targets under :attr:`assignment` (NaN rows: no target).
+        """
+        distance = np.linalg.norm(np.asarray(positions, float) - np.asarray(targets, float), axis=1)
+        active = np.isfinite(distance)
+        improved = active & (distance < self._best - self.rule.progress)
+        self._best[improved] = distance[improved]
+        self._since[improved] = 0
+        self._since[active & ~improved] += 1
+        arrived = active & (distance <= self.arrive_radius)
+        self._since[arrived] = 0
+        stalled = np.flatnonzero(active & ~arrived & (self._since >= self.rule.stall_periods))
+        for a in stalled[np.argsort(-distance[stalled], kind="stable")]:
+            b = self._blocker(int(a), positions, targets, arrived)
+            if b is not None:
+                return self._swap(int(a), b)
+        return None
+
+    def _blocker(self, a: int, positions: NDArray[np.float64], targets: NDArray[np.float64],
+                 arrived: NDArray[np.bool_]) -> int | None:
+        """The parked robot nearest ``a`` that stands nearer ``a``'s target than ``a`` does."""
+        positions = np.asarray(positions, float)
+        gap = np.linalg.norm(positions - positions[a], axis=1)
+        nearer = np.linalg.norm(positions - targets[a], axis=1) < np.linalg.norm(positions[a] - targets[a])
+        fresh = np.array([frozenset((a, b)) not in self._swapped for b in range(len(positions))])
+        candidates = np.flatnonzero(arrived & nearer & fresh & (gap <= self.rule.reach))
+        candidates = candidates[candidates != a]
+        return None if len(candidates) == 0 else int(candidates[np.argmin(gap[candidates])])
+
+    def _swap(self, a: int, b: int) -> NDArray[np.intp]:
+        self.assignment[[a, b]] = self.assignment[[b, a]]
+        self._best[[a, b]] = np.inf
+        self._since[[a, b]] = 0
+        self._swapped.add(frozenset((a, b)))
+        self.swaps.append((a, b))
+        return self.assignment.copy()
+
+    def follow(self, assignment: NDArray[np.intp]) -> None:
+        """Adopt an assignment made elsewhere (a tracker's fresh matching): progress starts over."""
+        assignment = np.asarray(assignment, dtype=np.intp)
+        changed = assignment != self.assignment
+        self.assignment = assignment.copy()
+        self._best[changed] = np.inf
+        self._since[changed] = 0

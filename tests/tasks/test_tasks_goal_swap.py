@@ -1,0 +1,92 @@
+"""Goal swapping: a stalled robot trades targets with the parked robot in its way, only then."""
+
+import numpy as np
+import pytest
+
+from tasks.goal_swap import GoalSwapper, SwapRule
+
+RULE = SwapRule(stall_periods=5, progress=0.1, reach=1.5)
+# Robot 0 stands outside a fence, its point (0, 0) beyond robot 1, which is parked at (1, 0).
+POSITIONS = np.array([[2.0, 0.0], [1.0, 0.0]])
+POINTS = np.array([[0.0, 0.0], [1.0, 0.0]])
+
+
+def _targets(assignment, points=POINTS):
+    """Each robot's target under ``assignment``; NaN for a robot without one (-1)."""
+    targets = np.full((len(assignment), 2), np.nan)
+    targets[assignment >= 0] = points[assignment[assignment >= 0]]
+    return targets
+
+
+def _periods(swapper, positions, n):
+    """``n`` periods with the robots standing still; the first swap made (or None)."""
+    for _ in range(n):
+        new = swapper.update(positions, _targets(swapper.assignment))
+        if new is not None:
+            return new
+    return None
+
+
+def test_a_stalled_robot_swaps_with_the_parked_robot_nearer_its_target_after_the_stall() -> None:
+    swapper = GoalSwapper(np.array([0, 1]), arrive_radius=0.5, rule=RULE)
+    assert _periods(swapper, POSITIONS, RULE.stall_periods) is None  # the first period only sets its best
+    assert _periods(swapper, POSITIONS, 1).tolist() == [1, 0]
+    assert swapper.swaps == [(0, 1)]
+
+
+def test_a_robot_still_closing_in_never_swaps() -> None:
+    swapper = GoalSwapper(np.array([0, 1]), arrive_radius=0.5, rule=RULE)
+    for k in range(40):
+        positions = np.array([[5.0 - 0.12 * k, 0.0], [1.0, 0.0]])
+        assert swapper.update(positions, _targets(swapper.assignment)) is None
+
+
+@pytest.mark.parametrize("parked_at, why", [
+    ([3.0, 0.0], "behind the stalled robot: not nearer its target"),
+    ([0.0, 2.5], "nearer its target but out of reach"),
+])
+def test_no_swap_with_a_parked_robot_that_is_not_in_the_way(parked_at, why) -> None:
+    points = np.array([[0.0, 0.0], parked_at])
+    positions = np.array([[2.0, 0.0], parked_at])
+    swapper = GoalSwapper(np.array([0, 1]), arrive_radius=0.5, rule=RULE)
+    for _ in range(3 * RULE.stall_periods):
+        assert swapper.update(positions, points[swapper.assignment]) is None, why
+
+
+def test_no_swap_with_a_robot_that_has_not_arrived() -> None:
+    points = np.array([[0.0, 0.0], [0.5, 3.0]])  # robot 1's own point is far off: it is not parked
+    swapper = GoalSwapper(np.array([0, 1]), arrive_radius=0.5, rule=RULE)
+    for _ in range(3 * RULE.stall_periods):
+        assert swapper.update(POSITIONS, points[swapper.assignment]) is None
+
+
+def test_a_pair_swaps_once_and_never_back() -> None:
+    swapper = GoalSwapper(np.array([0, 1]), arrive_radius=0.5, rule=RULE)
+    assert _periods(swapper, POSITIONS, 3 * RULE.stall_periods) is not None
+    # Robot 0 has taken robot 1's point; robot 1 stalls on its way to (0, 0) with robot 0,
+    # parked, nearer that point and beside it: the pair must not swap back.
+    swapped = np.array([[1.0, 0.0], [1.6, 0.0]])
+    assert _periods(swapper, swapped, 3 * RULE.stall_periods) is None
+    assert swapper.swaps == [(0, 1)]
+
+
+def test_robots_without_a_target_take_no_part() -> None:
+    # Robot 1, the object agent, stands between the two, nearer robot 0's target, never parked.
+    swapper = GoalSwapper(np.array([0, -1, 1]), arrive_radius=0.5, rule=RULE)
+    positions = np.array([[2.0, 0.0], [1.5, 0.0], [1.0, 0.0]])
+    assert _periods(swapper, positions, 3 * RULE.stall_periods).tolist() == [1, -1, 0]
+
+
+def test_a_fresh_matching_from_the_tracker_restarts_the_stall_count() -> None:
+    swapper = GoalSwapper(np.array([0, 1]), arrive_radius=0.5, rule=RULE)
+    assert _periods(swapper, POSITIONS, RULE.stall_periods - 1) is None
+    swapper.follow(np.array([1, 0]))
+    swapper.follow(np.array([0, 1]))
+    assert _periods(swapper, POSITIONS, RULE.stall_periods) is None
+    assert _periods(swapper, POSITIONS, 1) is not None
+
+
+@pytest.mark.parametrize("field, value", [("stall_periods", 0), ("progress", -0.1), ("reach", float("inf"))])
+def test_bad_thresholds_are_refused(field, value) -> None:
+    with pytest.raises(ValueError, match=field):
+        SwapRule(**{field: value})
