@@ -152,7 +152,7 @@ class RLTrained:
         env = parallel_env(**kwargs, n_agents=n_agents, gating=gating, max_cycles=max_steps)
         try:
             return evaluate(env, self.controller.act, episodes=episodes, seed=seed, max_steps=max_steps,
-                            cell_size=cfg.cell_size, **ruler)
+                            cell_size=cfg.cell_size, reset=self.controller.reset, **ruler)
         finally:
             env.close()
 

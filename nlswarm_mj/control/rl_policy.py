@@ -10,6 +10,14 @@ choice, so a policy trained with gating also acts with gating off (every action 
 Inference is a numpy forward pass over the saved weights (no RL library, no torch): tanh hidden
 layers, then one logit per action; the chosen action is the permitted one with the highest logit
 (the policy's mode). A robot with no target (NaN row) or with every action gated stops.
+
+Arrival is the CML's rule, not the network's choice: a greedy policy hovers a few centimetres from
+its target and rarely picks ``stop`` (its reward pays for stopping within 0.5 m once, and the
+mode of a policy that also earns progress is to keep moving), so a formation is never "reached"
+(every robot within the success radius *and* stopped). The controller therefore stops a robot by
+the CML's settle rule (``nlswarm_mj.control.settle``): within :data:`ARRIVE_RADIUS` of its target
+it has arrived and stops, and it stays stopped until pushed 5 cm beyond where it arrived; then
+the policy takes it back. Both controllers stop by the same rule, so their comparison is fair.
 """
 
 from __future__ import annotations
@@ -21,6 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from nlswarm_mj.agents import SPECS
+from nlswarm_mj.control.settle import Settle
 
 HEADING_TYPES = ("tank", "bicycle")
 """Types whose moves are in the body frame: their target is also given in the robot's frame."""
@@ -67,12 +76,20 @@ def policy_features(
     return np.concatenate(columns, axis=1).astype(np.float32)
 
 
+ARRIVE_RADIUS = 0.25
+"""Metres from its target within which a robot has arrived and stops: the shipped holonomic CML's
+``PlannerOptions.arrive_radius`` (half a 0.5 m cell; the success radius is the whole cell)."""
+
+
 @dataclass(frozen=True)
 class RLOptions:
-    """How the policy acts (saved nowhere: the mode of the policy is the only choice made)."""
+    """How the policy acts (saved nowhere: these are the controller's, not the network's)."""
 
     deterministic: bool = True
     """Always the most likely permitted action (the policy's mode)."""
+    settle: float | None = ARRIVE_RADIUS
+    """The CML's settle rule with this radius (m): arrived robots stop and stay stopped (module
+    docstring); None = the network alone decides when to stop (how the policy was trained)."""
 
 
 class RLController:
@@ -83,17 +100,22 @@ class RLController:
         weights: ``{"hidden.K.weight", "hidden.K.bias", "logits.weight", "logits.bias"}`` numpy
             arrays (out × in, as a torch Linear stores them).
         arena_size: the arena (m) it was trained in (its feature scale).
+        options: how it acts (the arrival rule).
 
     Raises:
-        ValueError: weights that do not chain from the type's features to its actions.
+        ValueError: weights that do not chain from the type's features to its actions, or a
+            settle radius that is not > 0 m.
     """
 
-    def __init__(self, agent_type: str, weights: Mapping[str, ArrayLike], arena_size: float) -> None:
+    def __init__(self, agent_type: str, weights: Mapping[str, ArrayLike], arena_size: float,
+                 options: RLOptions = RLOptions()) -> None:
         if agent_type not in SPECS:
             raise ValueError(f"unknown agent type {agent_type!r}; allowed: {', '.join(SPECS)}")
         self.agent_type = agent_type
         self.arena_size = float(arena_size)
-        self.options = RLOptions()
+        self.options = options
+        self.arrival = None if options.settle is None else Settle(options.settle)
+        """The CML's settle piece, which remembers who has arrived (None: the network decides)."""
         depth = sum(1 for k in weights if k.startswith("hidden.") and k.endswith(".weight"))
         names = [f"hidden.{k}" for k in range(depth)] + ["logits"]
         try:
@@ -129,7 +151,8 @@ class RLController:
         return h @ w.T + b
 
     def act(self, states: ArrayLike, targets: ArrayLike, masks: ArrayLike) -> NDArray[np.int64]:
-        """One env action per robot: the permitted action with the highest logit."""
+        """One env action per robot: the permitted action with the highest logit; ``stop`` for a
+        robot that has arrived (``options.settle``), has no target or has every action gated."""
         stop = len(SPECS[self.agent_type].actions) - 1
         s = np.asarray(states, dtype=np.float64)
         if len(s) == 0:
@@ -138,8 +161,14 @@ class RLController:
         m = np.asarray(masks)[:, : stop + 1].astype(bool)
         scores = np.where(m, self.logits(s, t), -np.inf)
         actions = scores.argmax(axis=1)
-        idle = np.isnan(t).any(axis=1) | ~m.any(axis=1)
+        has_target = np.isfinite(t).all(axis=1)
+        idle = ~has_target | ~m.any(axis=1)
+        if self.arrival is not None:
+            distances = np.linalg.norm(t - s[:, :2], axis=1)
+            idle |= self.arrival.arrived(distances, has_target, np.zeros(len(s), dtype=bool))
         return np.where(idle, stop, actions).astype(np.int64)
 
     def reset(self) -> None:
-        """Nothing to clear: the policy has no memory between periods."""
+        """Forget who has arrived (a new episode); the network itself has no memory between periods."""
+        if self.arrival is not None:
+            self.arrival.reset()

@@ -18,6 +18,7 @@ had, plus ``margin``.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nlswarm_mj.control.piece import Period, Piece
 
@@ -43,14 +44,22 @@ class Settle(Piece):
         """Per robot, the distance (m) to its target up to which it stays arrived; NaN = not arrived."""
 
     def start(self, period: Period) -> None:
-        n = len(period.nodes)
+        period.arrived[:] = self.arrived(period.distances, period.has_target, period.arrived)
+
+    def arrived(self, distances: NDArray[np.float64], has_target: NDArray[np.bool_],
+                arrived: NDArray[np.bool_]) -> NDArray[np.bool_]:
+        """Which robots have arrived this period (B,), given their distances to their targets (m),
+        which have a target and which arrived by another rule; remembers who is held.
+
+        The CML calls it through :meth:`start`; the RL policy (``rl_policy.RLController``) calls it
+        directly, so both controllers stop a robot at its target by this one rule."""
+        n = len(distances)
         if len(self.keep) != n:
             self.keep = np.full(n, np.nan)
-        has = period.has_target
-        distance = np.where(has, period.distances, np.inf)
+        distance = np.where(has_target, distances, np.inf)
         held = distance <= self.keep  # NaN compares False
-        arrived = has & (period.arrived | (distance <= self.radius) | held)
+        arrived = has_target & (arrived | (distance <= self.radius) | held)
         newly = arrived & ~held
         self.keep[newly] = np.maximum(distance[newly], self.radius) + self.margin
         self.keep[~arrived] = np.nan
-        period.arrived[:] = arrived
+        return arrived

@@ -10,18 +10,19 @@ from cml.checkpoint import CheckpointError
 from nlswarm_mj.app.rl_checkpoint import load_any, load_rl, save_rl
 from nlswarm_mj.app.rl_training import RLConfig, RLTrained, learn_rl, make_model, policy_weights
 from nlswarm_mj.app.training import default_checkpoint
-from nlswarm_mj.control.rl_policy import RLController
+from nlswarm_mj.control.rl_policy import RLController, RLOptions
 
 torch.set_num_threads(1)
 
 
 @pytest.mark.parametrize("agent_type", ["holonomic", "tank", "bicycle"])
 def test_controller_acts_as_the_sb3_policy_it_was_taken_from(agent_type):
-    """The numpy controller rebuilt from the actor's tensors picks SB3's own masked mode, robot for robot."""
+    """The numpy controller rebuilt from the actor's tensors picks SB3's own masked mode, robot for robot
+    (the network alone: without the arrival rule, which SB3's policy does not have)."""
     model = make_model(RLConfig(agent_type=agent_type, swarms=2, n_agents=5, seed=3, budget_s=1))
     venv = model.get_env()
     features = venv.reset()
-    controller = RLController(agent_type, policy_weights(model), 10.0)
+    controller = RLController(agent_type, policy_weights(model), 10.0, RLOptions(settle=None))
     rng = np.random.default_rng(0)
     for _ in range(20):
         masks = venv.action_masks().copy()
