@@ -7,8 +7,12 @@ of every imagined sequence, and the sequences' prefix tree: the sequences are ge
 of their prefixes, so the k-step sequences share their (k−1)-step prefixes (a tank's 576 sequences of
 3 codes have 96 distinct 2-code prefixes and 16 first codes). Scoring walks that tree: each prefix's
 utility sum is one float32 addition to its parent's (the additions ``cumsum`` makes, in its order),
-and the best closeness of a prefix's sequences is a ``maximum.reduceat`` into the parent level, so
-each prefix is scored once, not once per sequence (a third of the old elementwise work for the tank).
+and each prefix is scored once, not once per sequence (a third of the old elementwise work for the tank).
+The closeness 2 Σu − ‖Σv‖² − ‖s* − s‖² is maximised over each first code's prefixes, level by level, as
+Σu − ‖Σv‖²/2 (one subtraction per prefix; the prefixes of one first code are one contiguous run at every
+level, so one ``maximum.reduceat`` per level), and doubled and offset once per first code at the end.
+That is the same float32 number: doubling and halving are exact, and subtracting one offset from every
+prefix of a column keeps their order (rounding is monotonic), so the max commutes with both.
 """
 
 from __future__ import annotations
@@ -46,8 +50,8 @@ class EdgePlanner:
         pair = gram[seq[:, :, None], seq[:, None, :]]
         self._prefix_norm2 = pair.cumsum(1).cumsum(2).diagonal(axis1=1, axis2=2)  # (n_seq, k)
         self._levels = _prefix_tree(seq, self._prefix_norm2)
-        """Per prefix length j + 1: the prefixes' last codes, their prefix norms (a column), the index of each one's
-        parent prefix and where each parent's children start (None at the first level)."""
+        """Per prefix length j + 1: the prefixes' last codes, half their prefix norms (a column), the index of each
+        one's parent prefix (None at the first level) and where each first code's run of prefixes starts."""
         self._firsts = self._levels[0][0]
         self.reset()
 
@@ -110,19 +114,15 @@ class EdgePlanner:
         # sequences and members is exact in any order
         batch, members = u.shape[:2]
         per_code = u.reshape(batch * members, -1).T  # (n_actions, B·G)
-        prefixes, prefix = [], None
-        for last, _, parent, _ in self._levels:
+        prefix = half_best = None
+        for last, half_norm2, parent, runs in self._levels:
             step = np.take(per_code, last, axis=0)
             prefix = step if prefix is None else np.take(prefix, parent, axis=0) + step
-            prefixes.append(prefix)
-        closeness = None
-        for prefix, (_, norm2, _, starts) in zip(prefixes[::-1], self._levels[::-1]):
-            here = 2 * prefix  # then − norm2 (n_prefixes, 1) − offset, in place: the same float32 operations
-            here -= norm2
-            here -= offset
-            if closeness is not None:  # the best of this prefix's longer sequences
-                np.maximum(here, closeness, out=here)
-            closeness = here if starts is None else np.maximum.reduceat(here, starts, axis=0)
+            here = prefix - half_norm2  # (2 Σu − ‖Σv‖²) / 2, exactly
+            here = here if runs is None else np.maximum.reduceat(here, runs, axis=0)  # best of each first code
+            half_best = here if half_best is None else np.maximum(half_best, here, out=half_best)
+        closeness = 2 * half_best
+        closeness -= offset
         best = np.full((batch, self.model.n_actions), -np.inf, dtype=closeness.dtype)
         best[:, self._firsts] = closeness.reshape(-1, batch, members).max(axis=2).T  # the nearest member
         return best
@@ -165,16 +165,18 @@ class EdgePlanner:
 
 
 def _prefix_tree(seq: NDArray[np.int64], prefix_norm2: NDArray[np.float32]) -> list[tuple]:
-    """Per prefix length j + 1 of the sequences ``seq`` (n_seq, k), sorted by prefix: (last code, prefix norm,
-    parent index into level j − 1, where each parent's children start), the last two None at j = 0; the
-    norms as a column (n_prefixes, 1), for the prefixes-as-rows layout of ``EdgePlanner._scores``."""
+    """Per prefix length j + 1 of the sequences ``seq`` (n_seq, k), sorted by prefix: (last code, half the prefix
+    norm, parent index into level j − 1, where each first code's run of prefixes starts), the last two None at
+    j = 0; the norms as a column (n_prefixes, 1), for the prefixes-as-rows layout of ``EdgePlanner._scores``."""
     levels, parents = [], None
     for j in range(seq.shape[1]):
         keep = np.ones(len(seq), bool)
         keep[1:] = (seq[1:, : j + 1] != seq[:-1, : j + 1]).any(axis=1)  # first sequence of each distinct prefix
         first = np.flatnonzero(keep)
         parent = None if parents is None else np.searchsorted(parents, first, side="right") - 1
-        starts = None if parent is None else np.flatnonzero(np.r_[True, parent[1:] != parent[:-1]])
-        levels.append((np.ascontiguousarray(seq[first, j]), np.ascontiguousarray(prefix_norm2[first, j, None]), parent, starts))
+        root = seq[first, 0]
+        runs = None if j == 0 else np.flatnonzero(np.r_[True, root[1:] != root[:-1]])
+        half = np.ascontiguousarray(prefix_norm2[first, j, None]) * np.float32(0.5)  # exact: a power of two
+        levels.append((np.ascontiguousarray(seq[first, j]), half, parent, runs))
         parents = first
     return levels
