@@ -11,10 +11,11 @@ Inference is a numpy forward pass over the saved weights (no RL library, no torc
 layers, then one logit per action; the chosen action is the permitted one with the highest logit
 (the policy's mode). A robot with no target (NaN row) or with every action gated stops.
 
-Arrival is the CML's rule, not the network's choice: a greedy policy hovers a few centimetres from
-its target and rarely picks ``stop`` (its reward pays for stopping within 0.5 m once, and the
-mode of a policy that also earns progress is to keep moving), so a formation is never "reached"
-(every robot within the success radius *and* stopped). The controller therefore stops a robot by
+Arrival is the CML's rule, not the network's choice: the greedy policy hovers a few centimetres
+from its target and does not pick ``stop`` (training rewards choosing it once, within 0.5 m, and
+then ends the robot's episode: holding still is never rewarded; BENCHMARKS.md, "Deep-RL
+baseline"), so a formation was never "reached" (every robot within the success radius *and*
+stopped). The controller therefore stops a robot by
 the CML's settle rule (``nlswarm_mj.control.settle``): within :data:`ARRIVE_RADIUS` of its target
 it has arrived and stops, and it stays stopped until pushed 5 cm beyond where it arrived; then
 the policy takes it back. Both controllers stop by the same rule, so their comparison is fair.
