@@ -33,6 +33,9 @@ class FormationConfig:
     """Smallest around distance (m): the object agent keeps the neighbours' ``min_spacing``."""
     side_gap: float = 1.0
     """Gap from the object to the near edge of a shape beside it (``left_of`` ... ``below``, m)."""
+    min_side_gap: float = 0.6
+    """Smallest such gap (m), tried only where the shape fits nowhere at ``side_gap``
+    (``tasks.layouts``): the object agent keeps the neighbours' ``min_spacing``."""
     arena_size: float = 10.0
     """Side of the square arena centred on the origin (m)."""
     margin: float = 0.5
@@ -45,7 +48,7 @@ class FormationConfig:
     def __post_init__(self) -> None:
         lengths = (
             "spacing", "min_spacing", "around_distance", "min_around_distance", "side_gap",
-            "arena_size", "reassign_distance",
+            "min_side_gap", "arena_size", "reassign_distance",
         )
         for name in lengths:
             value = getattr(self, name)

@@ -24,7 +24,8 @@ formation that fits, never below ``min_spacing`` and ``min_around_distance``; on
 not fit either is the command refused. The placement rules stay as they are while shrinking: a
 formation around agent K stays centred on K (near a wall it shrinks, and is refused rather than
 moved off K), one at a place stays inset against that place's walls, one beside an object keeps
-its gap from it.
+its gap from it, or, where it does not fit so, slides along the side or comes closer
+(:mod:`tasks.layouts`; there, too, a line beside an object to its left or right stands vertical).
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ from tasks.assignment import assign
 from tasks.command import Command
 from tasks.config import FormationConfig
 from tasks.fitting import largest_fitting_scale, shrunk_lengths, smallest_scale
+from tasks.layouts import Layout, layouts, oriented, slid_centre
 from tasks.placement import (
     anchored_centre,
     beside_place,
@@ -76,6 +78,9 @@ class Formation:
     """The around distance it was laid out with (m); unused unless it is laid around its centre."""
     scale: float
     """How far it was shrunk to fit (:mod:`tasks.fitting`): 1 at the preferred lengths."""
+    layout: Layout
+    """How it was laid out at its place (:mod:`tasks.layouts`): a line's orientation, whether it
+    slid along the side of its object, the gap it keeps from it."""
 
     @property
     def formation_agents(self) -> NDArray[np.intp]:
@@ -160,7 +165,8 @@ def _line_around_x(n_points: int, spacing: float, around_distance: float) -> NDA
 
 
 def _local_outline(
-    shape: str, n_points: int, around: bool, spacing: float, around_distance: float
+    shape: str, n_points: int, around: bool, spacing: float, around_distance: float,
+    layout: Layout,
 ) -> tuple[NDArray[np.float64], float]:
     """Outline and size of the shape relative to its centre (all a fit check needs)."""
     if not is_closed(shape) and around:
@@ -170,17 +176,18 @@ def _local_outline(
         size = size_around(shape, n_points, spacing, around_distance)
     else:
         size = size_for_spacing(shape, n_points, spacing)
-    return outline(shape, size), size
+    return oriented(outline(shape, size), layout), size
 
 
 def _local_points(
-    shape: str, n_points: int, around: bool, spacing: float, around_distance: float, size: float
+    shape: str, n_points: int, around: bool, spacing: float, around_distance: float, size: float,
+    layout: Layout,
 ) -> NDArray[np.float64]:
     """The shape's points relative to its centre, for the size :func:`_local_outline` gave."""
     if not is_closed(shape) and around:
         x = _line_around_x(n_points, spacing, around_distance)
         return np.stack([x, np.zeros_like(x)], axis=1)
-    return shape_points(shape, n_points, size)
+    return oriented(shape_points(shape, n_points, size), layout)
 
 
 def _centre(
@@ -188,19 +195,25 @@ def _centre(
     object_xy: NDArray[np.float64] | None,
     local_outline: NDArray[np.float64],
     config: FormationConfig,
+    layout: Layout,
 ) -> NDArray[np.float64]:
-    """Where the preposition puts the centre of a shape with this outline (m)."""
+    """Where the preposition (and, beside an object, the layout) puts the centre of a shape
+    with this outline (m)."""
     bounds = bounds_of(local_outline)
     if object_xy is not None and command.preposition in ("around", "at"):
         return np.array(object_xy, dtype=float)
     if command.preposition in ("around", "at"):
         return anchored_centre(command.object, bounds, config.arena_size, config.margin)
+    gap = config.side_gap if layout.side_gap is None else layout.side_gap
     if object_xy is not None:
-        return side_centre(command.preposition, object_xy, bounds, config.side_gap)
-    return beside_place(
-        command.preposition, command.object, bounds, config.arena_size, config.margin,
-        config.side_gap,
-    )
+        centre = side_centre(command.preposition, object_xy, bounds, gap)
+    else:
+        centre = beside_place(
+            command.preposition, command.object, bounds, config.arena_size, config.margin, gap
+        )
+    if layout.slid:
+        centre = slid_centre(centre, command.preposition, bounds, config.arena_size, config.margin)
+    return centre
 
 
 def _placed_outline(
@@ -209,13 +222,14 @@ def _placed_outline(
     object_xy: NDArray[np.float64] | None,
     config: FormationConfig,
     scale: float,
+    layout: Layout,
 ) -> NDArray[np.float64]:
     """The placed outline at ``scale`` (m, arena coordinates): the cheap half of :func:`_placed`."""
     spacing, around_distance = shrunk_lengths(config, scale)
     local_outline, _ = _local_outline(
-        command.shape, n_points, _is_around(command), spacing, around_distance
+        command.shape, n_points, _is_around(command), spacing, around_distance, layout
     )
-    return local_outline + _centre(command, object_xy, local_outline, config)
+    return local_outline + _centre(command, object_xy, local_outline, config, layout)
 
 
 def _placed(
@@ -225,17 +239,19 @@ def _placed(
     object_xy: NDArray[np.float64] | None,
     config: FormationConfig,
     scale: float,
+    layout: Layout,
 ) -> Formation:
-    """The formation for ``agents`` at ``scale``, placed by the preposition, not yet assigned."""
+    """The formation for ``agents`` at ``scale`` in ``layout``, placed by the preposition, not
+    yet assigned."""
     around = _is_around(command)
     spacing, around_distance = shrunk_lengths(config, scale)
     local_outline, size = _local_outline(
-        command.shape, len(agents), around, spacing, around_distance
+        command.shape, len(agents), around, spacing, around_distance, layout
     )
     local_points = _local_points(
-        command.shape, len(agents), around, spacing, around_distance, size
+        command.shape, len(agents), around, spacing, around_distance, size, layout
     )
-    centre = _centre(command, object_xy, local_outline, config)
+    centre = _centre(command, object_xy, local_outline, config, layout)
     return Formation(
         command=command,
         targets=np.full((n_agents, 2), np.nan),
@@ -248,6 +264,7 @@ def _placed(
         spacing=spacing,
         around_distance=around_distance,
         scale=scale,
+        layout=layout,
     )
 
 
@@ -267,6 +284,11 @@ def fitted_formation(
 ) -> Formation:
     """The largest formation for ``agents`` that fits at its place, not yet assigned.
 
+    Beside an object, the layouts of :func:`tasks.layouts.layouts` are tried in order: the
+    first in which the preferred lengths fit, else the first in which some shrunk scale fits
+    (the largest there). Robots 1 m apart beside a shifted object are easier to reach than a
+    squeezed shape where the gate's clearance closes the gaps between them.
+
     Args:
         command: what to form; its object agent, if any, is at ``object_xy``.
         n_agents: size of the swarm (rows of the targets).
@@ -275,25 +297,31 @@ def fitted_formation(
         config: preferred and minimum lengths, arena and margin.
 
     Raises:
-        ValueError: even at the minimum lengths the shape does not fit; the message gives those
-            lengths, the shape's size and span there, and the room the arena leaves.
+        ValueError: in no layout does the shape fit, even at the minimum lengths; the message
+            gives those lengths, the natural layout's size and span there, the room the arena
+            leaves, and the other layouts tried.
     """
+    smallest = smallest_scale(config)
+    tried = layouts(command, config)
 
-    def at(scale: float) -> Formation:
-        return _placed(command, n_agents, agents, object_xy, config, scale)
-
-    def fits(scale: float) -> bool:
-        placed = _placed_outline(command, len(agents), object_xy, config, scale)
+    def fits(scale: float, layout: Layout) -> bool:
+        placed = _placed_outline(command, len(agents), object_xy, config, scale, layout)
         return outline_fits(placed, config.arena_size, config.margin)
 
-    smallest = smallest_scale(config)
-    scale = largest_fitting_scale(fits, smallest)
-    if scale is not None:
-        return at(scale)
-    tightest = at(smallest)
+    for layout in tried:  # the preferred lengths in any layout before shrinking in one
+        if fits(1.0, layout):
+            return _placed(command, n_agents, agents, object_xy, config, 1.0, layout)
+    for layout in tried:
+        scale = largest_fitting_scale(lambda f, layout=layout: fits(f, layout), smallest)
+        if scale is not None:
+            return _placed(command, n_agents, agents, object_xy, config, scale, layout)
+    tightest = _placed(command, n_agents, agents, object_xy, config, smallest, tried[0])
     lengths = f"at the smallest spacing {tightest.spacing:.2f} m"
     if _is_around(command):
         lengths += f" and around distance {tightest.around_distance:.2f} m"
+    if len(tried) > 1:
+        others = "; ".join(layout.describe() for layout in tried[1:])
+        lengths += f" (nor {others})"
     check_fits(
         tightest.outline, config.arena_size, config.margin, f"{_description(tightest)} {lengths}"
     )

@@ -10,7 +10,8 @@ described here by its outline relative to its centre; placing it means choosing 
 - ``around agent K`` (and ``at agent K``): the centre is agent K's position.
 - ``left_of`` / ``right_of`` / ``above`` / ``below`` an object: the shape's near edge is
   ``side_gap`` from the object, so the centre lies ``side_gap`` + the shape's extent on that side
-  away from it. For agent K the object is its position, and the other axis is K's. For a place the
+  away from it. For agent K the object is its position, and the other axis is K's (where that does
+  not fit, ``tasks.layouts`` slides the shape along the side or narrows the gap). For a place the
   object is the place's raw point along the side's axis (the origin for ``center``, the arena's
   wall for a corner or a side) and across it the shape sits as ``at`` that place would: "below
   the top_left" hangs under the top wall against the left wall, "left of the center" sits left

@@ -22,7 +22,8 @@ def room_for(
     """Where the object agent must go for ``command``'s formation to fit, or None if it fits.
 
     A formation centred on or beside an agent stays tied to it (``tasks``); where the agent is
-    too close to a wall for the shape even at its minimum lengths, it is sent toward the arena's
+    too close to a wall for the shape in any layout even at its minimum lengths
+    (``tasks.layouts``), it is sent toward the arena's
     centre: to the nearest point on that way where the shape fits at its preferred size (or, if
     it never does, at all), found by bisection, plus half a metre so that it is well inside.
 
