@@ -231,12 +231,20 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         "planner": asdict(trained.controller.options), "seed": seeds[0] if len(seeds) == 1 else None,
         "episodes_per_seed": args.episodes, **runs.as_dict(),
     }
+    if args.gating:
+        from nlswarm_mj.app.standing_robots import DEFINITION
+
+        payload["path_length_ratio_standing_reference"] = DEFINITION
     ratio = "n/a" if result.path_length_ratio is None else f"{result.path_length_ratio:.3f}"
     trained_on = "" if sim == trained.config.sim else f", map trained on {trained.config.sim}"
     over = f"seed {seeds[0]}" if len(seeds) == 1 else f"{len(seeds)} seeds, pooled"
     print(f"{payload['agent_type']} on {sim} ({result.robots} robots, {over}, gating {'on' if args.gating else 'off'}{trained_on}): "
           f"success {100 * result.success_rate:.1f} %, mean final distance {result.mean_final_distance:.3f} m, "
-          f"path-length ratio {ratio}, stuck {100 * result.stuck_rate:.1f} %, collisions {result.collisions}")
+          f"path-length ratio {ratio}"
+          + ("" if result.path_length_ratio_standing is None else
+             f" ({result.path_length_ratio_standing:.3f} against the robots as they stood, cells within "
+             f"{result.blocked_radius_m:.2f} m of their starts blocked)")
+          + f", stuck {100 * result.stuck_rate:.1f} %, collisions {result.collisions}")
     for line in evaluation.seeds_table(runs):
         print("  " + line)
     seen = payload["seen_seeds"]

@@ -8,6 +8,11 @@ Figures (all over every robot of every episode):
 - ``path_length_ratio``: for successful robots, the node-to-node steps they took until they first
   entered their goal cell, divided by the shortest-path steps on the graph the training data revealed, from the same start
   node to the same goal cell (1.0 = as short as BFS);
+- ``path_length_ratio_standing`` (gated runs): the same steps divided by the shortest path on that
+  graph that sees the other robots as they stood at the start (:mod:`nlswarm_mj.app.standing_robots`:
+  cells within ``blocked_radius_m`` of another robot's start removed), the fairer reference for gated
+  robots, which may not drive through each other; ``standing_unreachable`` counts the robots whose
+  goal those cells cut off (their empty-arena steps stand in);
 - ``collisions``: control periods in which some robot touched a wall, obstacle or robot, summed;
 - ``stuck_rate``: fraction of robots that ended outside the success radius having gained less than
   ``stuck_progress`` metres on their best distance in their last ``stuck_steps`` periods;
@@ -29,6 +34,7 @@ from numpy.typing import NDArray
 
 from cml.reference import shortest_path_lengths
 from nlswarm_mj.app import seeds as seed_stats
+from nlswarm_mj.app.standing_robots import standing_robot_steps
 from nlswarm_mj.sim.env import SwarmParallelEnv
 
 Act = Callable[[NDArray[np.float64], NDArray[np.float64], NDArray[np.int8]], NDArray[np.int64]]
@@ -52,9 +58,16 @@ class EvalResult:
     """Robots that ended within one cell (success_rate = arrived / robots)."""
     stuck: int = 0
     """Robots counted stuck (stuck_rate = stuck / robots)."""
+    path_length_ratio_standing: float | None = None
+    """The path-length ratio against the standing-robots reference (None: not gated, or no ratio)."""
+    standing_unreachable: int = 0
+    """Successful robots whose goal the standing robots' cells cut off (empty-arena steps used)."""
+    blocked_radius_m: float | None = None
+    """Centre distance (m) from another robot's start within which the reference removes a cell."""
     samples: dict[str, list[list[float]]] = field(default_factory=dict, repr=False, compare=False)
     """Per episode, per robot: ``final_distance``, ``ratio`` (successful robots with a measured
-    ratio), ``time_to_target_s``; what pooling and the intervals are computed from. Not in the JSON."""
+    ratio), ``ratio_standing`` (the same robots against the standing-robots reference),
+    ``time_to_target_s``; what pooling and the intervals are computed from. Not in the JSON."""
 
     def as_dict(self) -> dict:
         """JSON-ready figures (the samples left out)."""
@@ -65,11 +78,12 @@ class EvalResult:
 
 FIGURES: dict[str, bool] = {
     "success_rate": True, "stuck_rate": False, "path_length_ratio": False,
-    "mean_final_distance": False, "mean_time_to_target_s": False, "collisions": False,
+    "path_length_ratio_standing": False, "mean_final_distance": False, "mean_time_to_target_s": False, "collisions": False,
 }  # fmt: skip
 """The figures reported per seed, and whether higher is better (picks the worst seed)."""
 
-_MEAN_SAMPLES = {"path_length_ratio": "ratio", "mean_final_distance": "final_distance",
+_MEAN_SAMPLES = {"path_length_ratio": "ratio", "path_length_ratio_standing": "ratio_standing",
+                 "mean_final_distance": "final_distance",
                  "mean_time_to_target_s": "time_to_target_s"}  # fmt: skip
 
 
@@ -92,6 +106,9 @@ def pool(results: Sequence[EvalResult]) -> EvalResult:
         stuck_rate=stuck / robots if robots else 0.0, mean_time_to_target_s=mean("time_to_target_s"),
         episodes=sum(r.episodes for r in results), robots=robots,
         max_steps=max(r.max_steps for r in results), arrived=arrived, stuck=stuck,
+        path_length_ratio_standing=mean("ratio_standing"),
+        standing_unreachable=sum(r.standing_unreachable for r in results),
+        blocked_radius_m=results[0].blocked_radius_m if results else None,
         samples={k: [e for r in results for e in r.samples.get(k, [])] for k in _MEAN_SAMPLES.values()},
     )  # fmt: skip
 
@@ -181,6 +198,8 @@ def evaluate(
     reset: Callable[[], None] | None = None,
     stuck_steps: int = 50,
     stuck_progress: float = 0.1,
+    node_xy: NDArray[np.float64] | None = None,
+    blocked_radius: float | None = None,
 ) -> EvalResult:
     """Run ``episodes`` episodes of the whole swarm toward random targets and measure them.
 
@@ -197,13 +216,16 @@ def evaluate(
         graph: (n_nodes, n_actions) transition table the data revealed (−1 = no edge).
         reset: called at the start of every episode (e.g. to clear a planner's memory).
         stuck_steps, stuck_progress: the stuck criterion (periods, metres).
+        node_xy: (n_nodes, 2) cell centre of each node; with ``blocked_radius`` (m, gated runs:
+            ``standing_robots.blocked_radius``) it enables the standing-robots ratio.
     """
     rng = np.random.default_rng(seed)
     cfg = env.config
     n = cfg.n_agents
     final, stuck, reach_time, ratios = [], [], [], []
-    samples: dict[str, list[list[float]]] = {"final_distance": [], "ratio": [], "time_to_target_s": []}
-    collisions = 0
+    samples: dict[str, list[list[float]]] = {"final_distance": [], "ratio": [], "ratio_standing": [],
+                                             "time_to_target_s": []}
+    collisions, standing_unreachable = 0, 0
     env.max_cycles = max_steps
     for _ in range(episodes):
         obs, infos = env.reset(seed=int(rng.integers(2**31)))
@@ -217,6 +239,7 @@ def evaluate(
         first_reach = np.full(n, -1)
         hops = np.zeros(n, dtype=np.int64)
         measure_path = graph is not None and node_of is not None and goal_nodes_of is not None
+        starts = states[:, :2].copy()
         if measure_path:
             node = node_of(states)
             start_node = node.copy()
@@ -250,6 +273,7 @@ def evaluate(
         samples["final_distance"].append(dist.tolist())
         samples["time_to_target_s"].append((first_reach[first_reach > 0] * cfg.control_dt).tolist())
         episode_ratios: list[float] = []
+        standing_ratios: list[float] = []
         if measure_path:
             ok = (in_goal_at > 0) & (dist <= cell_size)
             if ok.any():
@@ -258,7 +282,14 @@ def evaluate(
                 valid = np.isfinite(shortest) & (shortest > 0)
                 episode_ratios = (hops[ok][valid] / shortest[valid]).tolist()
                 ratios.extend(episode_ratios)
+                if node_xy is not None and blocked_radius is not None:
+                    robots = np.flatnonzero(ok)[valid]
+                    around, cut_off = standing_robot_steps(graph, node_xy, starts, robots, start_node[robots],
+                                                           goal_sets[robots], blocked_radius)
+                    standing_ratios = (hops[robots] / around).tolist()
+                    standing_unreachable += int(cut_off.sum())
         samples["ratio"].append(episode_ratios)
+        samples["ratio_standing"].append(standing_ratios)
     final_d = np.concatenate(final)
     stuck_all = np.concatenate(stuck)
     return EvalResult(
@@ -273,6 +304,10 @@ def evaluate(
         max_steps=max_steps,
         arrived=int(np.sum(final_d <= cell_size)),
         stuck=int(stuck_all.sum()),
+        path_length_ratio_standing=(float(np.mean([v for e in samples["ratio_standing"] for v in e]))
+                                    if any(samples["ratio_standing"]) else None),
+        standing_unreachable=standing_unreachable,
+        blocked_radius_m=blocked_radius if node_xy is not None else None,
         samples=samples,
     )
 
@@ -292,9 +327,10 @@ def seeds_table(result: SeedsResult) -> list[str]:
     and the worst seed of each figure."""
     def cells(r: EvalResult) -> list[str]:
         ratio = "n/a" if r.path_length_ratio is None else f"{r.path_length_ratio:.3f}"
+        standing = "n/a" if r.path_length_ratio_standing is None else f"{r.path_length_ratio_standing:.3f}"
         time = "n/a" if r.mean_time_to_target_s is None else f"{r.mean_time_to_target_s:.1f} s"
-        return [f"{100 * r.success_rate:.1f} % ({r.arrived}/{r.robots})", ratio, f"{r.mean_final_distance:.3f} m",
-                f"{100 * r.stuck_rate:.1f} %", str(r.collisions), time]
+        return [f"{100 * r.success_rate:.1f} % ({r.arrived}/{r.robots})", ratio, standing,
+                f"{r.mean_final_distance:.3f} m", f"{100 * r.stuck_rate:.1f} %", str(r.collisions), time]
 
     def interval(key: str, scale: float = 1.0, unit: str = "", digits: int = 3) -> str:
         lo_hi = ci.get(key)
@@ -306,13 +342,16 @@ def seeds_table(result: SeedsResult) -> list[str]:
 
     ci = result.ci95()
     per_seed = [{"seed": s, **r.as_dict()} for s, r in zip(result.seeds, result.per_seed)]
-    head = ["seed", "success", "path-length ratio", "final distance", "stuck", "collisions", "time to target"]
+    head = ["seed", "success", "path-length ratio", "ratio, standing robots", "final distance", "stuck",
+            "collisions", "time to target"]
     rows = [[str(s), *cells(r)] for s, r in zip(result.seeds, result.per_seed)]
     rows.append(["pooled", *cells(result.pooled)])
     rows.append(["95 % CI", interval("success_rate", 100, " %", 1), interval("path_length_ratio"),
+                 interval("path_length_ratio_standing"),
                  interval("mean_final_distance", unit=" m"), interval("stuck_rate", 100, " %", 1), "",
                  interval("mean_time_to_target_s", unit=" s", digits=1)])
     rows.append(["worst seed", worst("success_rate", "{:.1f} %", 100), worst("path_length_ratio", "{:.3f}"),
+                 worst("path_length_ratio_standing", "{:.3f}"),
                  worst("mean_final_distance", "{:.3f} m"), worst("stuck_rate", "{:.1f} %", 100),
                  worst("collisions", "{}"), worst("mean_time_to_target_s", "{:.1f} s")])
     widths = [max(len(row[c]) for row in [head, *rows]) for c in range(len(head))]

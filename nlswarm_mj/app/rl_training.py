@@ -142,6 +142,7 @@ class RLTrained:
         graph of the shipped CML for the same type and simulator (the same ruler as the CML's
         figures), when there is one for this arena; otherwise it is not measured."""
         from nlswarm_mj.app.evaluation import evaluate
+        from nlswarm_mj.app.standing_robots import reference_arguments
 
         cfg = self.config
         kwargs: dict[str, Any] = {"agent_types": cfg.agent_type, "backend": cfg.sim, "arena_size": cfg.arena_size,
@@ -150,6 +151,8 @@ class RLTrained:
             kwargs["obstacles"] = obstacles
         ruler = _ruler(cfg.agent_type, kwargs["backend"], cfg.arena_size)
         env = parallel_env(**kwargs, n_agents=n_agents, gating=gating, max_cycles=max_steps)
+        if ruler:
+            ruler.update(reference_arguments(ruler.pop("node_centres"), env.config.agent_radius, kwargs, gating))
         try:
             return evaluate(env, self.controller.act, episodes=episodes, seed=seed, max_steps=max_steps,
                             cell_size=cfg.cell_size, **ruler)
@@ -165,7 +168,9 @@ def _ruler(agent_type: str, sim: str, arena_size: float) -> dict[str, Any]:
     if not path.is_file():
         return {}
     cml = training.load(path)
-    return {"node_of": cml.controller.discretiser.nodes, "goal_nodes_of": cml.controller.goal_nodes, "graph": cml.graph}
+    disc = cml.controller.discretiser
+    return {"node_of": disc.nodes, "goal_nodes_of": cml.controller.goal_nodes, "graph": cml.graph,
+            "node_centres": disc.centres()}
 
 
 def policy_weights(model: Any) -> dict[str, np.ndarray]:

@@ -36,6 +36,7 @@ from nlswarm_mj.control.discretise import Discretiser
 from nlswarm_mj.sim.env import parallel_env
 from nlswarm_mj.app.evaluation import evaluate
 from nlswarm_mj.app.exploration import Transitions, explore
+from nlswarm_mj.app.standing_robots import reference_arguments
 from nlswarm_mj.control.factored_observation import OBSERVATIONS, factored_features
 from nlswarm_mj.control.pose_observation import pose_features
 
@@ -194,11 +195,14 @@ class Trained:
         extra, world = world, cfg.env_kwargs()
         if obstacles is not None:
             world["obstacles"] = obstacles
-        env = parallel_env(**{**world, **(extra or {})}, n_agents=n_agents, gating=gating, max_cycles=max_steps)
+        world = {**world, **(extra or {})}
+        env = parallel_env(**world, n_agents=n_agents, gating=gating, max_cycles=max_steps)
+        standing = reference_arguments(controller.discretiser.centres(), env.config.agent_radius, world, gating)
         try:
             return evaluate(env, controller.act, episodes=episodes, seed=seed, max_steps=max_steps,
                             cell_size=cfg.cell_size, node_of=controller.discretiser.nodes,
-                            goal_nodes_of=controller.goal_nodes, graph=self.graph, reset=controller.reset)
+                            goal_nodes_of=controller.goal_nodes, graph=self.graph, reset=controller.reset,
+                            **standing)
         finally:
             env.close()
 
