@@ -21,14 +21,21 @@ ended by the CML:
   keep its direction, to turn away, to reverse: the first move the gate permits (the right- or
   left-hand rule on a 4-neighbour lattice), so it hugs the obstacle at the gate's clearance.
 - *leave*: the CML's best motion is permitted again and its latent distance to the goal is below
-  the hit's (the Bug2 rule, with the CML's own distance instead of a Euclidean one); or the
-  obstacle is lost (the move toward its side stayed free for a whole run: open space), except
+  the hit's (the Bug2 rule, with the CML's own distance instead of a Euclidean one); or it is
+  permitted again after ``leave_after`` periods of detour and the robot is no farther from its
+  target than at this detour's hit (``retreat`` allowed for the sidestep itself): the sidestep has
+  cleared the gate's cone, so the straight move closes in without going round the obstacle (Bug2
+  alone walked each robot round every robot parked in its way); or the obstacle is lost (the move toward its side stayed free for a whole run: open space), except
   after a hit no closer than an earlier one (leaving there led straight back to it); or the
-  detour has lasted ``max_periods`` (the next one then takes the other side). Then eq. 5 decides
-  again.
+  detour has lasted ``max_periods``, or carried the robot ``give_up`` metres farther from its target
+  than at its hit (it was following a robot that drives the wrong way beside it, or round a
+  long wall on the far side): the next one then takes the other side. Then eq. 5 decides again.
 
 Measured (bench/results/gating.md): with a 60° gate cone and 0.35 m clearance, 10 robots among
-four boxes reach 98–99 % of their targets on both simulators, 1–2 % stuck, ~0 contacts.
+four boxes reach 98–99 % of their targets on both simulators, 1–2 % stuck, ~0 contacts. The leave
+after a sidestep and the give-up distance (BENCHMARKS.md, "Gated holonomic robots and lines that
+fit"): gated kinematic evaluate on development seeds 40–44, path-length ratio 1.24 → 1.15 (worst
+seed 1.51 → 1.28), success 100 % → 99.8 %.
 
 The follower only narrows the mask the CML plans under to one move; the gate and the planner are
 unchanged, so a robot that never meets a vetoed best action behaves exactly as without it.
@@ -67,18 +74,30 @@ class Detour:
         max_periods: periods after which a detour is abandoned (greedy again).
         min_distance: no detour starts within this distance (m) of the target (it has arrived
             as far as the evaluation is concerned; circling an arrived neighbour would lose it).
+        min_run: periods straight before the follower turns toward the obstacle's side.
+        leave_after: periods of detour after which a permitted best move ends it, if the robot
+            is no more than ``retreat`` (m) farther from its target than at the hit.
+        give_up: a detour that has carried the robot this much (m) farther from its target than
+            at its hit ends, and the next one takes the other side.
 
     Raises:
-        ValueError: negative tie, max_periods < 1 or negative min_distance.
+        ValueError: negative tie, retreat or min_distance, max_periods, min_run or leave_after < 1,
+            give_up <= 0.
     """
 
-    def __init__(self, tie: float = 0.05, max_periods: int = 60, min_distance: float = 0.5, min_run: int = 5) -> None:
-        if tie < 0 or max_periods < 1 or min_distance < 0 or min_run < 1:
+    def __init__(self, tie: float = 0.05, max_periods: int = 60, min_distance: float = 0.5, min_run: int = 5,
+                 leave_after: int = 5, retreat: float = 0.15, give_up: float = 1.0) -> None:
+        if (tie < 0 or max_periods < 1 or min_distance < 0 or min_run < 1 or leave_after < 1 or retreat < 0
+                or give_up <= 0):
             raise ValueError(
-                f"need tie >= 0, max_periods >= 1, min_distance >= 0 m and min_run >= 1; "
-                f"got {tie}, {max_periods}, {min_distance}, {min_run}"
+                f"need tie >= 0, max_periods >= 1, min_distance >= 0 m, min_run >= 1, leave_after >= 1, "
+                f"retreat >= 0 m and give_up > 0 m; got {tie}, {max_periods}, {min_distance}, {min_run}, "
+                f"{leave_after}, {retreat}, {give_up}"
             )
         self.min_run = int(min_run)
+        self.leave_after = int(leave_after)
+        self.retreat = float(retreat)
+        self.give_up = float(give_up)
         self.tie = float(tie)
         self.max_periods = int(max_periods)
         self.min_distance = float(min_distance)
@@ -102,6 +121,8 @@ class Detour:
         self.again = np.zeros(0, dtype=bool)
         """This detour began at a hit no closer than an earlier one: the obstacle did not go away."""
         self.target = np.zeros((0, 2))
+        self.hit_at = np.zeros(0)
+        """Distance (m) to the target where the current detour began."""
 
     @property
     def active(self) -> NDArray[np.bool_]:
@@ -149,7 +170,10 @@ class Detour:
         if on.any():
             # leave: the CML's choice is free again and the CML says it is closer than at the hit
             leave = on & best_free & (latent_distance < self.hit_distance[ids])
-            timed_out = on & (self.periods[ids] >= self.max_periods)
+            # the sidestep cleared the gate's cone and the robot has not backed away: go straight
+            leave |= on & best_free & (self.periods[ids] >= self.leave_after) & (
+                distance <= self.hit_at[ids] + self.retreat)
+            timed_out = on & ((self.periods[ids] >= self.max_periods) | (distance > self.hit_at[ids] + self.give_up))
             if timed_out.any():
                 self.flip[ids[timed_out]] ^= True  # that side led nowhere: the next detour takes the other
                 self.hit_distance[ids[timed_out]] = np.inf
@@ -178,6 +202,7 @@ class Detour:
             self.run[ids[h]] = 0
             self.seen[ids[h]] = True  # the vetoed best move is the obstacle's side
             self.again[ids[h]] = again
+            self.hit_at[ids[h]] = distance[h]
             on |= hit
         if not on.any():
             return out
@@ -218,7 +243,7 @@ class Detour:
         if n <= len(self.heading):  # every array has as many rows
             return
         grow_rows(self, n, {"heading": -1, "side": 0, "hit_distance": np.inf, "periods": 0, "run": 0,
-                            "flip": False, "seen": False, "again": False, "target": np.nan})
+                            "flip": False, "seen": False, "again": False, "target": np.nan, "hit_at": np.inf})
 
 
 class DetourPiece(Piece):
