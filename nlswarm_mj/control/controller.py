@@ -33,6 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 from nlswarm_mj.control.action_coding import ActionCoding
 from nlswarm_mj.control.approach import Approach
 from nlswarm_mj.control.arrays import as_numpy
+from nlswarm_mj.control.arrive_stalled import ArriveStalled
 from nlswarm_mj.control.arrive_within import ArriveWithin
 from nlswarm_mj.control.commit import Commit
 from nlswarm_mj.control.detour import DetourPiece
@@ -49,9 +50,9 @@ if TYPE_CHECKING:
 
 __all__ = ["GOALS", "PIECE_ORDER", "READOUTS", "CMLController", "PlannerOptions"]
 
-PIECE_ORDER: tuple[str, ...] = ("arrive_radius", "settle", "hold", "approach", "commit", "unstick", "detour")
-"""The options that add a piece, in the order the pieces' hooks run: arrival (by distance, then
-settling, which widens it) must be known before the hold decides who asks the CML (approach and commit refine the hold's decision), and the
+PIECE_ORDER: tuple[str, ...] = ("arrive_radius", "arrive_stalled", "settle", "hold", "approach", "commit", "unstick", "detour")
+"""The options that add a piece, in the order the pieces' hooks run: arrival (by distance, where
+the gate holds a robot, then settling, which widens it and keeps it) must be known before the hold decides who asks the CML (approach and commit refine the hold's decision), and the
 unstick memory narrows the gate's mask before the detour narrows it to one move."""
 
 
@@ -75,6 +76,9 @@ class PlannerOptions:
     arrive_radius: float | None = None
     """Distance to the target (m) at which a robot stops; None = on entering the target's cell
     (``nlswarm_mj.control.arrive_within``)."""
+    arrive_stalled: float | None = None
+    """Distance (m) to the target within which a robot that has got no closer for a while has
+    arrived where it is: the gate holds it there (``nlswarm_mj.control.arrive_stalled``); None = off."""
     settle: float | None = None
     """Distance (m) to the target within which a robot has arrived wherever its cell; an arrived
     robot then stays arrived until pushed ``settle.MARGIN`` beyond where it arrived
@@ -107,6 +111,8 @@ class PlannerOptions:
             raise ValueError(f"unstick must be >= 0 control periods, got {self.unstick!r}")
         if self.arrive_radius is not None and not self.arrive_radius > 0:
             raise ValueError(f"arrive_radius must be > 0 m or None, got {self.arrive_radius!r}")
+        if self.arrive_stalled is not None and not self.arrive_stalled > 0:
+            raise ValueError(f"arrive_stalled must be > 0 m or None, got {self.arrive_stalled!r}")
         if self.settle is not None and not self.settle > 0:
             raise ValueError(f"settle must be > 0 m or None, got {self.settle!r}")
 
@@ -182,6 +188,7 @@ class CMLController:
         hold = Hold(d, o.align) if o.hold else None
         built = {
             "arrive_radius": None if o.arrive_radius is None else ArriveWithin(o.arrive_radius),
+            "arrive_stalled": None if o.arrive_stalled is None else ArriveStalled(o.arrive_stalled),
             "settle": None if o.settle is None else Settle(o.settle),
             "hold": hold,
             "approach": Approach(hold) if hold is not None and o.approach else None,
