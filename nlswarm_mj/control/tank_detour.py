@@ -55,6 +55,13 @@ _MOTIONS = np.arange(4)
 """The four motion actions, in order."""
 UNKNOWN, BLOCKED, FREE = -1, 0, 1
 """What the follower has seen of a world move in the current cell."""
+_WORLD_MOVES = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))
+"""The unit vector of each world move (heading bin): east, north, west, south."""
+LOST = -2
+"""The follower's answer for a robot whose obstacle is lost: not following any more."""
+LOST_TURNS = 3
+"""Turns toward the obstacle's side in a row into free space (three quarters of a circle touching
+nothing) after which the obstacle is lost."""
 
 
 class TankDetour(Piece):
@@ -69,19 +76,21 @@ class TankDetour(Piece):
         n_headings: heading bins of the discretiser; must be 4.
         min_distance: no detour starts within this distance (m) of the target.
         max_periods: periods after which a detour is abandoned (and the next takes the other side).
+        min_leg: metres driven along a move before the follower turns toward the obstacle's side.
 
     Raises:
         ValueError: not 4 heading bins, max_periods < 1 or negative min_distance.
     """
 
     def __init__(self, hold: Hold, latent: LatentGoal, scores, codes, predicted, n_headings: int,
-                 min_distance: float = 0.5, max_periods: int = 150) -> None:
+                 min_distance: float = 0.5, max_periods: int = 150, min_leg: float = 0.25) -> None:
         if n_headings != 4:
             raise ValueError(f"the tank detour needs 4 heading bins (a heading is a world move), got {n_headings}")
         if max_periods < 1 or min_distance < 0:
             raise ValueError(f"need max_periods >= 1 and min_distance >= 0 m; got {max_periods}, {min_distance}")
         self.hold, self.latent, self.scores, self.codes, self.predicted = hold, latent, scores, codes, predicted
         self.min_distance, self.max_periods = float(min_distance), int(max_periods)
+        self.min_leg = float(min_leg)
         self.reset()
 
     def reset(self) -> None:
@@ -93,8 +102,10 @@ class TankDetour(Piece):
         self.hit_distance = np.zeros(0)
         """Latent distance of the robot's cell at its closest hit since its target was set."""
         self.periods = np.zeros(0, dtype=np.int64)
-        self.run = np.zeros(0, dtype=np.int64)
-        """Cells driven along the current move since the last change of move."""
+        self.leg_start = np.zeros((0, 2))
+        """Where the robot was when it last changed its move (m): the leg it drove along the move so far."""
+        self.clear_turns = np.zeros(0, dtype=np.int64)
+        """Turns toward the obstacle's side in a row with no way it would have taken seen blocked."""
         self.seen = np.zeros((0, 4), dtype=np.int64)
         """What the gate said of each world move in the robot's current cell."""
         self.cell = np.zeros(0, dtype=np.int64)
@@ -118,7 +129,6 @@ class TankDetour(Piece):
             self.target[:n][moved] = period.targets[moved, :2]
         cells = period.where.cells
         new_cell = cells != self.cell[:n]
-        self.run[:n][new_cell & (self.move[:n] >= 0)] += 1
         self.seen[:n][new_cell] = UNKNOWN
         self.cell[:n] = cells
         on = self.move[:n] >= 0
@@ -164,7 +174,7 @@ class TankDetour(Piece):
         if np.count_nonzero(hit):
             if distance is None:
                 distance = self._cell_distance(cells, decision.goals)
-            self._hit(ids, hit.nonzero()[0], heading, best, distance, cells, decision.goals)
+            self._hit(ids, hit.nonzero()[0], heading, best, distance, cells, decision.goals, period.states[ids, :2])
             on |= hit
         # within min_distance, a vetoed drive means waiting: turning instead is the spin on the spot
         wait = ~on & vetoed & ~far
@@ -172,13 +182,14 @@ class TankDetour(Piece):
         if not np.count_nonzero(on):
             return out
         r = on.nonzero()[0]
-        choice = self._follow(ids[r], heading[r])
+        choice = self._follow(ids[r], heading[r], period.states[ids[r], :2])
+        r, choice = r[choice != LOST], choice[choice != LOST]  # the obstacle lost: the gate's mask, eq. 5 decides
         out[r, :4] = 0
         go = choice >= 0  # every way seen blocked: the controller makes it wait
         out[r[go], choice[go]] = 1
         return out
 
-    def _hit(self, ids, h, heading, best, distance, cells, goals) -> None:
+    def _hit(self, ids, h, heading, best, distance, cells, goals, period_positions) -> None:
         """Start detours for rows ``h``: the vetoed move, the side, the hit distance."""
         vetoed = np.where(best[h] == FORWARD, heading[h], (heading[h] + 2) % 4)
         right, left = (vetoed - 1) % 4, (vetoed + 1) % 4
@@ -193,23 +204,29 @@ class TankDetour(Piece):
         self.side[ids[h]] = np.where(go_right, 1, -1)  # going right of the vetoed move, it is on the left
         self.hit_distance[ids[h]] = np.minimum(self.hit_distance[ids[h]], distance[h])
         self.periods[ids[h]] = 0
-        self.run[ids[h]] = 0
+        self.leg_start[ids[h]] = period_positions[h]
+        self.clear_turns[ids[h]] = 0
         self.driven[ids[h]] = False
 
-    def _follow(self, ids: NDArray[np.int64], heading: NDArray[np.int64]) -> NDArray[np.int64]:
-        """The one action of each detouring robot: drive along the first way not seen blocked, or turn to it.
+    def _follow(self, ids: NDArray[np.int64], heading: NDArray[np.int64],
+                positions: NDArray[np.float64]) -> NDArray[np.int64]:
+        """The one action of each detouring robot: drive along the first way not seen blocked, or turn to it;
+        ``LOST`` where the obstacle is lost (the detour ends there and eq. 5 decides).
 
         Integer logic on a few robots: row by row in Python (the vectorised form made some 50 numpy calls on
         one or two rows, a tenth of a tank's decision)."""
         choices = []
-        for i, h in zip(ids.tolist(), heading.tolist()):
+        for i, h, (x, y) in zip(ids.tolist(), heading.tolist(), positions.tolist()):
             move, side, seen, driven = int(self.move[i]), int(self.side[i]), self.seen[i].tolist(), bool(self.driven[i])
             toward, away, reverse = (move + side) % 4, (move - side) % 4, (move + 2) % 4
-            may_turn = (self.run[i] >= 1 or seen[move] == BLOCKED) and driven
+            dx, dy = _WORLD_MOVES[move]
+            along = (x - self.leg_start[i, 0]) * dx + (y - self.leg_start[i, 1]) * dy
+            may_turn = (along >= self.min_leg or seen[move] == BLOCKED) and driven
             # before its first drive, the side it took may be blocked too (a wall): then the other side
             options = ((toward, may_turn), (move, True), (reverse, True), (away, True)) if not driven else \
                 ((toward, may_turn), (move, True), (away, True), (reverse, True))
             choice = way = -1
+            touched = False
             for option, allowed in options:
                 if allowed and seen[option] != BLOCKED:
                     if option == h and seen[option] == FREE:
@@ -220,13 +237,20 @@ class TankDetour(Piece):
                         choice = RIGHT if option == (h - 1) % 4 else LEFT
                     way = option
                     break
+                touched |= allowed  # a way it would have taken is blocked: the obstacle is there
             if choice in (FORWARD, BACKWARD):
                 if not driven and way == reverse:  # the other side: the obstacle is on the other hand
                     self.side[i] = -side
                 self.driven[i] = True
                 if way != move:
-                    self.run[i] = 0
+                    self.leg_start[i] = (x, y)
+                    self.clear_turns[i] = self.clear_turns[i] + 1 if way == toward and not touched else 0
+                elif touched:
+                    self.clear_turns[i] = 0
                 self.move[i] = way
+                if self.clear_turns[i] >= LOST_TURNS:  # turned toward the obstacle's side again and again into
+                    self.move[i] = -1  # free space: nothing is there any more (it circled a cell corner)
+                    choice = LOST
             choices.append(choice)
         return np.array(choices, dtype=np.int64)
 
@@ -246,5 +270,6 @@ class TankDetour(Piece):
     def _grow(self, n: int) -> None:
         if len(self.move) >= n:
             return
-        grow_rows(self, n, {"move": -1, "side": 0, "hit_distance": np.inf, "periods": 0, "run": 0,
+        grow_rows(self, n, {"move": -1, "side": 0, "hit_distance": np.inf, "periods": 0, "leg_start": np.nan,
+                            "clear_turns": 0,
                             "seen": UNKNOWN, "cell": -1, "driven": False, "target": np.nan})
