@@ -20,13 +20,17 @@ a move not seen yet is probed by turning to face it. Started and ended by the CM
   other); every later hit for the same target keeps that side (Bug2 keeps its side), until a
   detour times out, which flips it. It remembers its closest latent distance at a hit.
 - *follow*: at each decision it takes the first of: the move toward the obstacle's side (only
-  after a cell driven along the current move, else it circles one cell), the current move, the
+  after ``min_leg`` metres driven along the current move: counted in cells entered, a tank beside a
+  cell corner crossed an edge every 0.1 m and circled that corner for ever), the current move, the
   move away, the reverse — before its first drive: its side, the other side (where a wall
   blocks the side it took), back off — skipping moves seen blocked in this cell — driving it if it is along
   its heading and free, else turning toward it (the turn is held to the bin centre by the hold's
   ``align``; the next decision sees whether that way is free).
 - *wait*: within ``min_distance`` of the target a vetoed drive stops the robot instead (turning
   away from it is the spin on the spot, next to its target).
+- *lost*: it turned toward the obstacle's side ``LOST_TURNS`` times in a row with no way it would
+  have taken seen blocked (three quarters of a circle around nothing): the detour ends and eq. 5
+  decides (the side and the hit's distance are kept for the next hit).
 - *leave*: eq. 5's best action is permitted and the latent distance of the robot's cell to the
   goal (nearest heading, nearest goal member, so turning on the spot is not progress) is below the
   hit's; or the detour has lasted ``max_periods``. Then eq. 5 decides again.

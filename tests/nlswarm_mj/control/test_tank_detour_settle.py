@@ -104,3 +104,21 @@ def test_settle_and_detour_are_saved_planner_options() -> None:
     assert dataclasses.asdict(options)["settle"] == 0.4
     with pytest.raises(ValueError, match="settle"):
         PlannerOptions(settle=0.0)
+
+
+def test_a_tank_walled_off_by_two_parked_robots_goes_around_them_instead_of_circling_a_cell_corner() -> None:
+    # formation bench, seed 24, "form a circle around agent 1": tank 8 (at (-0.41, -1.64), facing east) has
+    # its target 2 m north, behind parked robots 0 and 9 (0.9 m apart: the gate lets no tank between them).
+    # The follower used to count a leg in cells entered, so beside the cell corner at (0, -2) every 0.1 m
+    # drive across an edge was a leg and it turned toward the wall again: it circled that corner until the
+    # command ended. With legs in metres and the obstacle lost after three free turns, it goes around.
+    parked = [[-0.5, -0.94], [0.7, 0.06], [-0.05, 1.28], [1.51, -1.27], [0.85, 1.9], [1.99, -0.85],
+              [2.06, 0.01], [1.98, 1.25], [-0.41, -1.64], [0.37, -1.19]]
+    targets = [[-0.6, -0.69], [np.nan, np.nan], [-0.26, 1.21], [1.22, -1.35], [0.7, 1.56], [2.0, -0.69],
+               [2.18, 0.32], [1.67, 1.21], [-0.77, 0.32], [0.19, -1.35]]
+    poses = [[x, y, 0.0] for x, y in parked]
+    states, actions = _drive(_controller(), poses, targets, 450)
+    assert np.hypot(*(states[8, :2] - targets[8])) <= 0.5 and (actions[-20:, 8] == STOP).all()
+    others = [i for i in range(10) if i not in (1, 8)]
+    start = np.array(parked)[others]
+    assert (np.hypot(*(states[others, :2] - start).T) <= 0.15).all()  # the parked robots were not pushed away
