@@ -19,6 +19,11 @@ a move not seen yet is probed by turning to face it. Started and ended by the CM
   predicts to end closer to the goal, to its right on a tie (two tanks face to face pass each
   other); every later hit for the same target keeps that side (Bug2 keeps its side), until a
   detour times out, which flips it. It remembers its closest latent distance at a hit.
+- *spin*: a tank that turned a full turn on the spot (``SPIN``) far from its target without a hit
+  (eq. 5's best action a turn each time, never the vetoed drive: it turns left and right in front
+  of a parked robot for ever) hits as if the drive along the way it saw blocked in this cell that
+  the CML's map predicts to end closest to the goal had been vetoed; spinning where nothing is
+  blocked is left to the CML.
 - *follow*: at each decision it takes the first of: the move toward the obstacle's side (only
   after ``min_leg`` metres driven along the current move: counted in cells entered, a tank beside a
   cell corner crossed an edge every 0.1 m and circled that corner for ever), the current move, the
@@ -61,6 +66,10 @@ UNKNOWN, BLOCKED, FREE = -1, 0, 1
 """What the follower has seen of a world move in the current cell."""
 _WORLD_MOVES = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))
 """The unit vector of each world move (heading bin): east, north, west, south."""
+SPIN = 2 * np.pi
+"""Radians a tank turns on the spot, far from its target and not detouring, before its spin counts as a hit."""
+SPIN_STILL = 0.02
+"""Metres a tank may move in a period and still count as turning on the spot."""
 LOST = -2
 """The follower's answer for a robot whose obstacle is lost: not following any more."""
 LOST_TURNS = 3
@@ -108,6 +117,10 @@ class TankDetour(Piece):
         self.periods = np.zeros(0, dtype=np.int64)
         self.leg_start = np.zeros((0, 2))
         """Where the robot was when it last changed its move (m): the leg it drove along the move so far."""
+        self.spin = np.zeros(0)
+        """Radians turned on the spot (same cell, not driving, not detouring) since the robot last drove."""
+        self.pose = np.zeros((0, 3))
+        """Each robot's (x, y, theta) in the previous period."""
         self.clear_turns = np.zeros(0, dtype=np.int64)
         """Turns toward the obstacle's side in a row with no way it would have taken seen blocked."""
         self.seen = np.zeros((0, 4), dtype=np.int64)
@@ -137,6 +150,11 @@ class TankDetour(Piece):
         self.cell[:n] = cells
         on = self.move[:n] >= 0
         self.periods[:n][on] += 1
+        pose = period.states[:, :3]
+        turned = np.abs((pose[:, 2] - self.pose[:n, 2] + np.pi) % (2 * np.pi) - np.pi)
+        still = ~new_cell & (np.hypot(*(pose[:, :2] - self.pose[:n, :2]).T) < SPIN_STILL) & period.active & ~on & ~moved
+        self.spin[:n] = np.where(still, self.spin[:n] + turned, 0.0)
+        self.pose[:n] = pose
         # the follower decides at every node, and again where its held drive became gated
         self.hold.due |= on & self.hold.scheduled
 
@@ -178,8 +196,13 @@ class TankDetour(Piece):
         if np.count_nonzero(hit):
             if distance is None:
                 distance = self._cell_distance(cells, decision.goals)
-            self._hit(ids, hit.nonzero()[0], heading, best, distance, cells, decision.goals, period.states[ids, :2])
+            h = hit.nonzero()[0]
+            self._hit(ids, h, np.where(best[h] == FORWARD, heading[h], (heading[h] + 2) % 4), distance, cells,
+                      decision.goals, period.states[ids, :2])
             on |= hit
+        spinning = ~on & far & (self.spin[ids] >= SPIN)
+        if np.count_nonzero(spinning):
+            on |= self._hit_spinning(ids, spinning.nonzero()[0], cells, decision.goals, period.states[ids, :2])
         # within min_distance, a vetoed drive means waiting: turning instead is the spin on the spot
         wait = ~on & vetoed & ~far
         out[wait, :4] = 0
@@ -193,9 +216,22 @@ class TankDetour(Piece):
         out[r[go], choice[go]] = 1
         return out
 
-    def _hit(self, ids, h, heading, best, distance, cells, goals, period_positions) -> None:
-        """Start detours for rows ``h``: the vetoed move, the side, the hit distance."""
-        vetoed = np.where(best[h] == FORWARD, heading[h], (heading[h] + 2) % 4)
+    def _hit_spinning(self, ids, s, cells, goals, positions) -> NDArray[np.bool_]:
+        """Start detours for the spinning rows ``s`` that have seen a way blocked in this cell, as if the CML's
+        drive along the blocked way its map likes best had been vetoed; returns which rows (of all) now detour."""
+        blocked = self.seen[ids[s]] == BLOCKED  # (S, 4)
+        hit = np.zeros(len(ids), dtype=bool)
+        if not blocked.any():  # spinning in free space: nothing to go around, the CML's own choice stands
+            return hit
+        after = np.stack([self._after_drive(cells[s], np.full(len(s), m), goals[s]) for m in range(4)], axis=1)
+        keep = blocked.any(axis=1)
+        s, vetoed = s[keep], np.argmin(np.where(blocked, after, np.inf), axis=1)[keep]
+        self._hit(ids, s, vetoed, self._cell_distance(cells, goals), cells, goals, positions)
+        hit[s] = True
+        return hit
+
+    def _hit(self, ids, h, vetoed, distance, cells, goals, period_positions) -> None:
+        """Start detours for rows ``h`` from their ``vetoed`` world moves: the side, the hit distance."""
         right, left = (vetoed - 1) % 4, (vetoed + 1) % 4
         d_right = self._after_drive(cells[h], right, goals[h])
         d_left = self._after_drive(cells[h], left, goals[h])
@@ -209,6 +245,7 @@ class TankDetour(Piece):
         self.hit_distance[ids[h]] = np.minimum(self.hit_distance[ids[h]], distance[h])
         self.periods[ids[h]] = 0
         self.leg_start[ids[h]] = period_positions[h]
+        self.spin[ids[h]] = 0.0
         self.clear_turns[ids[h]] = 0
         self.driven[ids[h]] = False
 
@@ -275,5 +312,5 @@ class TankDetour(Piece):
         if len(self.move) >= n:
             return
         grow_rows(self, n, {"move": -1, "side": 0, "hit_distance": np.inf, "periods": 0, "leg_start": np.nan,
-                            "clear_turns": 0,
+                            "clear_turns": 0, "spin": 0.0, "pose": np.nan,
                             "seen": UNKNOWN, "cell": -1, "driven": False, "target": np.nan})

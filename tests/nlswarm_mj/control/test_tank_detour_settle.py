@@ -122,3 +122,18 @@ def test_a_tank_walled_off_by_two_parked_robots_goes_around_them_instead_of_circ
     others = [i for i in range(10) if i not in (1, 8)]
     start = np.array(parked)[others]
     assert (np.hypot(*(states[others, :2] - start).T) <= 0.15).all()  # the parked robots were not pushed away
+
+
+
+def test_a_tank_that_spins_on_the_spot_beside_a_parked_robot_detours_and_the_formation_forms() -> None:
+    # formation bench, seed 22 (a development seed), "form a circle around agent 1": from period ~450 tank 8
+    # (at (-3.6, -0.9), its target 1.5 m north-west, robot 0 parked north of it) turned left and right on
+    # the spot to the end: eq. 5's best action was a turn, never the vetoed drive, so no detour started.
+    # A full turn on the spot far from the target now counts as a hit on the blocked way the CML likes best.
+    from nlswarm_mj.app.pipeline import RunConfig, run_commands
+    from nlswarm_mj.app.sequence import parse_sequence
+
+    text = "form a circle around agent 1"
+    result = run_commands(text, parse_sequence(text), RunConfig(agent_type="tank", sim="kinematic", seed=22))
+    assert result.segments[0].reached
+    assert np.nanmax(result.segments[0].final_distances) <= 0.5
