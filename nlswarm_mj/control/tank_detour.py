@@ -19,14 +19,23 @@ a move not seen yet is probed by turning to face it. Started and ended by the CM
   predicts to end closer to the goal, to its right on a tie (two tanks face to face pass each
   other); every later hit for the same target keeps that side (Bug2 keeps its side), until a
   detour times out, which flips it. It remembers its closest latent distance at a hit.
+- *spin*: a tank that turned a full turn on the spot (``SPIN``) far from its target without a hit
+  (eq. 5's best action a turn each time, never the vetoed drive: it turns left and right in front
+  of a parked robot for ever) hits as if the drive along the way it saw blocked in this cell that
+  the CML's map predicts to end closest to the goal had been vetoed; spinning where nothing is
+  blocked is left to the CML.
 - *follow*: at each decision it takes the first of: the move toward the obstacle's side (only
-  after a cell driven along the current move, else it circles one cell), the current move, the
+  after ``min_leg`` metres driven along the current move: counted in cells entered, a tank beside a
+  cell corner crossed an edge every 0.1 m and circled that corner for ever), the current move, the
   move away, the reverse — before its first drive: its side, the other side (where a wall
   blocks the side it took), back off — skipping moves seen blocked in this cell — driving it if it is along
   its heading and free, else turning toward it (the turn is held to the bin centre by the hold's
   ``align``; the next decision sees whether that way is free).
 - *wait*: within ``min_distance`` of the target a vetoed drive stops the robot instead (turning
   away from it is the spin on the spot, next to its target).
+- *lost*: it turned toward the obstacle's side ``LOST_TURNS`` times in a row with no way it would
+  have taken seen blocked (three quarters of a circle around nothing): the detour ends and eq. 5
+  decides (the side and the hit's distance are kept for the next hit).
 - *leave*: eq. 5's best action is permitted and the latent distance of the robot's cell to the
   goal (nearest heading, nearest goal member, so turning on the spot is not progress) is below the
   hit's; or the detour has lasted ``max_periods``. Then eq. 5 decides again.
@@ -55,6 +64,17 @@ _MOTIONS = np.arange(4)
 """The four motion actions, in order."""
 UNKNOWN, BLOCKED, FREE = -1, 0, 1
 """What the follower has seen of a world move in the current cell."""
+_WORLD_MOVES = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))
+"""The unit vector of each world move (heading bin): east, north, west, south."""
+SPIN = 2 * np.pi
+"""Radians a tank turns on the spot, far from its target and not detouring, before its spin counts as a hit."""
+SPIN_STILL = 0.02
+"""Metres a tank may move in a period and still count as turning on the spot."""
+LOST = -2
+"""The follower's answer for a robot whose obstacle is lost: not following any more."""
+LOST_TURNS = 3
+"""Turns toward the obstacle's side in a row into free space (three quarters of a circle touching
+nothing) after which the obstacle is lost."""
 
 
 class TankDetour(Piece):
@@ -69,19 +89,21 @@ class TankDetour(Piece):
         n_headings: heading bins of the discretiser; must be 4.
         min_distance: no detour starts within this distance (m) of the target.
         max_periods: periods after which a detour is abandoned (and the next takes the other side).
+        min_leg: metres driven along a move before the follower turns toward the obstacle's side.
 
     Raises:
         ValueError: not 4 heading bins, max_periods < 1 or negative min_distance.
     """
 
     def __init__(self, hold: Hold, latent: LatentGoal, scores, codes, predicted, n_headings: int,
-                 min_distance: float = 0.5, max_periods: int = 150) -> None:
+                 min_distance: float = 0.5, max_periods: int = 150, min_leg: float = 0.25) -> None:
         if n_headings != 4:
             raise ValueError(f"the tank detour needs 4 heading bins (a heading is a world move), got {n_headings}")
         if max_periods < 1 or min_distance < 0:
             raise ValueError(f"need max_periods >= 1 and min_distance >= 0 m; got {max_periods}, {min_distance}")
         self.hold, self.latent, self.scores, self.codes, self.predicted = hold, latent, scores, codes, predicted
         self.min_distance, self.max_periods = float(min_distance), int(max_periods)
+        self.min_leg = float(min_leg)
         self.reset()
 
     def reset(self) -> None:
@@ -93,8 +115,14 @@ class TankDetour(Piece):
         self.hit_distance = np.zeros(0)
         """Latent distance of the robot's cell at its closest hit since its target was set."""
         self.periods = np.zeros(0, dtype=np.int64)
-        self.run = np.zeros(0, dtype=np.int64)
-        """Cells driven along the current move since the last change of move."""
+        self.leg_start = np.zeros((0, 2))
+        """Where the robot was when it last changed its move (m): the leg it drove along the move so far."""
+        self.spin = np.zeros(0)
+        """Radians turned on the spot (same cell, not driving, not detouring) since the robot last drove."""
+        self.pose = np.zeros((0, 3))
+        """Each robot's (x, y, theta) in the previous period."""
+        self.clear_turns = np.zeros(0, dtype=np.int64)
+        """Turns toward the obstacle's side in a row with no way it would have taken seen blocked."""
         self.seen = np.zeros((0, 4), dtype=np.int64)
         """What the gate said of each world move in the robot's current cell."""
         self.cell = np.zeros(0, dtype=np.int64)
@@ -118,11 +146,15 @@ class TankDetour(Piece):
             self.target[:n][moved] = period.targets[moved, :2]
         cells = period.where.cells
         new_cell = cells != self.cell[:n]
-        self.run[:n][new_cell & (self.move[:n] >= 0)] += 1
         self.seen[:n][new_cell] = UNKNOWN
         self.cell[:n] = cells
         on = self.move[:n] >= 0
         self.periods[:n][on] += 1
+        pose = period.states[:, :3]
+        turned = np.abs((pose[:, 2] - self.pose[:n, 2] + np.pi) % (2 * np.pi) - np.pi)
+        still = ~new_cell & (np.hypot(*(pose[:, :2] - self.pose[:n, :2]).T) < SPIN_STILL) & period.active & ~on & ~moved
+        self.spin[:n] = np.where(still, self.spin[:n] + turned, 0.0)
+        self.pose[:n] = pose
         # the follower decides at every node, and again where its held drive became gated
         self.hold.due |= on & self.hold.scheduled
 
@@ -164,23 +196,42 @@ class TankDetour(Piece):
         if np.count_nonzero(hit):
             if distance is None:
                 distance = self._cell_distance(cells, decision.goals)
-            self._hit(ids, hit.nonzero()[0], heading, best, distance, cells, decision.goals)
+            h = hit.nonzero()[0]
+            self._hit(ids, h, np.where(best[h] == FORWARD, heading[h], (heading[h] + 2) % 4), distance, cells,
+                      decision.goals, period.states[ids, :2])
             on |= hit
+        spinning = ~on & far & (self.spin[ids] >= SPIN)
+        if np.count_nonzero(spinning):
+            on |= self._hit_spinning(ids, spinning.nonzero()[0], cells, decision.goals, period.states[ids, :2])
         # within min_distance, a vetoed drive means waiting: turning instead is the spin on the spot
         wait = ~on & vetoed & ~far
         out[wait, :4] = 0
         if not np.count_nonzero(on):
             return out
         r = on.nonzero()[0]
-        choice = self._follow(ids[r], heading[r])
+        choice = self._follow(ids[r], heading[r], period.states[ids[r], :2])
+        r, choice = r[choice != LOST], choice[choice != LOST]  # the obstacle lost: the gate's mask, eq. 5 decides
         out[r, :4] = 0
         go = choice >= 0  # every way seen blocked: the controller makes it wait
         out[r[go], choice[go]] = 1
         return out
 
-    def _hit(self, ids, h, heading, best, distance, cells, goals) -> None:
-        """Start detours for rows ``h``: the vetoed move, the side, the hit distance."""
-        vetoed = np.where(best[h] == FORWARD, heading[h], (heading[h] + 2) % 4)
+    def _hit_spinning(self, ids, s, cells, goals, positions) -> NDArray[np.bool_]:
+        """Start detours for the spinning rows ``s`` that have seen a way blocked in this cell, as if the CML's
+        drive along the blocked way its map likes best had been vetoed; returns which rows (of all) now detour."""
+        blocked = self.seen[ids[s]] == BLOCKED  # (S, 4)
+        hit = np.zeros(len(ids), dtype=bool)
+        if not blocked.any():  # spinning in free space: nothing to go around, the CML's own choice stands
+            return hit
+        after = np.stack([self._after_drive(cells[s], np.full(len(s), m), goals[s]) for m in range(4)], axis=1)
+        keep = blocked.any(axis=1)
+        s, vetoed = s[keep], np.argmin(np.where(blocked, after, np.inf), axis=1)[keep]
+        self._hit(ids, s, vetoed, self._cell_distance(cells, goals), cells, goals, positions)
+        hit[s] = True
+        return hit
+
+    def _hit(self, ids, h, vetoed, distance, cells, goals, period_positions) -> None:
+        """Start detours for rows ``h`` from their ``vetoed`` world moves: the side, the hit distance."""
         right, left = (vetoed - 1) % 4, (vetoed + 1) % 4
         d_right = self._after_drive(cells[h], right, goals[h])
         d_left = self._after_drive(cells[h], left, goals[h])
@@ -193,23 +244,30 @@ class TankDetour(Piece):
         self.side[ids[h]] = np.where(go_right, 1, -1)  # going right of the vetoed move, it is on the left
         self.hit_distance[ids[h]] = np.minimum(self.hit_distance[ids[h]], distance[h])
         self.periods[ids[h]] = 0
-        self.run[ids[h]] = 0
+        self.leg_start[ids[h]] = period_positions[h]
+        self.spin[ids[h]] = 0.0
+        self.clear_turns[ids[h]] = 0
         self.driven[ids[h]] = False
 
-    def _follow(self, ids: NDArray[np.int64], heading: NDArray[np.int64]) -> NDArray[np.int64]:
-        """The one action of each detouring robot: drive along the first way not seen blocked, or turn to it.
+    def _follow(self, ids: NDArray[np.int64], heading: NDArray[np.int64],
+                positions: NDArray[np.float64]) -> NDArray[np.int64]:
+        """The one action of each detouring robot: drive along the first way not seen blocked, or turn to it;
+        ``LOST`` where the obstacle is lost (the detour ends there and eq. 5 decides).
 
         Integer logic on a few robots: row by row in Python (the vectorised form made some 50 numpy calls on
         one or two rows, a tenth of a tank's decision)."""
         choices = []
-        for i, h in zip(ids.tolist(), heading.tolist()):
+        for i, h, (x, y) in zip(ids.tolist(), heading.tolist(), positions.tolist()):
             move, side, seen, driven = int(self.move[i]), int(self.side[i]), self.seen[i].tolist(), bool(self.driven[i])
             toward, away, reverse = (move + side) % 4, (move - side) % 4, (move + 2) % 4
-            may_turn = (self.run[i] >= 1 or seen[move] == BLOCKED) and driven
+            dx, dy = _WORLD_MOVES[move]
+            along = (x - self.leg_start[i, 0]) * dx + (y - self.leg_start[i, 1]) * dy
+            may_turn = (along >= self.min_leg or seen[move] == BLOCKED) and driven
             # before its first drive, the side it took may be blocked too (a wall): then the other side
             options = ((toward, may_turn), (move, True), (reverse, True), (away, True)) if not driven else \
                 ((toward, may_turn), (move, True), (away, True), (reverse, True))
             choice = way = -1
+            touched = False
             for option, allowed in options:
                 if allowed and seen[option] != BLOCKED:
                     if option == h and seen[option] == FREE:
@@ -220,13 +278,20 @@ class TankDetour(Piece):
                         choice = RIGHT if option == (h - 1) % 4 else LEFT
                     way = option
                     break
+                touched |= allowed  # a way it would have taken is blocked: the obstacle is there
             if choice in (FORWARD, BACKWARD):
                 if not driven and way == reverse:  # the other side: the obstacle is on the other hand
                     self.side[i] = -side
                 self.driven[i] = True
                 if way != move:
-                    self.run[i] = 0
+                    self.leg_start[i] = (x, y)
+                    self.clear_turns[i] = self.clear_turns[i] + 1 if way == toward and not touched else 0
+                elif touched:
+                    self.clear_turns[i] = 0
                 self.move[i] = way
+                if self.clear_turns[i] >= LOST_TURNS:  # turned toward the obstacle's side again and again into
+                    self.move[i] = -1  # free space: nothing is there any more (it circled a cell corner)
+                    choice = LOST
             choices.append(choice)
         return np.array(choices, dtype=np.int64)
 
@@ -246,5 +311,6 @@ class TankDetour(Piece):
     def _grow(self, n: int) -> None:
         if len(self.move) >= n:
             return
-        grow_rows(self, n, {"move": -1, "side": 0, "hit_distance": np.inf, "periods": 0, "run": 0,
+        grow_rows(self, n, {"move": -1, "side": 0, "hit_distance": np.inf, "periods": 0, "leg_start": np.nan,
+                            "clear_turns": 0, "spin": 0.0, "pose": np.nan,
                             "seen": UNKNOWN, "cell": -1, "driven": False, "target": np.nan})
