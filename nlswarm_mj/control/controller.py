@@ -35,6 +35,7 @@ from nlswarm_mj.control.approach import Approach
 from nlswarm_mj.control.arrays import as_numpy
 from nlswarm_mj.control.arrive_stalled import ArriveStalled
 from nlswarm_mj.control.arrive_within import ArriveWithin
+from nlswarm_mj.control.close_in import CloseIn
 from nlswarm_mj.control.commit import Commit
 from nlswarm_mj.control.detour import DetourPiece
 from nlswarm_mj.control.hold import Hold
@@ -50,7 +51,7 @@ if TYPE_CHECKING:
 
 __all__ = ["GOALS", "PIECE_ORDER", "READOUTS", "CMLController", "PlannerOptions"]
 
-PIECE_ORDER: tuple[str, ...] = ("arrive_radius", "arrive_stalled", "settle", "hold", "approach", "commit", "unstick", "detour")
+PIECE_ORDER: tuple[str, ...] = ("arrive_radius", "arrive_stalled", "settle", "hold", "approach", "close_in", "commit", "unstick", "detour")
 """The options that add a piece, in the order the pieces' hooks run: arrival (by distance, where
 the gate holds a robot, then settling, which widens it and keeps it) must be known before the hold decides who asks the CML (approach and commit refine the hold's decision), and the
 unstick memory narrows the gate's mask before the detour narrows it to one move."""
@@ -91,6 +92,9 @@ class PlannerOptions:
     approach: bool = False
     """With ``hold``: a robot entering its goal cell keeps driving while it closes in on the target
     (``nlswarm_mj.control.approach``)."""
+    close_in: float | None = None
+    """Tanks, with ``approach``: an arrived tank farther than this (m) from its target faces it and
+    drives up to it (``nlswarm_mj.control.close_in``); None = off, it stays where the cell arrival left it."""
     commit: bool = False
     """With ``hold``: at a new node a robot keeps the drive it holds while that drive still closes
     in on the goal in latent space (``nlswarm_mj.control.commit``)."""
@@ -113,6 +117,8 @@ class PlannerOptions:
             raise ValueError(f"arrive_radius must be > 0 m or None, got {self.arrive_radius!r}")
         if self.arrive_stalled is not None and not self.arrive_stalled > 0:
             raise ValueError(f"arrive_stalled must be > 0 m or None, got {self.arrive_stalled!r}")
+        if self.close_in is not None and not self.close_in > 0:
+            raise ValueError(f"close_in must be > 0 m or None, got {self.close_in!r}")
         if self.settle is not None and not self.settle > 0:
             raise ValueError(f"settle must be > 0 m or None, got {self.settle!r}")
 
@@ -192,6 +198,7 @@ class CMLController:
             "settle": None if o.settle is None else Settle(o.settle),
             "hold": hold,
             "approach": Approach(hold) if hold is not None and o.approach else None,
+            "close_in": CloseIn(o.close_in) if o.close_in is not None and d.agent_type == "tank" else None,
             "commit": Commit(hold, self.model, self.coding, self.latent) if hold is not None and o.commit else None,
             "unstick": Unstick(o.unstick, self.coding.n_motion, d.agent_type != "holonomic") if o.unstick else None,
             "detour": None if not o.detour else (
