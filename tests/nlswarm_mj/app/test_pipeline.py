@@ -240,13 +240,14 @@ def test_checkpoints_must_match_the_swarm(tiny_checkpoints: dict) -> None:
 
 
 @pytest.mark.slow
-def test_a_robot_fenced_out_of_its_corner_trades_goals_and_the_square_forms() -> None:
-    # Development seed 52: the first arrivals park on a square pressed into the top left corner,
-    # and robot 9 (holonomic), whose point lies beyond them, circles outside that fence until the
-    # time runs out. With goal swapping a parked robot moves on to that point and 9 takes its place.
-    text, config = "form a square in the top left corner", RunConfig(agent_type="mixed", sim="kinematic", seed=52)
+def test_robots_fenced_out_of_their_corner_trade_goals_and_the_square_forms() -> None:
+    # Development seed 52, tanks: the first arrivals park on a square pressed into the top left
+    # corner, and the tanks whose points lie beyond them are held outside that fence by the gate
+    # until the time runs out. With goal swapping parked tanks move on to those points and the
+    # stalled ones take their places (found by trying dev seeds 50-57 with and without it).
+    text, config = "form a square in the top left corner", RunConfig(agent_type="tank", sim="kinematic", seed=52)
     fenced = run(text, replace(config, goal_swap=False)).last
-    assert not fenced.reached and fenced.final_distances[9] > 2.0, fenced.final_distances
+    assert not fenced.reached and not fenced.swaps, fenced.final_distances
     swapped = run(text, config).last
     assert swapped.reached, swapped.final_distances
-    assert swapped.swaps and swapped.swaps[0][0] == 9, swapped.swaps
+    assert swapped.swaps, "the square formed without a goal swap: this test no longer shows one"
