@@ -307,12 +307,17 @@ def _warm_start_weights(config: LearnConfig) -> dict[str, torch.Tensor]:
 
 
 def set_planner(path: str | Path, options: PlannerOptions) -> Path:
-    """Rewrite a controller checkpoint's default planner options, weights and log untouched (atomically)."""
+    """Rewrite a controller checkpoint's default planner options, weights and log untouched (atomically);
+    a hierarchical checkpoint's are its fine level's (``hierarchy.learn.planner``)."""
     ckpt = load_checkpoint(path)
-    if ckpt.metadata.get("kind") != "nlswarm-controller" or "learn" not in ckpt.metadata:
-        raise CheckpointError(f"{path} is not an nlswarm controller checkpoint")
     metadata = dict(ckpt.metadata)
-    metadata["learn"] = {**metadata["learn"], "planner": asdict(options)}
+    if metadata.get("kind") == "nlswarm-controller" and "learn" in metadata:
+        metadata["learn"] = {**metadata["learn"], "planner": asdict(options)}
+    elif metadata.get("kind") == "nlswarm-hierarchical-controller" and "learn" in metadata.get("hierarchy", {}):
+        hierarchy = metadata["hierarchy"]
+        metadata["hierarchy"] = {**hierarchy, "learn": {**hierarchy["learn"], "planner": asdict(options)}}
+    else:
+        raise CheckpointError(f"{path} is not an nlswarm controller checkpoint")
     return save_checkpoint(path, ckpt.model, metadata, ckpt.tensors)
 
 

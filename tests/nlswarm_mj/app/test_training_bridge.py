@@ -6,6 +6,7 @@ A 4 m arena (8 × 8 cells) keeps training to seconds, so these tests learn for r
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -174,3 +175,17 @@ def test_evaluate_drives_a_kinematic_map_on_mujoco_when_asked(trained, tmp_path,
     # the robot type is the checkpoint's: asking for another is a user error, not a silent switch
     assert cli.main(["evaluate", "--checkpoint", path, "--agent-type", "tank", "--episodes", "1"]) == 2
     assert "is for holonomic robots, not --agent-type tank" in capsys.readouterr().err
+
+
+def test_set_planner_rewrites_a_hierarchical_checkpoints_fine_level_options(tmp_path):
+    from nlswarm_mj.app.hierarchical_training import load_controller
+
+    shipped = training.default_checkpoint("tank", "kinematic", 25.0)
+    path = tmp_path / "tank-25m.safetensors"
+    path.write_bytes(shipped.read_bytes())
+    before = load_controller(path)
+    options = replace(before.controller.options, close_in=None, settle=0.3)
+    training.set_planner(path, options)
+    again = load_controller(path)
+    assert again.controller.options == options
+    assert torch.equal(again.controller.hcml.fine.W_q, before.controller.hcml.fine.W_q)
