@@ -49,32 +49,38 @@ class GoalSwapper:
     """Tracks each robot's progress toward its target and proposes swaps.
 
     Args:
-        assignment: ``assignment[i]`` the formation point of robot i, -1 for none (the object
-            agent, robots left out).
         arrive_radius: a robot within this distance of its target (m) counts as parked there.
         rule: the thresholds.
     """
 
-    def __init__(
-        self, assignment: NDArray[np.intp], arrive_radius: float, rule: SwapRule = SwapRule()
-    ) -> None:
+    def __init__(self, arrive_radius: float, rule: SwapRule = SwapRule()) -> None:
         self.rule = rule
         self.arrive_radius = float(arrive_radius)
-        self.assignment = np.asarray(assignment, dtype=np.intp).copy()
-        n = len(self.assignment)
-        self._best = np.full(n, np.inf)
-        self._since = np.zeros(n, dtype=np.intp)
-        self._swapped: set[frozenset[int]] = set()
+        self._assignment = np.zeros(0, dtype=np.intp)
+        """The assignment the progress below was counted under (a row that changes starts over)."""
+        self._best = np.zeros(0)
+        self._since = np.zeros(0, dtype=np.intp)
         self.swaps: list[tuple[int, int]] = []
         """Every swap made, as (stalled robot, parked robot), in order."""
 
-    def update(self, positions: NDArray[np.float64], targets: NDArray[np.float64]) -> NDArray[np.intp] | None:
+    def update(self, positions: NDArray[np.float64], targets: NDArray[np.float64],
+               assignment: NDArray[np.intp]) -> NDArray[np.intp] | None:
         """One control period: the new assignment after a swap, or None when nothing changes.
 
         Args:
             positions: ``N × 2`` robot positions (m).
-            targets: ``N × 2`` their targets under :attr:`assignment` (NaN rows: no target).
+            targets: ``N × 2`` their targets (NaN rows: no target).
+            assignment: ``assignment[i]`` the formation point of robot i, -1 for none (the object
+                agent, robots left out). A robot whose point changed since the last call (a
+                tracker's fresh matching) starts counting its progress again.
         """
+        assignment = np.asarray(assignment, dtype=np.intp)
+        if len(assignment) != len(self._assignment):
+            self._assignment = np.full(len(assignment), -2, dtype=np.intp)
+            self._best, self._since = np.full(len(assignment), np.inf), np.zeros(len(assignment), dtype=np.intp)
+        changed = assignment != self._assignment
+        self._best[changed], self._since[changed] = np.inf, 0
+        self._assignment = assignment.copy()
         distance = np.linalg.norm(np.asarray(positions, float) - np.asarray(targets, float), axis=1)
         active = np.isfinite(distance)
         improved = active & (distance < self._best - self.rule.progress)
@@ -92,27 +98,20 @@ class GoalSwapper:
 
     def _blocker(self, a: int, positions: NDArray[np.float64], targets: NDArray[np.float64],
                  arrived: NDArray[np.bool_]) -> int | None:
-        """The parked robot nearest ``a`` that stands nearer ``a``'s target than ``a`` does."""
+        """The parked robot nearest ``a`` that stands nearer ``a``'s target than ``a`` does, and
+        has not swapped with ``a`` before."""
         positions = np.asarray(positions, float)
         gap = np.linalg.norm(positions - positions[a], axis=1)
         nearer = np.linalg.norm(positions - targets[a], axis=1) < np.linalg.norm(positions[a] - targets[a])
-        fresh = np.array([frozenset((a, b)) not in self._swapped for b in range(len(positions))])
+        fresh = np.ones(len(positions), dtype=bool)
+        fresh[[a, *(y if x == a else x for x, y in self.swaps if a in (x, y))]] = False
         candidates = np.flatnonzero(arrived & nearer & fresh & (gap <= self.rule.reach))
-        candidates = candidates[candidates != a]
         return None if len(candidates) == 0 else int(candidates[np.argmin(gap[candidates])])
 
     def _swap(self, a: int, b: int) -> NDArray[np.intp]:
-        self.assignment[[a, b]] = self.assignment[[b, a]]
+        """Swap the points of ``a`` and ``b``; their progress starts over under the new assignment."""
+        self._assignment[[a, b]] = self._assignment[[b, a]]
         self._best[[a, b]] = np.inf
         self._since[[a, b]] = 0
-        self._swapped.add(frozenset((a, b)))
         self.swaps.append((a, b))
-        return self.assignment.copy()
-
-    def follow(self, assignment: NDArray[np.intp]) -> None:
-        """Adopt an assignment made elsewhere (a tracker's fresh matching): progress starts over."""
-        assignment = np.asarray(assignment, dtype=np.intp)
-        changed = assignment != self.assignment
-        self.assignment = assignment.copy()
-        self._best[changed] = np.inf
-        self._since[changed] = 0
+        return self._assignment.copy()

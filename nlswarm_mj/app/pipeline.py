@@ -540,7 +540,7 @@ def hold_formation(
     tracker = FormationTracker(command, swarm.positions(), swarm.config.formation_config())
     formation = tracker.formation
     swarm.set_targets(formation.targets)
-    swapper = GoalSwapper(formation.assignment, swarm.success_radius) if swarm.config.goal_swap else None
+    swapper = GoalSwapper(swarm.success_radius) if swarm.config.goal_swap else None
     refusals = 0
     reached_at = None
     tracking: list[float] = []
@@ -554,8 +554,9 @@ def hold_formation(
         collisions += swarm.step(overrides)
         formation = tracker.update(swarm.positions())
         refusals += tracker.refusal is not None
-        if swapper is not None:
-            formation = _swap_goals(swapper, tracker, swarm.positions())
+        swapped = None if swapper is None else swapper.update(swarm.positions(), formation.targets, formation.assignment)
+        if swapped is not None:
+            formation = tracker.reassign(swapped)
         swarm.set_targets(formation.targets)
         distances = _distances(swarm.positions(), formation.targets)
         active = np.isfinite(distances)
@@ -576,14 +577,6 @@ def hold_formation(
         room_point=None if room_point is None else (float(room_point[0]), float(room_point[1])),
         swaps=() if swapper is None else tuple(swapper.swaps),
     )  # fmt: skip
-
-
-def _swap_goals(swapper: GoalSwapper, tracker: FormationTracker, positions: NDArray[np.float64]) -> Formation:
-    """The tracker's formation after this period's goal swap, if any."""
-    if not np.array_equal(swapper.assignment, tracker.formation.assignment):
-        swapper.follow(tracker.formation.assignment)  # the tracker matched afresh
-    swapped = swapper.update(positions, tracker.formation.targets)
-    return tracker.formation if swapped is None else tracker.reassign(swapped)
 
 
 ROOM_STALL_STEPS = 20

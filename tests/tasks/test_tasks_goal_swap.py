@@ -18,27 +18,41 @@ def _targets(assignment, points=POINTS):
     return targets
 
 
-def _periods(swapper, positions, n):
+class _Held:
+    """The assignment the pipeline's tracker holds: a swap is adopted, as ``tracker.reassign`` does."""
+
+    def __init__(self, assignment, points=POINTS) -> None:
+        self.assignment, self.points = np.array(assignment), points
+
+    def period(self, swapper, positions):
+        """One period with the robots at ``positions``: the swap made (or None)."""
+        new = swapper.update(positions, _targets(self.assignment, self.points), self.assignment)
+        if new is not None:
+            self.assignment = new
+        return new
+
+
+def _periods(swapper, held, positions, n):
     """``n`` periods with the robots standing still; the first swap made (or None)."""
     for _ in range(n):
-        new = swapper.update(positions, _targets(swapper.assignment))
+        new = held.period(swapper, positions)
         if new is not None:
             return new
     return None
 
 
 def test_a_stalled_robot_swaps_with_the_parked_robot_nearer_its_target_after_the_stall() -> None:
-    swapper = GoalSwapper(np.array([0, 1]), arrive_radius=0.5, rule=RULE)
-    assert _periods(swapper, POSITIONS, RULE.stall_periods) is None  # the first period only sets its best
-    assert _periods(swapper, POSITIONS, 1).tolist() == [1, 0]
+    swapper, held = GoalSwapper(arrive_radius=0.5, rule=RULE), _Held([0, 1])
+    assert _periods(swapper, held, POSITIONS, RULE.stall_periods) is None  # the first period only sets its best
+    assert _periods(swapper, held, POSITIONS, 1).tolist() == [1, 0]
     assert swapper.swaps == [(0, 1)]
 
 
 def test_a_robot_still_closing_in_never_swaps() -> None:
-    swapper = GoalSwapper(np.array([0, 1]), arrive_radius=0.5, rule=RULE)
+    swapper, held = GoalSwapper(arrive_radius=0.5, rule=RULE), _Held([0, 1])
     for k in range(40):
         positions = np.array([[5.0 - 0.12 * k, 0.0], [1.0, 0.0]])
-        assert swapper.update(positions, _targets(swapper.assignment)) is None
+        assert held.period(swapper, positions) is None
 
 
 @pytest.mark.parametrize("parked_at, why", [
@@ -48,42 +62,41 @@ def test_a_robot_still_closing_in_never_swaps() -> None:
 def test_no_swap_with_a_parked_robot_that_is_not_in_the_way(parked_at, why) -> None:
     points = np.array([[0.0, 0.0], parked_at])
     positions = np.array([[2.0, 0.0], parked_at])
-    swapper = GoalSwapper(np.array([0, 1]), arrive_radius=0.5, rule=RULE)
+    swapper, held = GoalSwapper(arrive_radius=0.5, rule=RULE), _Held([0, 1], points)
     for _ in range(3 * RULE.stall_periods):
-        assert swapper.update(positions, points[swapper.assignment]) is None, why
+        assert held.period(swapper, positions) is None, why
 
 
 def test_no_swap_with_a_robot_that_has_not_arrived() -> None:
     points = np.array([[0.0, 0.0], [0.5, 3.0]])  # robot 1's own point is far off: it is not parked
-    swapper = GoalSwapper(np.array([0, 1]), arrive_radius=0.5, rule=RULE)
+    swapper, held = GoalSwapper(arrive_radius=0.5, rule=RULE), _Held([0, 1], points)
     for _ in range(3 * RULE.stall_periods):
-        assert swapper.update(POSITIONS, points[swapper.assignment]) is None
+        assert held.period(swapper, POSITIONS) is None
 
 
 def test_a_pair_swaps_once_and_never_back() -> None:
-    swapper = GoalSwapper(np.array([0, 1]), arrive_radius=0.5, rule=RULE)
-    assert _periods(swapper, POSITIONS, 3 * RULE.stall_periods) is not None
+    swapper, held = GoalSwapper(arrive_radius=0.5, rule=RULE), _Held([0, 1])
+    assert _periods(swapper, held, POSITIONS, 3 * RULE.stall_periods) is not None
     # Robot 0 has taken robot 1's point; robot 1 stalls on its way to (0, 0) with robot 0,
     # parked, nearer that point and beside it: the pair must not swap back.
     swapped = np.array([[1.0, 0.0], [1.6, 0.0]])
-    assert _periods(swapper, swapped, 3 * RULE.stall_periods) is None
+    assert _periods(swapper, held, swapped, 3 * RULE.stall_periods) is None
     assert swapper.swaps == [(0, 1)]
 
 
 def test_robots_without_a_target_take_no_part() -> None:
     # Robot 1, the object agent, stands between the two, nearer robot 0's target, never parked.
-    swapper = GoalSwapper(np.array([0, -1, 1]), arrive_radius=0.5, rule=RULE)
+    swapper, held = GoalSwapper(arrive_radius=0.5, rule=RULE), _Held([0, -1, 1])
     positions = np.array([[2.0, 0.0], [1.5, 0.0], [1.0, 0.0]])
-    assert _periods(swapper, positions, 3 * RULE.stall_periods).tolist() == [1, -1, 0]
+    assert _periods(swapper, held, positions, 3 * RULE.stall_periods).tolist() == [1, -1, 0]
 
 
 def test_a_fresh_matching_from_the_tracker_restarts_the_stall_count() -> None:
-    swapper = GoalSwapper(np.array([0, 1]), arrive_radius=0.5, rule=RULE)
-    assert _periods(swapper, POSITIONS, RULE.stall_periods - 1) is None
-    swapper.follow(np.array([1, 0]))
-    swapper.follow(np.array([0, 1]))
-    assert _periods(swapper, POSITIONS, RULE.stall_periods) is None
-    assert _periods(swapper, POSITIONS, 1) is not None
+    swapper, held = GoalSwapper(arrive_radius=0.5, rule=RULE), _Held([0, 1])
+    assert _periods(swapper, held, POSITIONS, RULE.stall_periods - 1) is None
+    assert _periods(swapper, _Held([1, 0]), POSITIONS, 1) is None  # the tracker matched afresh, then back
+    assert _periods(swapper, held, POSITIONS, RULE.stall_periods) is None
+    assert _periods(swapper, held, POSITIONS, 1) is not None
 
 
 @pytest.mark.parametrize("field, value", [("stall_periods", 0), ("progress", -0.1), ("reach", float("inf"))])
