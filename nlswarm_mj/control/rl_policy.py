@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from nlswarm_mj.agents import SPECS
+from nlswarm_mj.control.located import target_distances
 from nlswarm_mj.control.settle import Settle
 
 HEADING_TYPES = ("tank", "bicycle")
@@ -165,8 +166,7 @@ class RLController:
         has_target = np.isfinite(t).all(axis=1)
         idle = ~has_target | ~m.any(axis=1)
         if self.arrival is not None:
-            distances = np.linalg.norm(t - s[:, :2], axis=1)
-            idle |= self.arrival.arrived(distances, has_target, np.zeros(len(s), dtype=bool))
+            idle |= self.arrival.arrived(target_distances(s, t), has_target, np.zeros(len(s), dtype=bool))
         return np.where(idle, stop, actions).astype(np.int64)
 
     def reset(self) -> None:
