@@ -93,7 +93,7 @@ class PlannerOptions:
     """With ``hold``: a robot entering its goal cell keeps driving while it closes in on the target
     (``nlswarm_mj.control.approach``)."""
     close_in: float | None = None
-    """Tanks, with ``approach``: an arrived tank farther than this (m) from its target faces it and
+    """Tanks only: an arrived tank farther than this (m) from its target faces it and
     drives up to it (``nlswarm_mj.control.close_in``); None = off, it stays where the cell arrival left it."""
     commit: bool = False
     """With ``hold``: at a new node a robot keeps the drive it holds while that drive still closes
@@ -191,6 +191,8 @@ class CMLController:
             raise ValueError(f"detour needs holonomic robots, plain coding and one goal state per robot, or tanks "
                              f"with heading coding, hold and 4 heading bins; got {d.agent_type}, "
                              f"{self.coding.kind!r} coding, goal {o.goal!r}, hold {o.hold}, {d.n_headings} headings")
+        if o.close_in is not None and d.agent_type != "tank":
+            raise ValueError(f"close_in turns a robot in place to face its target: tanks only, got {d.agent_type}")
         hold = Hold(d, o.align) if o.hold else None
         built = {
             "arrive_radius": None if o.arrive_radius is None else ArriveWithin(o.arrive_radius),
@@ -198,7 +200,7 @@ class CMLController:
             "settle": None if o.settle is None else Settle(o.settle),
             "hold": hold,
             "approach": Approach(hold) if hold is not None and o.approach else None,
-            "close_in": CloseIn(o.close_in) if o.close_in is not None and d.agent_type == "tank" else None,
+            "close_in": None if o.close_in is None else CloseIn(o.close_in),
             "commit": Commit(hold, self.model, self.coding, self.latent) if hold is not None and o.commit else None,
             "unstick": Unstick(o.unstick, self.coding.n_motion, d.agent_type != "holonomic") if o.unstick else None,
             "detour": None if not o.detour else (

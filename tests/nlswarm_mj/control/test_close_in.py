@@ -50,3 +50,13 @@ def test_brought_within_the_radius_it_stops_even_where_the_approach_would_resume
 def test_bad_arguments_are_refused() -> None:
     with pytest.raises(ValueError, match="close_in"):
         CloseIn(0.0)
+
+
+def test_close_in_on_a_robot_that_cannot_turn_in_place_is_refused() -> None:
+    from dataclasses import replace
+
+    from nlswarm_mj.app import training
+
+    bicycle = training.load_default("bicycle", "kinematic")
+    with pytest.raises(ValueError, match="tanks only"):
+        bicycle.with_options(replace(bicycle.controller.options, close_in=0.4))
