@@ -5,7 +5,7 @@ The sets live in ``nlp/data/`` as JSONL, one example a line: ``{"text": ..., "ex
 that must raise ParseError (``"expected": null`` says the same), each with a ``group``
 ("plain", "typos", "refusal", ...). ``dev.jsonl`` is the set the parser was tuned on;
 ``eval.jsonl`` the one it is reported on; ``holdout.jsonl`` was written after it;
-``blind_r1.jsonl`` … ``blind_r6.jsonl`` by people who never saw the lexicon (docs/nlp.md says
+``blind_r1.jsonl`` … ``blind_r7.jsonl`` by people who never saw the lexicon (docs/nlp.md says
 how the sets were kept apart).
 """
 
@@ -24,7 +24,7 @@ import numpy as np
 from nlp.errors import ParseError
 from tasks.command import KEYS, Command
 
-SETS: tuple[str, ...] = ("dev", "eval", "holdout", "blind_r1", "blind_r2", "blind_r3", "blind_r4", "blind_r5", "blind_r6")
+SETS: tuple[str, ...] = ("dev", "eval", "holdout", "blind_r1", "blind_r2", "blind_r3", "blind_r4", "blind_r5", "blind_r6", "blind_r7")
 """The labelled sets shipped in ``nlp/data``."""
 
 
@@ -41,12 +41,15 @@ def load_examples(name_or_path: str | Path) -> list[Example]:
     """Load a labelled set by name (one of ``SETS``) or from a JSONL path.
 
     Raises:
-        ValueError: a line that is not a valid example (the message gives its number).
+        ValueError: an unknown set or missing file, or a line that is not a valid example (the message
+            gives its number).
     """
     if str(name_or_path) in SETS:
         lines = (resources.files("nlp") / "data" / f"{name_or_path}.jsonl").read_text("utf-8")
-    else:
+    elif Path(name_or_path).is_file():
         lines = Path(name_or_path).read_text("utf-8")
+    else:
+        raise ValueError(f"no labelled set {str(name_or_path)!r}: give one of {', '.join(SETS)} or a JSONL file")
     examples = []
     for number, line in enumerate(lines.splitlines(), start=1):
         if not line.strip():

@@ -770,6 +770,24 @@ def _describe_shapes(items: list[_Item]) -> list[_Item]:
     return out
 
 
+def _canonical(slot: str, value: str | int) -> str:
+    """A slot's value as the Command spells it (an agent cue holds its number)."""
+    return f"agent {value}" if slot == "object" and isinstance(value, int) else str(value)
+
+
+def _coordinated_with_agent(items: list, i: int, words: list[str]) -> bool:
+    """True if place item ``i`` is joined to an agent by "and"/"or": "around agent 3 and the
+    center", "the middle or robot 2" name two objects, where "agent 3 in the center" names one."""
+    start = items[i].position
+    before = start - 1 - (start > 0 and words[start - 1] in ("the", "a"))
+    if i > 0 and items[i - 1].kind == "ref" and before >= 0 and words[before] in _COORDINATORS:
+        return True
+    end = start + len(items[i].text.split())
+    after = end + (end < len(words) and words[end] in ("the", "a"))
+    return (i + 1 < len(items) and items[i + 1].kind == "ref" and end < len(words)
+            and words[end] in _COORDINATORS and after < len(words))
+
+
 _PHRASAL_OBJECTS = frozenset({"the", "them", "us", "yourselves", "yourself", "themselves", "it"})
 """What may stand between a verb and its particle: "line the bots up", "round them up"."""
 
@@ -1037,7 +1055,10 @@ def _cues(items: list[_Item], text: str, words: list[str], clauses: list[int],
         elif kind is Kind.AROUND:
             following = words[p + 1:p + 3]
             adverb = item.text in ("around", "round", "about") and p + 1 < len(words) and (
-                words[p + 1] in _COORDINATORS | {"then", "but"} or clauses[p + 1] != clauses[p])
+                words[p + 1] in _COORDINATORS | {"then", "but", "into"}
+                or clauses[p + 1] != clauses[p]
+                or (words[p + 1] == "to" and p + 2 < len(words) and _is_formation_verb(words[p + 2]))
+            )  # "circle around to form a square", "swing around into a triangle": motion, no relation
             if item.text == "round" and (
                 any(w in FORMATION_NOUNS for w in following)
                 or (i + 1 < len(items) and items[i + 1].kind is Kind.SHAPE
@@ -1055,6 +1076,11 @@ def _cues(items: list[_Item], text: str, words: list[str], clauses: list[int],
                 words[p + 1] in PRONOUNS
             ):
                 cues.relations.append((str(item.value), EXPLICIT, item.text))  # "above it"
+                return
+            shared = (p + 1 < len(words) and words[p + 1] in _COORDINATORS and i + 1 < len(items)
+                      and items[i + 1].kind is Kind.RELATION and next_object(i + 2) is not None)
+            if shared:  # "above or below agent 2": two relations to one object
+                cues.relations.append((str(item.value), EXPLICIT, item.text))
                 return
             if next_object(i + 1) is None:
                 no_object.append(
@@ -1084,6 +1110,9 @@ def _cues(items: list[_Item], text: str, words: list[str], clauses: list[int],
             )
             if possessive:  # "on agent 4's right", "beside agent 7, on its left"
                 cues.relations.append((SIDE_TO_RELATION[place], EXPLICIT, item.text))
+                return
+            if _coordinated_with_agent(items, i, words):
+                push_object(place, EXPLICIT, item.text, start)  # "agent 3 and the center": two
                 return
             if has_side and target is not None and (of_next or items[target].kind == "ref"):
                 if place not in SIDE_TO_RELATION:
@@ -1699,8 +1728,9 @@ def parse_hdc(text: str) -> Command:
     }
     for name, reading in slots.items():
         if reading.ambiguous:
+            said = list(dict.fromkeys(_canonical(name, v) for r, v, _ in evidence if r == name))
+            first, second = said[:2] if len(said) >= 2 else (reading.value, reading.runner_up)
             raise ParseError(
-                f"two different {name}s in {_quote(text)}: {reading.value!r} and "
-                f"{reading.runner_up!r}; say only one"
+                f"two different {name}s in {_quote(text)}: {first!r} and {second!r}; say only one"
             )
     return Command(slots["shape"].value, slots["preposition"].value, slots["object"].value)

@@ -281,8 +281,24 @@ BLIND_R5: list[tuple[str, tuple[str, str, str]]] = [
     ("turn into a circle around agent 4", ("circle", "around", "agent 4")),
 ]
 
+BLIND_R7: list[tuple[str, tuple[str, str, str]]] = [
+    # "circle around" is a motion when a purpose or "into" follows: the named shape and relation decide
+    ("swing around to make a hexagon left of robot 6", ("hexagon", "left_of", "agent 6")),
+    ("circle round into a five-sided shape at the bottom", ("pentagon", "at", "bottom")),
+    ("gather around to make a circle", ("circle", "at", "center")),
+    # a place in the agent's own clause is where it stands, not a second object
+    ("form a circle around agent 3 in the center", ("circle", "around", "agent 3")),
+    ("turn around and make a square", ("square", "at", "center")),
+]
+
 REFUSALS: list[tuple[str, str]] = [
     ("", "empty"),
+    # blind_r7: an agent and a place joined by "and"/"or" are two objects; two relations to one
+    # object are two relations
+    ("make a star around robot 4 and the middle", "two different objects"),
+    ("a line at the top or agent 2", "two different objects"),
+    ("put a square left of agent 1 or the bottom right corner", "two different objects"),
+    ("a hexagon above or below unit 3", "two different prepositions"),
     # blind_r5: a command called off, a choice taken back, one robot turned in place
     ("make a hexagon below agent 2. oh, never mind", "called off"),
     ("line up at the bottom - cancel that", "called off"),
@@ -397,7 +413,7 @@ REFUSALS: list[tuple[str, str]] = [
 
 
 @pytest.mark.parametrize(("text", "expected"), GOLDEN + REPORTED + BLIND_R2 + BLIND_R3
-                         + BLIND_R4 + BLIND_R5)
+                         + BLIND_R4 + BLIND_R5 + BLIND_R7)
 def test_golden_command(text: str, expected: tuple[str, str, str]) -> None:
     assert nlp.parse(text) == Command(*expected)
 
