@@ -3,10 +3,11 @@
     PYTHONPATH=. OMP_NUM_THREADS=1 taskset -c 0 python bench/edge_step_split.py FILE.edge [ROUNDS]
 
 Replays the file's recorded inputs ROUNDS times (default 3) through its edge controller and times each step
-(wall ms) and, inside it, the edge planner's own calls (``EdgePlanner._scores`` and ``act``). A step in which
+(wall ms, and CPU ms of this thread: ``time.thread_time``, which a loaded machine's pre-emptions do not inflate) and, inside it, the edge planner's own calls (``EdgePlanner._scores`` and ``act``). A step in which
 the planner ran is a decision step (some robot asked the CML); the rest (arrival, hold, commit, detour
 bookkeeping, …) is the planner pieces of ``nlswarm_mj/control/``. Prints one JSON line: ``median_ms``,
-``decision_share``, ``decision_median_ms``, ``holding_median_ms``, ``planner_ms_in_decision_median``.
+``decision_share``, ``decision_median_ms``, ``holding_median_ms``, ``planner_ms_in_decision_median``, and the CPU
+figures ``cpu_median_ms``, ``cpu_mean_ms``, ``cpu_decision_median_ms``, ``cpu_holding_median_ms``.
 """
 
 from __future__ import annotations
@@ -44,16 +45,20 @@ def main() -> None:
         controller.reset()
         for s, t, m in zip(e["states"], e["targets"], e["masks"]):
             inside[0] = 0.0
-            start = time.perf_counter()
+            cpu, start = time.thread_time(), time.perf_counter()
             controller.act(s, t, m)
-            steps.append(((time.perf_counter() - start) * 1e3, inside[0] * 1e3))
+            wall, cpu = time.perf_counter() - start, time.thread_time() - cpu
+            steps.append((wall * 1e3, inside[0] * 1e3, cpu * 1e3))
     ms = np.array(steps)
     decided = ms[:, 1] > 0
     print(json.dumps({"file": sys.argv[1], "median_ms": float(np.median(ms[:, 0])),
                       "decision_share": float(decided.mean()),
                       "decision_median_ms": float(np.median(ms[decided, 0])),
                       "holding_median_ms": float(np.median(ms[~decided, 0])),
-                      "planner_ms_in_decision_median": float(np.median(ms[decided, 1]))}))
+                      "planner_ms_in_decision_median": float(np.median(ms[decided, 1])),
+                      "cpu_median_ms": float(np.median(ms[:, 2])), "cpu_mean_ms": float(ms[:, 2].mean()),
+                      "cpu_decision_median_ms": float(np.median(ms[decided, 2])),
+                      "cpu_holding_median_ms": float(np.median(ms[~decided, 2]))}))
 
 
 if __name__ == "__main__":

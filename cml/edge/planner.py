@@ -156,6 +156,8 @@ class EdgePlanner:
                         permitted: NDArray[np.bool_]) -> NDArray[np.bool_]:
         """Restrict ``permitted`` to the actions each agent repeated least at its current node."""
         here = self._nodes[ids] == nodes[:, None]  # (B, M)
+        if not np.count_nonzero(here):  # nothing was taken at these nodes: every count 0, the mask as it is
+            return permitted
         # per action, how often it was taken here: whole counts, so the order of the additions (``np.add.at``'s
         # before, much slower on 10 robots) does not matter
         taken = self._actions[ids][:, :, None] == np.arange(permitted.shape[1])  # (B, M, n_actions)

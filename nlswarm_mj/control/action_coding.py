@@ -77,9 +77,27 @@ class ActionCoding:
                 ``stop``; None permits every motion action.
         """
         nodes = np.asarray(nodes, dtype=np.int64)
-        motion = np.ones((len(nodes), self.n_motion), dtype=bool)
-        if action_mask is not None:
-            motion = np.asarray(action_mask)[:, : self.n_motion].astype(bool)
+        return self._in_blocks(nodes, self._motion(nodes, action_mask))
+
+    def code_mask_or_block(self, nodes: ArrayLike,
+                           action_mask: ArrayLike | None) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """:meth:`code_mask`, except that a row whose every motion is gated gets its node's whole block, and which
+        rows those are (B,): the controller makes them wait, and plans the others (one block built, not two)."""
+        nodes = np.asarray(nodes, dtype=np.int64)
+        motion = self._motion(nodes, action_mask)
+        blocked = ~motion.any(axis=1)
+        if np.count_nonzero(blocked):
+            motion[blocked] = True
+        return self._in_blocks(nodes, motion), blocked
+
+    def _motion(self, nodes: NDArray[np.int64], action_mask: ArrayLike | None) -> NDArray[np.bool_]:
+        """The permitted motion actions (B, n_motion), a new array."""
+        if action_mask is None:
+            return np.ones((len(nodes), self.n_motion), dtype=bool)
+        return np.asarray(action_mask)[:, : self.n_motion].astype(bool)
+
+    def _in_blocks(self, nodes: NDArray[np.int64], motion: NDArray[np.bool_]) -> NDArray[np.bool_]:
+        """``motion`` (B, n_motion) placed in each node's block of codes (B, n_codes)."""
         if self.kind == "plain":  # one block: the env's mask (a new array, which the caller may write)
             return motion
         mask = np.zeros((len(nodes), self.n_groups, self.n_motion), dtype=bool)

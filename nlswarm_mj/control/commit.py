@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nlswarm_mj.control.action_coding import ActionCoding
-from nlswarm_mj.control.arrays import amin, as_numpy, one_of
+from nlswarm_mj.control.arrays import amin, as_numpy
 from nlswarm_mj.control.hold import Hold
 from nlswarm_mj.control.latent_goal import LatentGoal
 from nlswarm_mj.control.piece import Period, Piece
@@ -38,23 +38,21 @@ class Commit(Piece):
         """Robots (of ``asking``) that keep their held drive at their new node."""
         hold = self.hold.state
         nodes, states, targets = period.nodes, period.states, period.targets
-        held, began = hold.held(), hold.node()
-        keep = asking & one_of(held, hold.drives) & (nodes != began) & (began >= 0)
-        if period.action_mask is not None:
-            keep &= period.action_mask[np.arange(len(held)), held] != 0
-        rows = keep.nonzero()[0]
+        rows = hold.driving_on(asking, nodes, period.action_mask)
+        keep = np.zeros(len(nodes), dtype=bool)
         if len(rows) == 0:
             return keep
+        held = hold.held_by(rows)
         where = period.where.take(rows)
         goals = self.latent.goal_states(states[rows], targets[rows], where)
         if goals.ndim == 2:
             goals = goals[:, None, :]
         r = goals - self.latent.latent_states(states[rows], where)[:, None, :]  # (k, G, dim)
-        v = self.model.W_v[:, self.coding.codes(nodes[rows], held[rows])].T  # (k, dim)
+        v = self.model.W_v[:, self.coding.codes(nodes[rows], held)].T  # (k, dim)
         before = amin((r * r).sum(axis=2), 1)
         after = amin(((r - v[:, None, :]) ** 2).sum(axis=2), 1)
         closes_in = as_numpy(after < before)
-        keep[rows[~closes_in]] = False
         kept = rows[closes_in]
-        hold.record(kept, nodes[kept], held[kept], targets[kept], states[kept], age=False)
+        keep[kept] = True
+        hold.record(kept, nodes[kept], held[closes_in], targets[kept], states[kept], age=False)
         return keep

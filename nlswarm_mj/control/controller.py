@@ -251,9 +251,10 @@ class CMLController:
         t = np.atleast_2d(np.asarray(targets, dtype=np.float64))
         has_target = np.isfinite(t).all(axis=1)
         where = Located(self.discretiser, s, t, partial_targets=True)  # discretised once, for every piece
-        arrived = np.zeros(len(s), dtype=bool)
-        if self._arrive_by_cell and np.count_nonzero(has_target):  # the paper's arrival: in the target's cell (its node, for goal "paper")
-            arrived[has_target] = where.cells[has_target] == where.target_cells[has_target]
+        if self._arrive_by_cell:  # the paper's arrival: in the target's cell (its node, for goal "paper"); a robot
+            arrived = (where.cells == where.target_cells) & has_target  # without a target has target cell −1
+        else:
+            arrived = np.zeros(len(s), dtype=bool)
         period = Period(states=s, targets=t, nodes=where.nodes,
                         action_mask=None if action_mask is None else np.asarray(action_mask),
                         has_target=has_target, arrived=arrived,
@@ -290,10 +291,7 @@ class CMLController:
         mask = None if period.action_mask is None else period.action_mask[rows]
         for piece in self.pieces:
             mask = piece.restrict(period, decision, mask)
-        code_mask = self.coding.code_mask(nodes, mask)
-        blocked = ~code_mask.any(axis=1)  # every motion gated: the robot waits (stop)
-        if np.count_nonzero(blocked):
-            code_mask[blocked] = self.coding.code_mask(nodes[blocked])
+        code_mask, blocked = self.coding.code_mask_or_block(nodes, mask)  # every motion gated: the robot waits (stop)
         latent = None if self.options.readout == "cell" else decision.latent  # "cell": the planner embeds the nodes
         codes = self.planner.act(nodes, decision.goals, code_mask, agents=rows, states=latent, scores=decision.scores)
         period.actions[rows] = np.where(blocked, self.stop_action, self.coding.actions(codes))

@@ -42,11 +42,14 @@ class Hold(Piece):
         self.scheduled = self.due.copy()
 
     def ask(self, period: Period, rows: NDArray[np.int64]) -> NDArray[np.int64]:
-        period.actions[rows] = self.state.held()[rows]
+        period.actions[rows] = self.state.held_by(rows)
         return rows[self.due[rows]]
 
     def finish(self, period: Period, rows: NDArray[np.int64]) -> None:
-        self.state.release(~period.active & ~period.coasting)
-        if np.count_nonzero(period.active):
+        active = period.active
+        done = ~active & ~period.coasting
+        if np.count_nonzero(done):  # most periods every robot is still on its way
+            self.state.release(done)
+        if np.count_nonzero(active):
             period.actions[rows] = self.state.record(rows, period.nodes[rows], period.actions[rows],
                                                      period.targets[rows], period.states[rows])

@@ -25,8 +25,6 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from nlswarm_mj.control.arrays import one_of
-
 ALIGN_TOLERANCE = 0.12
 """Heading error (rad) from a bin centre at which an aligning rotation ends (a tank turns
 ``tank_turn_rate * control_dt`` = 0.2 rad per period, so a window of ±0.12 rad is never skipped)."""
@@ -62,6 +60,7 @@ class NodeHold:
         self.rotations = np.asarray(rotations, dtype=np.int64)
         self.align = bool(align) and len(self.rotations) > 0
         self.drives = np.asarray(drives, dtype=np.int64)
+        self._rotations, self._drives = tuple(self.rotations.tolist()), tuple(self.drives.tolist())
         self.max_hold = int(max_hold)
         self.reset()
 
@@ -92,26 +91,43 @@ class NodeHold:
             self._pose = np.full((n, 3), np.nan)
             self._after = np.full(n, -1, dtype=np.int64)
             self._distance = np.full(n, np.inf)
-        pose = np.zeros((n, 3))
-        pose[:, : min(3, states.shape[1])] = states[:, :3]
+        pose = np.array(states[:, :3], dtype=np.float64) if states.shape[1] >= 3 else np.zeros((n, 3))
+        if states.shape[1] < 3:
+            pose[:, : states.shape[1]] = states
         step = pose - self._pose
-        moved = np.hypot(step[:, 0], step[:, 1]) >= STALL_MOVE
-        moved |= np.abs(np.remainder(step[:, 2] + np.pi, 2 * np.pi) - np.pi) >= STALL_TURN
-        stalled = ~moved & (self._periods >= 2) & (self._node >= 0)  # ~np.isnan: compare is False
+        shift = np.hypot(step[:, 0], step[:, 1]).tolist()  # NaN (no pose yet): every comparison below is False
+        drift = np.hypot(targets[:, 0] - self._target[:, 0], targets[:, 1] - self._target[:, 1]).tolist()
         self._pose = pose
-        same_target = np.hypot(*(targets[:, :2] - self._target).T) < TARGET_MOVE  # NaN: not the same
-        due = (nodes != self._node) | (self._periods >= self.max_hold) | ~same_target | stalled
-        if self.align:
-            offset = np.abs(self._offset(states))
-            turning = one_of(self._action, self.rotations) & (self._node >= 0) & (self._periods < self.max_hold)
-            due &= ~(turning & same_target & (offset > ALIGN_TOLERANCE))
-            squared = (self._after >= 0) & (offset <= ALIGN_TOLERANCE) & ~due
-            if np.count_nonzero(squared):
-                self._action[squared], self._after[squared] = self._after[squared], -1
-            self._after[due] = -1
-        if action_mask is not None:
-            due |= np.asarray(action_mask)[np.arange(n), self._action] == 0
-        return due
+        # the per-robot tests in plain Python: a dozen comparisons on each of a few robots cost less than the
+        # dozen numpy calls over them (each 1-2 µs on 10 rows, a seventh of a tank's step); the same IEEE
+        # operations as the array form (``%`` is ``np.remainder`` for floats), so the same answers
+        pi, w, half = np.pi, self.bin_width, 0.5 * self.bin_width
+        node, action, periods, after = self._node.tolist(), self._action.tolist(), self._periods.tolist(), self._after.tolist()
+        turn, heading = step[:, 2].tolist(), states[:, 2].tolist() if self.align else None
+        gate = None if action_mask is None else np.asarray(action_mask).tolist()
+        rotations, max_hold, align = self._rotations, self.max_hold, self.align
+        due = [False] * n
+        squared = False
+        for i, new in enumerate(nodes.tolist()):
+            moved = shift[i] >= STALL_MOVE or abs((turn[i] + pi) % (2 * pi) - pi) >= STALL_TURN
+            same_target = drift[i] < TARGET_MOVE  # NaN: not the same
+            d = new != node[i] or periods[i] >= max_hold or not same_target or (
+                not moved and periods[i] >= 2 and node[i] >= 0)
+            if align:
+                offset = abs((heading[i] + half) % w - half)  # :meth:`_offset`
+                turning = action[i] in rotations and node[i] >= 0 and periods[i] < max_hold
+                d = d and not (turning and same_target and offset > ALIGN_TOLERANCE)
+                if after[i] >= 0:
+                    if offset <= ALIGN_TOLERANCE and not d:
+                        action[i], after[i], squared = after[i], -1, True
+                    elif d:
+                        after[i], squared = -1, True
+            if gate is not None and not d:
+                d = gate[i][action[i]] == 0
+            due[i] = d
+        if squared:
+            self._action[:], self._after[:] = action, after
+        return np.array(due, dtype=bool)
 
     def coasting(self, states: NDArray[np.float64], targets: NDArray[np.float64],
                  arrived: NDArray[np.bool_], distances: NDArray[np.float64] | None = None) -> NDArray[np.bool_]:
@@ -132,6 +148,23 @@ class NodeHold:
         """The action each robot holds (B,)."""
         return self._action.copy()
 
+    def held_by(self, rows: NDArray[np.int64]) -> NDArray[np.int64]:
+        """The actions ``rows`` hold (a new array: ``held()[rows]`` without copying every row first)."""
+        return self._action[rows]
+
+    def driving_on(self, asking: NDArray[np.bool_], nodes: NDArray[np.int64],
+                   action_mask: NDArray[np.integer] | None) -> NDArray[np.int64]:
+        """The robots of ``asking`` (B,) that hold a drive begun at another node than ``nodes``, not gated by
+        ``action_mask``: the commit's candidates (row by row in Python: a few robots, a few comparisons each)."""
+        drives, began, held = self._drives, self._node, self._action
+        gate = None if action_mask is None else np.asarray(action_mask)
+        rows = []
+        for i, new in zip(asking.nonzero()[0].tolist(), nodes[asking].tolist()):
+            action, start = int(held[i]), int(began[i])
+            if action in drives and new != start and start >= 0 and (gate is None or gate[i, action] != 0):
+                rows.append(i)
+        return np.array(rows, dtype=np.int64)
+
     def node(self) -> NDArray[np.int64]:
         """The node at which each robot's hold began (−1 = none)."""
         return self._node.copy()
@@ -147,16 +180,19 @@ class NodeHold:
             (``align``, ``states`` given), which becomes the turn towards the bin centre first.
         """
         actions = np.asarray(actions, dtype=np.int64).copy()
-        self._node[rows] = nodes
-        if self.align and states is not None and len(rows):
-            offset = self._offset(states)
-            square = one_of(actions, self.drives) & (np.abs(offset) > ALIGN_TOLERANCE)
-            if np.count_nonzero(square):
-                self._after[rows[square]] = actions[square]
-                actions[square] = np.where(offset[square] > 0, self.rotations[-1], self.rotations[0])
-        self._action[rows] = actions
-        self._periods[rows] = 0
-        self._target[rows] = targets[:, :2]
+        if len(rows):  # no robot: only the ageing below
+            self._node[rows] = nodes
+            if self.align and states is not None:
+                drives = self._drives
+                for k, (action, theta) in enumerate(zip(actions.tolist(), states[:, 2].tolist())):
+                    if action in drives:  # a drive from an off-centre heading turns to the bin centre first
+                        offset = (theta + 0.5 * self.bin_width) % self.bin_width - 0.5 * self.bin_width  # :meth:`_offset`
+                        if abs(offset) > ALIGN_TOLERANCE:
+                            self._after[rows[k]] = action
+                            actions[k] = self.rotations[-1] if offset > 0 else self.rotations[0]
+            self._action[rows] = actions
+            self._periods[rows] = 0
+            self._target[rows] = targets[:, :2]
         if age:
             self._periods += 1
         return actions
