@@ -83,7 +83,7 @@ class EdgePlanner:
         scores = self._scores(node, goal_states, states) if scores is None else scores
         if self.revisit_memory:
             ids = self._agent_ids(agents, len(node))
-            self._start_memory(ids, goals.reshape(len(node), -1).astype(np.float32))
+            self._start_memory(ids, goals.reshape(len(node), -1).astype(np.float32, copy=False))
             permitted = self._least_repeated(ids, node, permitted)
         if not permitted.any(axis=1).all():
             rows = np.flatnonzero(~permitted.any(axis=1)).tolist()
@@ -131,7 +131,8 @@ class EdgePlanner:
         if agents is None:
             return np.arange(batch)
         ids = np.asarray(agents, dtype=np.int64).reshape(-1)
-        if len(ids) != batch or (ids < 0).any() or (batch and np.bincount(ids).max() > 1):  # bincount: unique's check, cheaper
+        listed = ids.tolist()  # a handful of ids: a set checks them in less time than bincount or unique
+        if len(ids) != batch or (batch and (min(listed) < 0 or len(set(listed)) < batch)):
             raise ValueError(f"agents must be {batch} distinct ids >= 0, got {np.asarray(agents).tolist()}")
         return ids
 
@@ -147,10 +148,12 @@ class EdgePlanner:
             self._steps = np.concatenate([self._steps, np.zeros(grow, np.int64)])
             old = self._goals if self._goals is not None else np.full((known, goal_key.shape[1]), np.nan, np.float32)
             self._goals = np.concatenate([old, np.full((grow, goal_key.shape[1]), np.nan, np.float32)])
-        changed = ids[(self._goals[ids] != goal_key).any(axis=1)]  # NaN: never seen, counts as changed
-        self._nodes[changed] = -1
-        self._steps[changed] = 0
-        self._goals[ids] = goal_key
+        new = (self._goals[ids] != goal_key).any(axis=1)  # NaN: never seen, counts as changed
+        if np.count_nonzero(new):  # the others' goals are the same values already
+            changed = ids[new]
+            self._nodes[changed] = -1
+            self._steps[changed] = 0
+            self._goals[changed] = goal_key[new]
 
     def _least_repeated(self, ids: NDArray[np.int64], nodes: NDArray[np.int64],
                         permitted: NDArray[np.bool_]) -> NDArray[np.bool_]:

@@ -22,6 +22,8 @@ after a push) first turns, within the bin, to the centre and then drives: no ext
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -140,9 +142,12 @@ class NodeHold:
         targets, when the caller has them).
         """
         distance = np.hypot(*(states[:, :2] - targets[:, :2]).T) if distances is None else distances
-        closing = distance < self._distance - 1e-3
-        self._distance = np.where(np.isfinite(distance), distance, np.inf)
-        return arrived & closing & (self._node >= 0) & (self._after < 0)
+        distance, before = distance.tolist(), self._distance.tolist()
+        node, after = self._node.tolist(), self._after.tolist()
+        coast = [a and d < b - 1e-3 and v >= 0 and f < 0  # row by row: the array form's comparisons, fewer steps
+                 for a, d, b, v, f in zip(arrived.tolist(), distance, before, node, after)]
+        self._distance = np.array([d if math.isfinite(d) else np.inf for d in distance])
+        return np.array(coast, dtype=bool)
 
     def held(self) -> NDArray[np.int64]:
         """The action each robot holds (B,)."""

@@ -56,10 +56,20 @@ class Settle(Piece):
         n = len(distances)
         if len(self.keep) != n:
             self.keep = np.full(n, np.nan)
-        distance = np.where(has_target, distances, np.inf)
-        held = distance <= self.keep  # NaN compares False
-        arrived = has_target & (arrived | (distance <= self.radius) | held)
-        newly = arrived & ~held
-        self.keep[newly] = np.maximum(distance[newly], self.radius) + self.margin
-        self.keep[~arrived] = np.nan
-        return arrived
+        # row by row in Python (a few robots: fewer steps than the array form's ten numpy calls), the same
+        # comparisons; ``max`` is ``np.maximum`` here (the distance of a robot with a target is never NaN)
+        keep, radius, margin = self.keep.tolist(), self.radius, self.margin
+        out = [False] * n
+        for i, (distance, has, was) in enumerate(zip(distances.tolist(), has_target.tolist(), arrived.tolist())):
+            if not has:
+                keep[i] = np.nan
+                continue
+            held = distance <= keep[i]  # NaN (not arrived) compares False
+            if was or held or distance <= radius:
+                out[i] = True
+                if not held:  # newly arrived: stays so up to here, plus the margin
+                    keep[i] = max(distance, radius) + margin
+            else:
+                keep[i] = np.nan
+        self.keep = np.array(keep)
+        return np.array(out, dtype=bool)

@@ -1,4 +1,4 @@
-"""NodeHold row by row in Python: the same decisions and state as its array form, on random episodes.
+"""NodeHold row by row in Python: the same decisions, coasting and state as its array form, on random episodes.
 
 The array form below is the hold as it was before it was rewritten for speed (BENCHMARKS.md, edge
 controller: the tank step); both are fed the same random periods (nodes that change now and then, poses
@@ -57,8 +57,14 @@ class ArrayHold(NodeHold):
                 actions[square] = np.where(offset[square] > 0, self.rotations[-1], self.rotations[0])
         return NodeHold.record(self, rows, nodes, actions, targets, None, age)
 
+    def coasting(self, states, targets, arrived, distances=None):
+        distance = np.hypot(*(states[:, :2] - targets[:, :2]).T) if distances is None else distances
+        closing = distance < self._distance - 1e-3
+        self._distance = np.where(np.isfinite(distance), distance, np.inf)
+        return arrived & closing & (self._node >= 0) & (self._after < 0)
 
-STATE = ("_node", "_action", "_periods", "_target", "_pose", "_after")
+
+STATE = ("_node", "_action", "_periods", "_target", "_pose", "_after", "_distance")
 
 
 def _same_state(a: NodeHold, b: NodeHold) -> None:
@@ -84,7 +90,7 @@ def _episode(rng: np.random.Generator, n: int, periods: int, columns: int):
 
 @pytest.mark.parametrize("align,columns", [(True, 3), (False, 3), (False, 2), (True, 4)])
 def test_row_by_row_hold_equals_the_array_form(align: bool, columns: int) -> None:
-    squared = off_centre = due = 0  # how often the branches that differ most in form were taken
+    squared = off_centre = due = coasts = 0  # how often the branches that differ most in form were taken
     for seed in range(15):
         rng = np.random.default_rng(seed)
         kw = dict(n_headings=4, rotations=(2, 3), align=align, max_hold=int(rng.integers(3, 30)), drives=(0, 1))
@@ -105,13 +111,18 @@ def test_row_by_row_hold_equals_the_array_form(align: bool, columns: int) -> Non
             assert np.array_equal(got, want)
             off_centre += int((got != actions).sum())
             _same_state(new, old)
+            arrived = rng.random(n) < 0.5
+            coast = new.coasting(states, targets, arrived)
+            assert coast.dtype == bool and np.array_equal(coast, old.coasting(states, targets, arrived))
+            coasts += int(coast.sum())
+            _same_state(new, old)
             asking = rng.random(n) < 0.6
             began, held = old.node(), old.held()
             want = asking & one_of(held, old.drives) & (nodes != began) & (began >= 0)
             if mask is not None:
                 want &= mask[np.arange(n), held] != 0
             assert np.array_equal(new.driving_on(asking, nodes, mask), np.flatnonzero(want))
-    assert due > 0 and (not align or (squared > 0 and off_centre > 0)), (due, squared, off_centre)
+    assert due > 0 and coasts > 0 and (not align or (squared > 0 and off_centre > 0)), (due, coasts, squared, off_centre)
 
 
 def test_code_mask_or_block_is_the_code_mask_with_blocked_rows_given_their_block() -> None:
