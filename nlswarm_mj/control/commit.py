@@ -32,16 +32,17 @@ class Commit(Piece):
     def start(self, period: Period) -> None:
         asking = period.active & self.hold.due
         if np.count_nonzero(asking):  # no robot due: nobody to keep driving
-            self.hold.due &= ~self._committed(asking, period)
+            kept = self._committed(asking, period)
+            if len(kept):
+                self.hold.due[kept] = False
 
-    def _committed(self, asking: NDArray[np.bool_], period: Period) -> NDArray[np.bool_]:
-        """Robots (of ``asking``) that keep their held drive at their new node."""
+    def _committed(self, asking: NDArray[np.bool_], period: Period) -> NDArray[np.int64]:
+        """The rows of the robots (of ``asking``) that keep their held drive at their new node."""
         hold = self.hold.state
         nodes, states, targets = period.nodes, period.states, period.targets
         rows = hold.driving_on(asking, nodes, period.action_mask)
-        keep = np.zeros(len(nodes), dtype=bool)
         if len(rows) == 0:
-            return keep
+            return rows
         held = hold.held_by(rows)
         where = period.where.take(rows)
         goals = self.latent.goal_states(states[rows], targets[rows], where)
@@ -53,6 +54,5 @@ class Commit(Piece):
         after = amin(((r - v[:, None, :]) ** 2).sum(axis=2), 1)
         closes_in = as_numpy(after < before)
         kept = rows[closes_in]
-        keep[kept] = True
         hold.record(kept, nodes[kept], held[closes_in], targets[kept], states[kept], age=False)
-        return keep
+        return kept

@@ -56,10 +56,20 @@ class Located:
         order: this batch itself)."""
         if len(rows) == len(self.states) and (rows == np.arange(len(rows))).all():
             return self
-        child = Located(self.discretiser, self.states[rows], None if self.targets is None else self.targets[rows],
-                        self.partial_targets)
+        child = Located.__new__(Located)  # its states and targets only when read: its figures are this batch's rows
+        child.discretiser, child.partial_targets, child.per_cell = self.discretiser, self.partial_targets, self.per_cell
         child._parent, child._rows = self, rows
         return child
+
+    @_once
+    def states(self) -> NDArray[np.float64]:
+        """The observations (B × k); a part's (``take``) are its rows of the whole batch's, indexed on first use."""
+        return self._parent.states[self._rows]
+
+    @_once
+    def targets(self) -> NDArray[np.float64] | None:
+        """The targets (B × 2) or None; a part's as for :attr:`states`."""
+        return None if self._parent.targets is None else self._parent.targets[self._rows]
 
     @_once
     def nodes(self) -> NDArray[np.int64]:
