@@ -50,6 +50,8 @@ class Hold(Piece):
         done = ~active & ~period.coasting
         if np.count_nonzero(done):  # most periods every robot is still on its way
             self.state.release(done)
-        if np.count_nonzero(active):
+        if len(rows):
             period.actions[rows] = self.state.record(rows, period.nodes[rows], period.actions[rows],
                                                      period.targets[rows], period.states[rows])
+        elif np.count_nonzero(active):  # nobody decided: every hold ages (``record`` of no robot)
+            self.state.age()

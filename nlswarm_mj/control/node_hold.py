@@ -199,8 +199,12 @@ class NodeHold:
             self._periods[rows] = 0
             self._target[rows] = targets[:, :2]
         if age:
-            self._periods += 1
+            self.age()
         return actions
+
+    def age(self) -> None:
+        """Every hold lasts one period more."""
+        self._periods += 1
 
     def _offset(self, states: NDArray[np.float64]) -> NDArray[np.float64]:
         """Signed heading error (rad) of each state from its bin centre, in [−w/2, w/2)."""
