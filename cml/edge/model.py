@@ -59,8 +59,12 @@ class EdgeCML:
         n = np.asarray(nodes).reshape(-1)
         if n.size and n.dtype.kind not in "iu":
             raise ValueError(f"node indices must be whole numbers, got {n.dtype}")
-        if n.size and (n.min() < 0 or n.max() >= self.n_states):
-            raise ValueError(f"node indices must be in [0, {self.n_states}), got {n[(n < 0) | (n >= self.n_states)][:5].tolist()}")
+        if n.size:
+            listed = n.tolist() if n.size <= 64 else None  # a few robots: Python's min and max, less overhead
+            low, high = (min(listed), max(listed)) if listed is not None else (n.min(), n.max())
+            if low < 0 or high >= self.n_states:
+                raise ValueError(f"node indices must be in [0, {self.n_states}), got "
+                                 f"{n[(n < 0) | (n >= self.n_states)][:5].tolist()}")
         return n.astype(np.int64, copy=False)
 
 

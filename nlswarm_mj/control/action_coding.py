@@ -58,7 +58,7 @@ class ActionCoding:
         if self.kind == "plain":
             return np.zeros_like(nodes)
         d = self.discretiser
-        return (nodes // d.n_steer) % d.n_headings
+        return (nodes if d.n_steer == 1 else nodes // d.n_steer) % d.n_headings  # // 1 of whole numbers: the same
 
     def codes(self, nodes: ArrayLike, actions: ArrayLike) -> NDArray[np.int64]:
         """Code of env motion action ``actions`` taken at ``nodes``."""

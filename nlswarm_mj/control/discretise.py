@@ -96,7 +96,8 @@ class Discretiser:
         Raises:
             ValueError: too few columns for this type's node, or non-finite values.
         """
-        s = np.atleast_2d(np.asarray(states, dtype=np.float64))
+        s = states if type(states) is np.ndarray and states.dtype == np.float64 and states.ndim == 2 else np.atleast_2d(
+            np.asarray(states, dtype=np.float64))  # the controller's arrays pass as they are
         need = 3 if self.agent_type != "holonomic" else 2
         if s.ndim != 2 or s.shape[1] < need:
             raise ValueError(
