@@ -138,25 +138,39 @@ class TankDetour(Piece):
     def start(self, period: Period) -> None:
         n = len(period.nodes)
         self._grow(n)
-        moved = ~(np.hypot(*(period.targets[:, :2] - self.target[:n]).T) < TARGET_MOVE)  # NaN: moved
-        self.move[:n][moved | ~period.active] = -1
-        if np.count_nonzero(moved):  # most periods no target moves
-            self.hit_distance[:n][moved] = np.inf
-            self.side[:n][moved] = 0
-            self.target[:n][moved] = period.targets[moved, :2]
-        cells = period.where.cells
-        new_cell = cells != self.cell[:n]
-        self.seen[:n][new_cell] = UNKNOWN
+        targets, pose, cells = period.targets[:, :2], period.states[:, :3], period.where.cells
+        drift = np.hypot(targets[:, 0] - self.target[:n, 0], targets[:, 1] - self.target[:n, 1]).tolist()
+        shift = np.hypot(pose[:, 0] - self.pose[:n, 0], pose[:, 1] - self.pose[:n, 1]).tolist()
+        turn = (pose[:, 2] - self.pose[:n, 2]).tolist()
+        move, periods, spin = self.move[:n].tolist(), self.periods[:n].tolist(), self.spin[:n].tolist()
+        # row by row in Python: a few robots, some twenty numpy calls fewer than the array form, the same operations
+        moved_rows, new_rows, on_rows, pi = [], [], [], np.pi
+        for i, (active, cell, last) in enumerate(zip(period.active.tolist(), cells.tolist(), self.cell[:n].tolist())):
+            moved = not drift[i] < TARGET_MOVE  # NaN: moved
+            if moved:
+                moved_rows.append(i)
+            if moved or not active:
+                move[i] = -1
+            new_cell = cell != last
+            if new_cell:
+                new_rows.append(i)
+            on = move[i] >= 0
+            if on:
+                periods[i] += 1
+                on_rows.append(i)
+            still = not new_cell and shift[i] < SPIN_STILL and active and not on and not moved
+            spin[i] = spin[i] + abs((turn[i] + pi) % (2 * pi) - pi) if still else 0.0
+        self.move[:n], self.periods[:n], self.spin[:n] = move, periods, spin
+        if moved_rows:  # most periods no target moves
+            self.hit_distance[moved_rows] = np.inf
+            self.side[moved_rows] = 0
+            self.target[moved_rows] = targets[moved_rows]
+        if new_rows:
+            self.seen[new_rows] = UNKNOWN
         self.cell[:n] = cells
-        on = self.move[:n] >= 0
-        self.periods[:n][on] += 1
-        pose = period.states[:, :3]
-        turned = np.abs((pose[:, 2] - self.pose[:n, 2] + np.pi) % (2 * np.pi) - np.pi)
-        still = ~new_cell & (np.hypot(*(pose[:, :2] - self.pose[:n, :2]).T) < SPIN_STILL) & period.active & ~on & ~moved
-        self.spin[:n] = np.where(still, self.spin[:n] + turned, 0.0)
         self.pose[:n] = pose
-        # the follower decides at every node, and again where its held drive became gated
-        self.hold.due |= on & self.hold.scheduled
+        if on_rows:  # the follower decides at every node, and again where its held drive became gated
+            self.hold.due[on_rows] |= self.hold.scheduled[on_rows]
 
     def restrict(self, period: Period, decision: Decision,
                  mask: NDArray[np.integer] | None) -> NDArray[np.integer] | None:
