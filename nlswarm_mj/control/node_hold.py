@@ -104,7 +104,8 @@ class NodeHold:
         # dozen numpy calls over them (each 1-2 µs on 10 rows, a seventh of a tank's step); the same IEEE
         # operations as the array form (``%`` is ``np.remainder`` for floats), so the same answers
         pi, w, half = np.pi, self.bin_width, 0.5 * self.bin_width
-        node, action, periods, after = self._node.tolist(), self._action.tolist(), self._periods.tolist(), self._after.tolist()
+        node, action = self._node.tolist(), self._action.tolist()
+        periods, after = self._periods.tolist(), self._after.tolist()
         turn, heading = step[:, 2].tolist(), states[:, 2].tolist() if self.align else None
         gate = None if action_mask is None else np.asarray(action_mask).tolist()
         rotations, max_hold, align = self._rotations, self.max_hold, self.align
@@ -188,10 +189,10 @@ class NodeHold:
         if len(rows):  # no robot: only the ageing below
             self._node[rows] = nodes
             if self.align and states is not None:
-                drives = self._drives
+                drives, w, half = self._drives, self.bin_width, 0.5 * self.bin_width
                 for k, (action, theta) in enumerate(zip(actions.tolist(), states[:, 2].tolist())):
                     if action in drives:  # a drive from an off-centre heading turns to the bin centre first
-                        offset = (theta + 0.5 * self.bin_width) % self.bin_width - 0.5 * self.bin_width  # :meth:`_offset`
+                        offset = (theta + half) % w - half  # :meth:`_offset`
                         if abs(offset) > ALIGN_TOLERANCE:
                             self._after[rows[k]] = action
                             actions[k] = self.rotations[-1] if offset > 0 else self.rotations[0]

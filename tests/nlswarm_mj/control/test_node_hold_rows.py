@@ -122,7 +122,8 @@ def test_row_by_row_hold_equals_the_array_form(align: bool, columns: int) -> Non
             if mask is not None:
                 want &= mask[np.arange(n), held] != 0
             assert np.array_equal(new.driving_on(asking, nodes, mask), np.flatnonzero(want))
-    assert due > 0 and coasts > 0 and (not align or (squared > 0 and off_centre > 0)), (due, coasts, squared, off_centre)
+    assert due > 0 and coasts > 0, (due, coasts)
+    assert not align or (squared > 0 and off_centre > 0), (squared, off_centre)
 
 
 def test_code_mask_or_block_is_the_code_mask_with_blocked_rows_given_their_block() -> None:
