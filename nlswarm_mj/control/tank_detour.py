@@ -11,7 +11,11 @@ moves: with 4 heading bins a heading *is* a world move (bin h = east, north, wes
 forward when facing it or backward when facing away. The gate says only whether the two moves
 along the current heading are free (its forward and backward entries), so the follower uses it as
 a probing sensor: what it has seen in the current cell is remembered (free, blocked, unknown), and
-a move not seen yet is probed by turning to face it. Started and ended by the CML:
+a move not seen yet is probed by turning to face it. A way seen blocked is forgotten after
+``FORGET`` periods without seeing it again: what blocked it (a neighbour driving to its own point)
+may have gone, and a tank that remembered every way blocked waited in its cell to the end of the
+command beside ways that had opened (development seeds 67 and 70: tanks stood still for 40-60 s
+with a way to their target free). Started and ended by the CML:
 
 - *hit*: at a decision, eq. 5's best action, ungated (the planner's own scores over the node's
   codes), is a drive that the gate vetoes, farther than ``min_distance`` from the target. The
@@ -72,6 +76,10 @@ SPIN_STILL = 0.02
 """Metres a tank may move in a period and still count as turning on the spot."""
 LOST = -2
 """The follower's answer for a robot whose obstacle is lost: not following any more."""
+FORGET = 30
+"""Periods (3 s) after which a way seen blocked, and not seen since, counts as not seen (probed again).
+Longer than the quarter turns a probe takes (about 8 periods each), so a follower does not forget a
+way while it turns to look at the others."""
 LOST_TURNS = 3
 """Turns toward the obstacle's side in a row into free space (three quarters of a circle touching
 nothing) after which the obstacle is lost."""
@@ -125,6 +133,8 @@ class TankDetour(Piece):
         """Turns toward the obstacle's side in a row with no way it would have taken seen blocked."""
         self.seen = np.zeros((0, 4), dtype=np.int64)
         """What the gate said of each world move in the robot's current cell."""
+        self.seen_age = np.zeros((0, 4), dtype=np.int64)
+        """Periods since the gate last said it (a blocked way older than ``FORGET`` is unknown again)."""
         self.cell = np.zeros(0, dtype=np.int64)
         self.driven = np.zeros(0, dtype=bool)
         """The robot drove since its hit (before that, a blocked side gives way to the other)."""
@@ -147,6 +157,8 @@ class TankDetour(Piece):
         cells = period.where.cells
         new_cell = cells != self.cell[:n]
         self.seen[:n][new_cell] = UNKNOWN
+        self.seen_age[:n] += 1
+        self.seen[:n][(self.seen[:n] == BLOCKED) & (self.seen_age[:n] >= FORGET)] = UNKNOWN
         self.cell[:n] = cells
         on = self.move[:n] >= 0
         self.periods[:n][on] += 1
@@ -169,6 +181,7 @@ class TankDetour(Piece):
         rows = np.arange(len(ids))
         self.seen[ids, heading] = out[:, FORWARD] != 0  # True = FREE (1), False = BLOCKED (0)
         self.seen[ids, (heading + 2) % 4] = out[:, BACKWARD] != 0
+        self.seen_age[ids, heading] = self.seen_age[ids, (heading + 2) % 4] = 0
         codes = self.codes(nodes[:, None], _MOTIONS[None, :])  # (K, 4)
         scores = self.scores(decision, nodes)
         best = np.argmax(scores[rows[:, None], codes], axis=1)  # env action, ungated
@@ -313,4 +326,4 @@ class TankDetour(Piece):
             return
         grow_rows(self, n, {"move": -1, "side": 0, "hit_distance": np.inf, "periods": 0, "leg_start": np.nan,
                             "clear_turns": 0, "spin": 0.0, "pose": np.nan,
-                            "seen": UNKNOWN, "cell": -1, "driven": False, "target": np.nan})
+                            "seen": UNKNOWN, "seen_age": 0, "cell": -1, "driven": False, "target": np.nan})
