@@ -32,7 +32,9 @@ with a way to their target free). Started and ended by the CML:
   after ``min_leg`` metres driven along the current move: counted in cells entered, a tank beside a
   cell corner crossed an edge every 0.1 m and circled that corner for ever), the current move, the
   move away, the reverse — before its first drive: its side, the other side (where a wall
-  blocks the side it took), back off — skipping moves seen blocked in this cell — driving it if it is along
+  blocks the side it took), back off — and last the obstacle's side before a leg is driven (the only way
+  out of a dead end: an object agent in an arena corner beside a parked line waited there until its walk
+  to room timed out, development seed 64) — skipping moves seen blocked in this cell — driving it if it is along
   its heading and free, else turning toward it (the turn is held to the bin centre by the hold's
   ``align``; the next decision sees whether that way is free).
 - *wait*: within ``min_distance`` of the target a vetoed drive stops the robot instead (turning
@@ -276,9 +278,10 @@ class TankDetour(Piece):
             dx, dy = _WORLD_MOVES[move]
             along = (x - self.leg_start[i, 0]) * dx + (y - self.leg_start[i, 1]) * dy
             may_turn = (along >= self.min_leg or seen[move] == BLOCKED) and driven
-            # before its first drive, the side it took may be blocked too (a wall): then the other side
-            options = ((toward, may_turn), (move, True), (reverse, True), (away, True)) if not driven else \
-                ((toward, may_turn), (move, True), (away, True), (reverse, True))
+            # before its first drive, the side it took may be blocked too (a wall): then the other side;
+            # last, the obstacle's side even before a leg is driven: it is the only way out of a dead end
+            options = ((toward, may_turn), (move, True), (reverse, True), (away, True), (toward, True)) if not driven \
+                else ((toward, may_turn), (move, True), (away, True), (reverse, True), (toward, True))
             choice = way = -1
             touched = False
             for option, allowed in options:
