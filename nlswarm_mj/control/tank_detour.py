@@ -11,7 +11,11 @@ moves: with 4 heading bins a heading *is* a world move (bin h = east, north, wes
 forward when facing it or backward when facing away. The gate says only whether the two moves
 along the current heading are free (its forward and backward entries), so the follower uses it as
 a probing sensor: what it has seen in the current cell is remembered (free, blocked, unknown), and
-a move not seen yet is probed by turning to face it. Started and ended by the CML:
+a move not seen yet is probed by turning to face it. A way seen blocked is forgotten after
+``FORGET`` periods without seeing it again: what blocked it (a neighbour driving to its own point)
+may have gone, and a tank that remembered every way blocked waited in its cell to the end of the
+command beside ways that had opened (development seeds 67 and 70: tanks stood still for 40-60 s
+with a way to their target free). Started and ended by the CML:
 
 - *hit*: at a decision, eq. 5's best action, ungated (the planner's own scores over the node's
   codes), is a drive that the gate vetoes, farther than ``min_distance`` from the target. The
@@ -28,7 +32,9 @@ a move not seen yet is probed by turning to face it. Started and ended by the CM
   after ``min_leg`` metres driven along the current move: counted in cells entered, a tank beside a
   cell corner crossed an edge every 0.1 m and circled that corner for ever), the current move, the
   move away, the reverse — before its first drive: its side, the other side (where a wall
-  blocks the side it took), back off — skipping moves seen blocked in this cell — driving it if it is along
+  blocks the side it took), back off — and last the obstacle's side before a leg is driven (the only way
+  out of a dead end: an object agent in an arena corner beside a parked line waited there until its walk
+  to room timed out, development seed 64) — skipping moves seen blocked in this cell — driving it if it is along
   its heading and free, else turning toward it (the turn is held to the bin centre by the hold's
   ``align``; the next decision sees whether that way is free).
 - *wait*: within ``min_distance`` of the target a vetoed drive stops the robot instead (turning
@@ -72,6 +78,10 @@ SPIN_STILL = 0.02
 """Metres a tank may move in a period and still count as turning on the spot."""
 LOST = -2
 """The follower's answer for a robot whose obstacle is lost: not following any more."""
+FORGET = 30
+"""Periods (3 s) after which a way seen blocked, and not seen since, counts as not seen (probed again).
+Longer than the quarter turns a probe takes (about 8 periods each), so a follower does not forget a
+way while it turns to look at the others."""
 LOST_TURNS = 3
 """Turns toward the obstacle's side in a row into free space (three quarters of a circle touching
 nothing) after which the obstacle is lost."""
@@ -125,6 +135,8 @@ class TankDetour(Piece):
         """Turns toward the obstacle's side in a row with no way it would have taken seen blocked."""
         self.seen = np.zeros((0, 4), dtype=np.int64)
         """What the gate said of each world move in the robot's current cell."""
+        self.seen_age = np.zeros((0, 4), dtype=np.int64)
+        """Periods since the gate last said it (a blocked way older than ``FORGET`` is unknown again)."""
         self.cell = np.zeros(0, dtype=np.int64)
         self.driven = np.zeros(0, dtype=bool)
         """The robot drove since its hit (before that, a blocked side gives way to the other)."""
@@ -167,6 +179,8 @@ class TankDetour(Piece):
             self.target[moved_rows] = targets[moved_rows]
         if new_rows:
             self.seen[new_rows] = UNKNOWN
+        self.seen_age[:n] += 1
+        self.seen[:n][(self.seen[:n] == BLOCKED) & (self.seen_age[:n] >= FORGET)] = UNKNOWN
         self.cell[:n] = cells
         self.pose[:n] = pose
         if on_rows:  # the follower decides at every node, and again where its held drive became gated
@@ -183,6 +197,7 @@ class TankDetour(Piece):
         rows = np.arange(len(ids))
         self.seen[ids, heading] = out[:, FORWARD] != 0  # True = FREE (1), False = BLOCKED (0)
         self.seen[ids, (heading + 2) % 4] = out[:, BACKWARD] != 0
+        self.seen_age[ids, heading] = self.seen_age[ids, (heading + 2) % 4] = 0
         codes = self.codes(nodes[:, None], _MOTIONS[None, :])  # (K, 4)
         scores = self.scores(decision, nodes)
         best = np.argmax(scores[rows[:, None], codes], axis=1)  # env action, ungated
@@ -277,9 +292,10 @@ class TankDetour(Piece):
             dx, dy = _WORLD_MOVES[move]
             along = (x - self.leg_start[i, 0]) * dx + (y - self.leg_start[i, 1]) * dy
             may_turn = (along >= self.min_leg or seen[move] == BLOCKED) and driven
-            # before its first drive, the side it took may be blocked too (a wall): then the other side
-            options = ((toward, may_turn), (move, True), (reverse, True), (away, True)) if not driven else \
-                ((toward, may_turn), (move, True), (away, True), (reverse, True))
+            # before its first drive, the side it took may be blocked too (a wall): then the other side;
+            # last, the obstacle's side even before a leg is driven: it is the only way out of a dead end
+            options = ((toward, may_turn), (move, True), (reverse, True), (away, True), (toward, True)) if not driven \
+                else ((toward, may_turn), (move, True), (away, True), (reverse, True), (toward, True))
             choice = way = -1
             touched = False
             for option, allowed in options:
@@ -327,4 +343,4 @@ class TankDetour(Piece):
             return
         grow_rows(self, n, {"move": -1, "side": 0, "hit_distance": np.inf, "periods": 0, "leg_start": np.nan,
                             "clear_turns": 0, "spin": 0.0, "pose": np.nan,
-                            "seen": UNKNOWN, "cell": -1, "driven": False, "target": np.nan})
+                            "seen": UNKNOWN, "seen_age": 0, "cell": -1, "driven": False, "target": np.nan})

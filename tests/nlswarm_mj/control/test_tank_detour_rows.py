@@ -7,7 +7,7 @@ from nlswarm_mj.control.hold import Hold
 from nlswarm_mj.control.located import Located
 from nlswarm_mj.control.node_hold import TARGET_MOVE
 from nlswarm_mj.control.piece import Period
-from nlswarm_mj.control.tank_detour import SPIN_STILL, UNKNOWN, TankDetour
+from nlswarm_mj.control.tank_detour import BLOCKED, FORGET, SPIN_STILL, UNKNOWN, TankDetour
 
 
 def _array_start(self: TankDetour, period: Period) -> None:
@@ -23,6 +23,8 @@ def _array_start(self: TankDetour, period: Period) -> None:
     cells = period.where.cells
     new_cell = cells != self.cell[:n]
     self.seen[:n][new_cell] = UNKNOWN
+    self.seen_age[:n] += 1
+    self.seen[:n][(self.seen[:n] == BLOCKED) & (self.seen_age[:n] >= FORGET)] = UNKNOWN
     self.cell[:n] = cells
     on = self.move[:n] >= 0
     self.periods[:n][on] += 1
@@ -34,13 +36,13 @@ def _array_start(self: TankDetour, period: Period) -> None:
     self.hold.due |= on & self.hold.scheduled
 
 
-STATE = ("move", "side", "hit_distance", "periods", "spin", "pose", "seen", "cell", "target")
+STATE = ("move", "side", "hit_distance", "periods", "spin", "pose", "seen", "seen_age", "cell", "target")
 
 
 def test_row_by_row_start_equals_the_array_form() -> None:
     d = Discretiser("tank", 10.0, 0.5, n_headings=4)
     rng = np.random.default_rng(0)
-    spun = asked = 0
+    spun = asked = forgot = 0
     for _ in range(12):
         n = int(rng.integers(1, 11))
         pieces = [TankDetour(Hold(d, align=True), None, None, None, None, 4) for _ in range(2)]
@@ -55,9 +57,12 @@ def test_row_by_row_start_equals_the_array_form() -> None:
             arrived = has_target & (rng.random(n) < 0.2)
             detouring, way = rng.random(n) < 0.4, rng.integers(0, 4, n)  # as if restrict had started detours
             scheduled, due = rng.random(n) < 0.5, rng.random(n) < 0.3
+            seen = np.where(rng.random((n, 4)) < 0.3, BLOCKED, UNKNOWN)
+            age = rng.integers(FORGET - 3, FORGET + 3, (n, 4))
             for piece, start in zip(pieces, (TankDetour.start, _array_start)):
                 piece._grow(n)
                 piece.move[:n] = np.where(detouring, way, piece.move[:n])
+                piece.seen[:n], piece.seen_age[:n] = seen, age  # as if restrict had seen ways blocked
                 piece.hold.scheduled, piece.hold.due = scheduled.copy(), due.copy()
                 where = Located(d, pose.copy(), targets, partial_targets=True)
                 period = Period(pose.copy(), targets, where.nodes, None, has_target, arrived.copy(),
@@ -68,6 +73,7 @@ def test_row_by_row_start_equals_the_array_form() -> None:
                 a, b = getattr(new, name), getattr(old, name)
                 assert np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), name
             assert np.array_equal(new.hold.due, old.hold.due)
+            forgot += int(((seen == BLOCKED) & (old.seen[:n] == UNKNOWN)).sum())
             spun += int((old.spin > 0).sum())
             asked += int((old.hold.due & ~due).sum())
-    assert spun > 0 and asked > 0
+    assert spun > 0 and asked > 0 and forgot > 0
