@@ -148,8 +148,8 @@ def _cmd_rl(args: argparse.Namespace) -> int:
         from nlswarm_mj.app.rl_checkpoint import load_warm_start
 
         warm, tuned = load_warm_start(args.warm_start, args.agent_type, tuned)
-    config = RLConfig(agent_type=args.agent_type, sim=args.sim, seed=args.seed,
-                      budget_s=args.budget_s if args.budget_s > 0 else None, **tuned)
+    config = RLConfig.for_type(args.agent_type, sim=args.sim, seed=args.seed,
+                               budget_s=args.budget_s if args.budget_s > 0 else None, **tuned)
     trained = learn_rl(config, progress=not args.quiet, warm_start=warm)
     save_rl(trained, out)
     rates = [p["arrival_rate"] for p in trained.curve if math.isfinite(p["arrival_rate"])]
@@ -655,6 +655,11 @@ def _rl_flags(sub) -> None:
     from nlswarm_mj.app.rl_training import RLConfig
 
     p = _subcommand(sub, "rl", SUBCOMMANDS["rl"])
+
+    def _recipe(key: str) -> str:
+        """Each type's recipe value of one setting, for the help text."""
+        return ", ".join(f"{t} {getattr(RLConfig.for_type(t), key):g}" for t in AGENT_TYPES)
+
     p.add_argument("action", choices=("train",), help="train: a masked-PPO policy for one robot type")
     p.add_argument("--agent-type", default="holonomic", choices=AGENT_TYPES, help="robot type")
     p.add_argument("--sim", default="kinematic", choices=BACKENDS,
@@ -667,12 +672,12 @@ def _rl_flags(sub) -> None:
     p.add_argument("--transitions", type=int, help="environment-sample budget (robot-periods), with or instead of --budget-s")
     p.add_argument("--out", metavar="PATH", required=True, help="policy checkpoint to write (.safetensors)")
     p.add_argument("--seed", type=int, default=0, help="random seed: the same seed gives the same policy")
-    p.add_argument("--lr", type=float, help=f"PPO learning rate (default {RLConfig.lr:g})")
-    p.add_argument("--ent-coef", dest="ent_coef", type=float, help=f"entropy bonus (default {RLConfig.ent_coef:g})")
-    p.add_argument("--width", type=int, help=f"units per hidden layer (default {RLConfig.width})")
-    p.add_argument("--depth", type=int, help=f"hidden layers (default {RLConfig.depth})")
-    p.add_argument("--swarms", type=int, help=f"swarms of 10 robots stepped at once (default {RLConfig.swarms})")
-    p.add_argument("--n-steps", dest="n_steps", type=int, help=f"periods per robot per rollout (default {RLConfig.n_steps})")
+    p.add_argument("--lr", type=float, help=f"PPO learning rate (default: the type's recipe, {_recipe('lr')})")
+    p.add_argument("--ent-coef", dest="ent_coef", type=float, help=f"entropy bonus (default: the type's recipe, {_recipe('ent_coef')})")
+    p.add_argument("--width", type=int, help=f"units per hidden layer (default: the type's recipe, {_recipe('width')})")
+    p.add_argument("--depth", type=int, help=f"hidden layers (default: the type's recipe, {_recipe('depth')})")
+    p.add_argument("--swarms", type=int, help=f"swarms of 10 robots stepped at once (default: the type's recipe, {_recipe('swarms')})")
+    p.add_argument("--n-steps", dest="n_steps", type=int, help=f"periods per robot per rollout (default: the type's recipe, {_recipe('n_steps')})")
     p.add_argument("--plot", metavar="PATH", help="learning-curve plot (.png, .pdf, .svg)")
     p.add_argument("--json", metavar="PATH", help="write the settings, cost and learning curve as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

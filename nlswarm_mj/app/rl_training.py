@@ -46,6 +46,12 @@ FINE_TUNE = {"critic_warmup": 2}
 critic learns alone for the first two rollouts."""
 
 
+RECIPES: dict[str, dict[str, Any]] = {"holonomic": {}, "tank": {}, "bicycle": {}}
+"""Per robot type, what its recipe changes from ``RLConfig``'s defaults (the holonomic-tuned first
+recipe); ``RLConfig.for_type`` applies it. BENCHMARKS.md, "Tuning the RL bicycle and tank", has
+the measurements each change rests on."""
+
+
 @dataclass(frozen=True)
 class RLConfig:
     """One RL training run (every field is saved in the checkpoint)."""
@@ -107,6 +113,11 @@ class RLConfig:
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
+
+    @classmethod
+    def for_type(cls, agent_type: str, **settings: Any) -> RLConfig:
+        """The recipe of ``agent_type`` (``RECIPES``), with ``settings`` over it."""
+        return cls(agent_type=agent_type, **{**RECIPES.get(agent_type, {}), **settings})
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> RLConfig:

@@ -171,13 +171,13 @@ class RLSweepController:
                 return {"transitions": max(1, round(budget.transitions * fraction)), "budget_s": None}
             return {"budget_s": self.budget_s * fraction}
 
-        config = RLConfig(agent_type=agent_type, seed=seed, **part(1.0 - share))
+        config = RLConfig.for_type(agent_type, seed=seed, **part(1.0 - share))
         trained = learn_rl(config, progress=False)
         details: dict[str, Any] = {"checkpoint": "trained in this cell", "trained_on": "kinematic",
                                    "config": config.to_dict(), "minibatches_ignored": budget.minibatches is not None}
         wall, samples = trained.wall_time_s, trained.env_samples
         if share:
-            tune = RLConfig(agent_type=agent_type, sim="mujoco", seed=seed, warm_start="trained in this cell (kinematic)",
+            tune = RLConfig.for_type(agent_type, sim="mujoco", seed=seed, warm_start="trained in this cell (kinematic)",
                             **FINE_TUNE, **part(share))
             kinematic = trained
             trained = learn_rl(tune, progress=False, warm_start=kinematic)
