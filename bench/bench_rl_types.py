@@ -63,6 +63,22 @@ def bare(trained: RLTrained) -> RLTrained:
                                                     replace(RLOptions(), settle=None)))
 
 
+def table(rows: dict) -> str:
+    """The markdown table of finished rows (BENCHMARKS.md's)."""
+    head = ("| change (60 s budget) | env samples | load | success (shipped) | worst seed | path-length ratio | stuck "
+            "| collisions | time to target | bare network: success | bare: final distance |\n"
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    lines = [head]
+    for name, r in rows.items():
+        s, b = r["shipped"]["summary"], r["bare"]["summary"]
+        ratio = "n/a" if s["ratio"] is None else f"{s['ratio']:.3f}"
+        lines.append(f"| {name} | {r['env_samples']:,} | {r['load_before']:.1f} | {100 * s['success']:.1f} % | "
+                     f"{s['worst_seed']['seed']}: {100 * s['worst_seed']['value']:.1f} % | {ratio} | "
+                     f"{100 * s['stuck']:.1f} % | {s['collisions']} | {s['time_to_target_s']:.2f} s | "
+                     f"{100 * b['success']:.1f} % | {b['final_distance']:.3f} m |")
+    return "\n".join(lines).replace(",", " ")
+
+
 def main() -> None:
     torch.set_num_threads(1)
     p = argparse.ArgumentParser()
@@ -71,10 +87,14 @@ def main() -> None:
     p.add_argument("--budget-s", type=float, default=60.0)
     p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="changes to the recipe for every row")
     p.add_argument("--tag", default="")
+    p.add_argument("--table", action="store_true", help="print the finished rows as markdown; train nothing")
     args = p.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
     path = OUT / f"tune-{args.type}{args.tag}.json"
     rows = json.loads(path.read_text()) if path.is_file() else {}
+    if args.table:
+        print(table(rows))
+        return
     base = RLConfig.for_type(args.type, budget_s=args.budget_s,
                              **{k: float(v) if "." in v or "e" in v else int(v) for k, v in (s.split("=") for s in args.set)})
     for i, (name, change) in enumerate(GRID):

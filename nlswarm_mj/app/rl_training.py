@@ -46,10 +46,18 @@ FINE_TUNE = {"critic_warmup": 2}
 critic learns alone for the first two rollouts."""
 
 
-RECIPES: dict[str, dict[str, Any]] = {"holonomic": {}, "tank": {}, "bicycle": {}}
-"""Per robot type, what its recipe changes from ``RLConfig``'s defaults (the holonomic-tuned first
-recipe); ``RLConfig.for_type`` applies it. BENCHMARKS.md, "Tuning the RL bicycle and tank", has
-the measurements each change rests on."""
+RECIPES: dict[str, dict[str, Any]] = {
+    "holonomic": {},
+    "tank": {},
+    # lr 1e-3: with 3e-4 the bicycle's network never learns to pick stop (a greedy bicycle then
+    # orbits its target on a circle wider than the success disc; only the settle rule stops it);
+    # with 1e-3 the bare network stops on its own for 95-97 % of robots, and paths are 15 % shorter.
+    "bicycle": {"lr": 1e-3},
+}
+"""Per robot type, what its recipe changes from ``RLConfig``'s defaults (the recipe tuned on
+holonomic robots); ``RLConfig.for_type`` applies it (``nlswarm rl train`` and the sweep's RL cells
+train with it). BENCHMARKS.md, "Tuning the RL bicycle and tank", has the measurements each change
+rests on: one change at a time, 60 s budget, development seeds 90-99."""
 
 
 @dataclass(frozen=True)

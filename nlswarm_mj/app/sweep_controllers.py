@@ -132,7 +132,8 @@ class CMLSweepController:
 class RLSweepController:
     """The deep-RL baseline (masked PPO, ``nlswarm_mj.app.rl_training``), trained per cell or shipped.
 
-    For RL, ``budget.transitions`` counts environment samples (robot-periods); without it a cell
+    Each cell trains with its type's recipe (``rl_training.RLConfig.for_type``). For RL,
+    ``budget.transitions`` counts environment samples (robot-periods); without it a cell
     trains for ``budget_s`` seconds. ``budget.minibatches`` (the CML's unit) does not apply. A MuJoCo
     cell spends ``1 - mujoco_share`` of its budget (seconds or samples) training on the batched
     kinematic env, then fine-tunes that policy on MuJoCo with the rest (``rl_training.FINE_TUNE``;
