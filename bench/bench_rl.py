@@ -5,8 +5,8 @@
 
 ``tune``: one change at a time from the first-run defaults (``RLConfig()``), trained with seed 0 and
 evaluated on development seed 1 (5 episodes of 10 robots, 400 periods, gating off). ``report``:
-each type trained with seed 0 under the given settings, evaluated on the unseen seeds 100-104
-(10 episodes each, as ``nlswarm evaluate --seeds 100-104``), the holonomic policy also on MuJoCo;
+each type trained with seed 0 under its recipe (``RLConfig.for_type``) and the given settings, evaluated on the unseen seeds 100-104
+(10 episodes each, as ``nlswarm evaluate --seeds 100-104``), with ``--mujoco`` also on MuJoCo;
 the policies are written to ``bench/results/rl/<type>-kinematic-rl.safetensors``. Raw JSON goes to
 ``bench/results/rl/``.
 """
@@ -66,12 +66,13 @@ def main() -> None:
     p.add_argument("--types", nargs="+", default=["holonomic"])
     p.add_argument("--rows", nargs="+", type=int, help="tune: only these grid rows")
     p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="RLConfig overrides")
-    p.add_argument("--mujoco", action="store_true", help="report: the holonomic policy on MuJoCo too")
+    p.add_argument("--mujoco", action="store_true", help="report: each policy evaluated on MuJoCo too")
     p.add_argument("--tag", default="")
     args = p.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
-    base = RLConfig(budget_s=args.budget_s, **{k: float(v) if "." in v or "e" in v else int(v)
-                                                for k, v in (s.split("=") for s in args.set)})
+    settings = {"budget_s": args.budget_s, **{k: float(v) if "." in v or "e" in v else int(v)
+                                              for k, v in (s.split("=") for s in args.set)}}
+    base = RLConfig.for_type("holonomic", **settings)
     if args.mode == "tune":
         rows = {}
         for i, (name, change) in enumerate(GRID):
@@ -81,9 +82,9 @@ def main() -> None:
             rows[name] = run(replace(base, **change), (1,), 5)
         (OUT / f"tune-{args.budget_s:g}s{args.tag}.json").write_text(json.dumps(rows, indent=1))
         return
-    for agent_type in args.types:
-        sims = ("kinematic", "mujoco") if args.mujoco and agent_type == "holonomic" else ("kinematic",)
-        result = run(replace(base, agent_type=agent_type), tuple(range(100, 105)), 10, sims,
+    for agent_type in args.types:  # each type with its recipe (rl_training.RECIPES)
+        sims = ("kinematic", "mujoco") if args.mujoco else ("kinematic",)
+        result = run(RLConfig.for_type(agent_type, **settings), tuple(range(100, 105)), 10, sims,
                      save=OUT / f"{agent_type}-kinematic-rl{args.tag}.safetensors")
         (OUT / f"report-{agent_type}{args.tag}.json").write_text(json.dumps(result, indent=1))
 
