@@ -33,14 +33,13 @@ def test_cli_rl_train_trains_the_types_recipe_and_a_flag_overrides_it(tmp_path):
     from nlswarm_mj.app.cli import main
 
     out, log = tmp_path / "b.safetensors", tmp_path / "b.json"
-    assert main(["rl", "train", "--agent-type", "bicycle", "--budget-s", "0", "--transitions", "1", "--out", str(out),
-                 "--json", str(log), "--quiet"]) == 0
-    recipe = RLConfig.for_type("bicycle", budget_s=None, transitions=1)
+    small = ["--budget-s", "0", "--transitions", "1", "--swarms", "2"]  # one rollout of 2 swarms
+    assert main(["rl", "train", "--agent-type", "bicycle", *small, "--out", str(out), "--json", str(log), "--quiet"]) == 0
+    recipe = RLConfig.for_type("bicycle", budget_s=None, transitions=1, swarms=2)
     assert json.loads(log.read_text())["config"] == recipe.to_dict()
     assert load_rl(out).config == recipe
-    assert main(["rl", "train", "--agent-type", "bicycle", "--budget-s", "0", "--transitions", "1", "--out", str(out),
-                 "--lr", "2e-4", "--quiet"]) == 0
-    assert load_rl(out).config == RLConfig.for_type("bicycle", budget_s=None, transitions=1, lr=2e-4)
+    assert main(["rl", "train", "--agent-type", "bicycle", *small, "--out", str(out), "--lr", "2e-4", "--quiet"]) == 0
+    assert load_rl(out).config == RLConfig.for_type("bicycle", budget_s=None, transitions=1, swarms=2, lr=2e-4)
 
 
 def test_sweep_cell_trains_the_types_recipe():
@@ -49,3 +48,4 @@ def test_sweep_cell_trains_the_types_recipe():
     cell = RLSweepController().train("bicycle", "kinematic", 5,
                                      SimpleNamespace(transitions=1, minibatches=None, shipped=False))
     assert cell.details["config"] == RLConfig.for_type("bicycle", seed=5, budget_s=None, transitions=1).to_dict()
+
