@@ -51,7 +51,8 @@ RECIPES: dict[str, dict[str, Any]] = {
     "tank": {},
     # lr 1e-3: with 3e-4 the bicycle's network never learns to pick stop (a greedy bicycle then
     # orbits its target on a circle wider than the success disc; only the settle rule stops it);
-    # with 1e-3 the bare network stops on its own for 95-97 % of robots, and paths are 15 % shorter.
+    # with 1e-3 the bare network stops on its own for 95-97 % of robots and paths are shorter, at
+    # 97.0 % success as shipped against 98.8 % (dev seeds 90-99, three training seeds).
     "bicycle": {"lr": 1e-3},
 }
 """Per robot type, what its recipe changes from ``RLConfig``'s defaults (the recipe tuned on
