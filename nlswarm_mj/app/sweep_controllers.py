@@ -132,7 +132,8 @@ class CMLSweepController:
 class RLSweepController:
     """The deep-RL baseline (masked PPO, ``nlswarm_mj.app.rl_training``), trained per cell or shipped.
 
-    For RL, ``budget.transitions`` counts environment samples (robot-periods); without it a cell
+    Each cell trains with its type's recipe (``rl_training.RLConfig.for_type``). For RL,
+    ``budget.transitions`` counts environment samples (robot-periods); without it a cell
     trains for ``budget_s`` seconds. ``budget.minibatches`` (the CML's unit) does not apply. A MuJoCo
     cell spends ``1 - mujoco_share`` of its budget (seconds or samples) training on the batched
     kinematic env, then fine-tunes that policy on MuJoCo with the rest (``rl_training.FINE_TUNE``;
@@ -171,13 +172,13 @@ class RLSweepController:
                 return {"transitions": max(1, round(budget.transitions * fraction)), "budget_s": None}
             return {"budget_s": self.budget_s * fraction}
 
-        config = RLConfig(agent_type=agent_type, seed=seed, **part(1.0 - share))
+        config = RLConfig.for_type(agent_type, seed=seed, **part(1.0 - share))
         trained = learn_rl(config, progress=False)
         details: dict[str, Any] = {"checkpoint": "trained in this cell", "trained_on": "kinematic",
                                    "config": config.to_dict(), "minibatches_ignored": budget.minibatches is not None}
         wall, samples = trained.wall_time_s, trained.env_samples
         if share:
-            tune = RLConfig(agent_type=agent_type, sim="mujoco", seed=seed, warm_start="trained in this cell (kinematic)",
+            tune = RLConfig.for_type(agent_type, sim="mujoco", seed=seed, warm_start="trained in this cell (kinematic)",
                             **FINE_TUNE, **part(share))
             kinematic = trained
             trained = learn_rl(tune, progress=False, warm_start=kinematic)
