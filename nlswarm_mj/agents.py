@@ -56,6 +56,10 @@ HOLONOMIC_WORLD_ANGLE: dict[str, float] = {
 }
 """World-frame direction (rad) of each holonomic action: up is +y, right is +x; stop moves nowhere."""
 
+BICYCLE_WHEELBASE = 0.35
+"""Distance between the bicycle's axles (m), the world's default (``WorldConfig.bicycle_wheelbase``): a
+held steer drives a circle of radius L / tan(steer), which the controller's close-in manoeuvre plans with."""
+
 BICYCLE_MAX_STEER = 0.5236
 """Steering limit of the bicycle (rad), ±30°."""
 

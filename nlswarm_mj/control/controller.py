@@ -35,6 +35,7 @@ from nlswarm_mj.control.approach import Approach
 from nlswarm_mj.control.arrays import as_numpy
 from nlswarm_mj.control.arrive_stalled import ArriveStalled
 from nlswarm_mj.control.arrive_within import ArriveWithin
+from nlswarm_mj.control.bicycle_close_in import BicycleCloseIn
 from nlswarm_mj.control.close_in import CloseIn
 from nlswarm_mj.control.commit import Commit
 from nlswarm_mj.control.detour import DetourPiece
@@ -93,8 +94,10 @@ class PlannerOptions:
     """With ``hold``: a robot entering its goal cell keeps driving while it closes in on the target
     (``nlswarm_mj.control.approach``)."""
     close_in: float | None = None
-    """Tanks only: an arrived tank farther than this (m) from its target faces it and
-    drives up to it (``nlswarm_mj.control.close_in``); None = off, it stays where the cell arrival left it."""
+    """Tanks and bicycles: an arrived robot farther than this (m) from its target closes in on it — a tank
+    faces it and drives up to it (``nlswarm_mj.control.close_in``), a bicycle drives an arc through it,
+    reversing first where none fits (``nlswarm_mj.control.bicycle_close_in``); None = off, it stays where
+    the cell arrival left it."""
     commit: bool = False
     """With ``hold``: at a new node a robot keeps the drive it holds while that drive still closes
     in on the goal in latent space (``nlswarm_mj.control.commit``)."""
@@ -191,8 +194,8 @@ class CMLController:
             raise ValueError(f"detour needs holonomic robots, plain coding and one goal state per robot, or tanks "
                              f"with heading coding, hold and 4 heading bins; got {d.agent_type}, "
                              f"{self.coding.kind!r} coding, goal {o.goal!r}, hold {o.hold}, {d.n_headings} headings")
-        if o.close_in is not None and d.agent_type != "tank":
-            raise ValueError(f"close_in turns a robot in place to face its target: tanks only, got {d.agent_type}")
+        if o.close_in is not None and d.agent_type == "holonomic":
+            raise ValueError("close_in is a manoeuvre of robots with a heading: tanks and bicycles only, got holonomic")
         hold = Hold(d, o.align) if o.hold else None
         built = {
             "arrive_radius": None if o.arrive_radius is None else ArriveWithin(o.arrive_radius),
@@ -200,7 +203,8 @@ class CMLController:
             "settle": None if o.settle is None else Settle(o.settle),
             "hold": hold,
             "approach": Approach(hold) if hold is not None and o.approach else None,
-            "close_in": None if o.close_in is None else CloseIn(o.close_in),
+            "close_in": None if o.close_in is None else (
+                CloseIn(o.close_in) if d.agent_type == "tank" else BicycleCloseIn(o.close_in)),
             "commit": Commit(hold, self.model, self.coding, self.latent) if hold is not None and o.commit else None,
             "unstick": Unstick(o.unstick, self.coding.n_motion, d.agent_type != "holonomic") if o.unstick else None,
             "detour": None if not o.detour else (

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from nlswarm_mj.agents import BICYCLE_WHEELBASE
+
 
 @dataclass(frozen=True)
 class Obstacle:
@@ -41,7 +43,7 @@ class WorldConfig:
     """Yaw rate commanded by a tank rotate action (rad/s)."""
     bicycle_speed: float = 1.0
     """Forward/backward speed commanded by a bicycle action (m/s)."""
-    bicycle_wheelbase: float = 0.35
+    bicycle_wheelbase: float = BICYCLE_WHEELBASE
     """Distance between the bicycle's axles (m); sets the turning radius L / tan(steer)."""
     n_agents: int = field(init=False)
 

@@ -14,7 +14,6 @@ import pytest
 from nlswarm_mj.agents import SPECS
 from nlswarm_mj.app import training
 from nlswarm_mj.control.controller import CMLController
-from nlswarm_mj.sim.env import parallel_env
 
 STOP = SPECS["bicycle"].actions.index("stop")
 SUCCESS_RADIUS = 0.5  # nlswarm evaluate's: one cell
@@ -28,23 +27,6 @@ def _controller(sim: str = "kinematic", **changes) -> CMLController:
     return trained.with_options(dataclasses.replace(trained.controller.options, **changes)).controller
 
 
-def _drive(controller: CMLController, pose, target, steps: int = 200) -> tuple[float, np.ndarray]:
-    """One bicycle from ``pose`` towards ``target``, gating off (as ``nlswarm evaluate``): final distance, actions."""
-    env = parallel_env(agent_types="bicycle", backend="kinematic", n_agents=1, gating=False, max_cycles=10**6)
-    targets = np.asarray([target], dtype=np.float64)
-    try:
-        obs, infos = env.reset(seed=0, options={"poses": np.asarray([pose], dtype=np.float64)})
-        env.set_targets(targets)
-        name, actions = env.possible_agents[0], []
-        for _ in range(steps):
-            state = obs[name][None].astype(np.float64)
-            actions.append(int(controller.act(state, targets, infos[name]["action_mask"][None])[0]))
-            obs, _, _, _, infos = env.step({name: actions[-1]})
-        return float(np.hypot(*(obs[name][:2] - targets[0]))), np.array(actions)
-    finally:
-        env.close()
-
-
 @pytest.mark.parametrize("sim", ["kinematic", "mujoco"])
 def test_both_bicycle_checkpoints_ship_settling_and_approach(sim: str) -> None:
     options = _controller(sim).options
@@ -55,9 +37,9 @@ def test_both_bicycle_checkpoints_ship_settling_and_approach(sim: str) -> None:
     ([-2.49, 2.07, -0.83], [-0.95, 1.61]),  # enters the goal cell at its far side
     ([-1.50, -2.61, -1.93], [-1.76, -4.34]),  # passes the target outside its cell, then circles
 ])
-def test_a_bicycle_stops_within_the_success_radius_where_it_stopped_outside_before(pose, target) -> None:
-    distance, actions = _drive(_controller(), pose, target)
+def test_a_bicycle_stops_within_the_success_radius_where_it_stopped_outside_before(pose, target, drive) -> None:
+    distance, actions = drive(_controller(), pose, target)
     assert distance <= SUCCESS_RADIUS - 0.1
     assert (actions[-100:] == STOP).all()  # stopped within 10 s and stays stopped
-    distance, actions = _drive(_controller(**BEFORE), pose, target)
+    distance, actions = drive(_controller(**BEFORE), pose, target)
     assert distance > SUCCESS_RADIUS + 0.1 and not (actions[-20:] == STOP).all()

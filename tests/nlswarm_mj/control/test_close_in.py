@@ -52,11 +52,11 @@ def test_bad_arguments_are_refused() -> None:
         CloseIn(0.0)
 
 
-def test_close_in_on_a_robot_that_cannot_turn_in_place_is_refused() -> None:
+def test_close_in_on_a_robot_without_a_heading_is_refused() -> None:
     from dataclasses import replace
 
     from nlswarm_mj.app import training
 
-    bicycle = training.load_default("bicycle", "kinematic")
-    with pytest.raises(ValueError, match="tanks only"):
-        bicycle.with_options(replace(bicycle.controller.options, close_in=0.4))
+    holonomic = training.load_default("holonomic", "kinematic")
+    with pytest.raises(ValueError, match="tanks and bicycles only"):
+        holonomic.with_options(replace(holonomic.controller.options, close_in=0.4))
