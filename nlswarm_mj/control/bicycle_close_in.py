@@ -14,8 +14,9 @@ target) or one of the four steering arcs (the closest point of the circle it dri
 whose path passes within ``aim`` of the target within ``reach`` metres it takes the one that gets there
 soonest (the motion it is already making is kept while its path passes within ``radius``, so that it does
 not dither); when none does, it reverses straight, which moves the target ahead of it until an arc fits
-(where the gate vetoes the reverse, a longer arc through the target will do). Only motions the gate permits
-are taken; with none that helps it waits (stop) rather than push into a neighbour. Within ``radius`` it stops; the settle piece
+(where the gate vetoes the reverse, a longer arc through the target will do, or else one that passes within
+``radius``, where it stops). Only motions the gate permits are taken; with none that helps it waits (stop)
+rather than push into a neighbour. Within ``radius`` it stops; the settle piece
 holds it. While it manoeuvres it counts as arrived (the CML is not asked to plan inside its goal cell),
 for at most ``patience`` periods per target and within ``leash`` of the target; after that the
 planner has it back.
@@ -135,8 +136,10 @@ class BicycleCloseIn(Piece):
         kept &= (closest <= self.radius) & allowed
         reverse = np.zeros((n, m), dtype=bool)
         reverse[:, BACKWARD] = allowed[:, BACKWARD]
-        # in order of preference: a path through the target soon, the motion it is making, a reverse, a long path
-        tiers = (fits & (travel <= self.reach), kept, reverse, fits)
+        near = (closest <= self.radius) & allowed
+        # in order of preference: a path through the target soon, the motion it is making, a reverse, a long path,
+        # a path that only passes within the radius (it stops there)
+        tiers = (fits & (travel <= self.reach), kept, reverse, fits, near)
         action = np.full(n, STOP, dtype=np.int64)
         open_rows = np.ones(n, dtype=bool)
         for tier in tiers:

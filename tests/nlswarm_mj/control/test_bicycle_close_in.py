@@ -58,6 +58,9 @@ def test_an_arrived_bicycle_takes_the_arc_through_its_target_or_reverses_to_make
     assert _act(BicycleCloseIn(0.4), 0.5, -0.6, 0.0) == BACKWARD
     # ... but the long way round where the reverse is vetoed
     assert _act(BicycleCloseIn(0.4), 0.5, -0.6, 0.0, mask=[1, 0, 1, 1, 1, 1, 1]) == HARD_LEFT
+    # behind-left 0.61 m aside, the reverse vetoed (dev seed 76, by a wall): the hard-left circle passes 0.39 m
+    # off, within the radius, where it stops; it had waited there for good
+    assert _act(BicycleCloseIn(0.4), 0.21, -0.61, 0.0, mask=[1, 0, 1, 1, 1, 1, 1]) == HARD_LEFT
 
 
 def test_within_the_radius_or_not_arrived_it_leaves_the_bicycle_alone() -> None:
