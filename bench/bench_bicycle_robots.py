@@ -1,6 +1,11 @@
 """Per-robot records of bicycle evaluate episodes: where each robot started relative to its target,
 its hops and the BFS hops, its final distance, its first actions.
 
+The hops (node changes until the robot entered its goal cell, what the ratio counts) are also split:
+``cell_hops`` changed the position cell (the rest changed only the heading bin), ``flicker_hops`` returned
+to the node of two hops before (a pose jiggling on a bin edge), and ``reverse_periods`` counts the
+periods it was sent ``backward`` before entering its goal cell.
+
 The path-length ratio of ``nlswarm evaluate`` is a mean over robots and a few long loops dominate it;
 this says which start poses cost them. Same episodes as ``nlswarm evaluate --seed S`` (the same rng
 sequence of ``nlswarm_mj.app.evaluation.evaluate``, gating off, 10 robots, 400 periods).
@@ -24,11 +29,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from bench.bench_formations import write_json  # noqa: E402
 from cml.reference import shortest_path_lengths  # noqa: E402
+from nlswarm_mj.agents import SPECS  # noqa: E402
 from nlswarm_mj.app import training  # noqa: E402
 from nlswarm_mj.app.evaluation import random_targets, stack_masks  # noqa: E402
 from nlswarm_mj.sim.env import parallel_env  # noqa: E402
 
 N_AGENTS, MAX_STEPS = 10, 400
+BACKWARD = SPECS["bicycle"].actions.index("backward")
 
 
 def robot_records(trained, seed: int, episodes: int) -> list[dict]:
@@ -48,6 +55,7 @@ def robot_records(trained, seed: int, episodes: int) -> list[dict]:
             start, goals = node.copy(), c.goal_nodes(targets)
             in_goal = np.where((goals == node[:, None]).any(axis=1), 0, -1)
             hops, actions = np.zeros(N_AGENTS, dtype=np.int64), [[] for _ in range(N_AGENTS)]
+            visited = [[int(n)] for n in node]
             for step in range(1, MAX_STEPS + 1):
                 a = c.act(states, targets, stack_masks(infos, env.possible_agents))
                 for i in np.flatnonzero(in_goal < 0):
@@ -55,6 +63,8 @@ def robot_records(trained, seed: int, episodes: int) -> list[dict]:
                 obs, _, _, _, infos = env.step(dict(zip(env.possible_agents, a.tolist())))
                 states = np.stack(list(obs.values())).astype(np.float64)
                 new = c.discretiser.nodes(states)
+                for i in np.flatnonzero((new != node) & (in_goal < 0)):
+                    visited[i].append(int(new[i]))
                 hops += (new != node) & (in_goal < 0)
                 node = new
                 in_goal[(in_goal < 0) & (goals == node[:, None]).any(axis=1)] = step
@@ -70,10 +80,20 @@ def robot_records(trained, seed: int, episodes: int) -> list[dict]:
                     "success": bool(final[i] <= cfg.cell_size), "final_distance_m": float(final[i]),
                     "ratio": float(hops[i] / shortest[i]) if measured else None, "entered_goal_cell_at": int(in_goal[i]),
                     "actions": "".join(map(str, actions[i][:80])),
+                    **hop_split(visited[i], c.discretiser.n_headings * c.discretiser.n_steer, actions[i]),
                 })
     finally:
         env.close()
     return records
+
+
+def hop_split(visited: list[int], per_cell: int, actions: list[int]) -> dict[str, int]:
+    """Of one robot's hops (``visited``: its nodes, one per change): those that changed its cell, those back to
+    the node of two hops before; and its ``backward`` periods (``actions``, until it entered its goal cell)."""
+    cells = [n // per_cell for n in visited]
+    return {"cell_hops": sum(a != b for a, b in zip(cells, cells[1:])),
+            "flicker_hops": sum(visited[k] == visited[k - 2] for k in range(2, len(visited))),
+            "reverse_periods": actions.count(BACKWARD)}
 
 
 def main() -> None:
@@ -94,6 +114,9 @@ def main() -> None:
     ratios = [r["ratio"] for r in records if r["ratio"] is not None]
     print(f"success {np.mean([r['success'] for r in records]):.3f}, ratio {np.mean(ratios):.3f} "
           f"({len(ratios)} of {len(records)} robots measured)")
+    rated = [r for r in records if r["ratio"] is not None]
+    print("measured robots: " + ", ".join(f"{k} {sum(r[k] for r in rated):g}" for k in
+                                          ("hops", "bfs_hops", "cell_hops", "flicker_hops", "reverse_periods")))
     write_json(Path(args.out), {"sim": args.sim, "options": dataclasses.asdict(options), "robots": records})
 
 

@@ -26,3 +26,11 @@ def test_the_records_pool_to_evaluates_figures_on_the_same_seed() -> None:
     ratios = [r["ratio"] for r in records if r["ratio"] is not None]
     assert result.path_length_ratio is not None and np.mean(ratios) == pytest.approx(result.path_length_ratio, rel=1e-12)
     assert [r["final_distance_m"] for r in records] == pytest.approx(result.samples["final_distance"][0], abs=1e-12)
+    for r in records:  # the split hops are parts of the hops the ratio counts
+        assert 0 <= r["cell_hops"] <= r["hops"] and 0 <= r["flicker_hops"] <= max(r["hops"] - 1, 0)
+
+
+def test_the_hop_split_counts_cell_changes_and_returns() -> None:
+    # 8 nodes per cell: 0 -> 1 (heading) -> 0 (back: flicker) -> 9 (next cell) -> 1 (back to cell 0)
+    assert bench.hop_split([0, 1, 0, 9, 1], 8, [bench.BACKWARD, 0, bench.BACKWARD]) == {
+        "cell_hops": 2, "flicker_hops": 1, "reverse_periods": 2}
