@@ -9,12 +9,9 @@ reached although every robot is where it should be.
 
 What. A robot within ``radius`` of its target that has got no ``progress`` m closer than its best
 for ``periods`` control periods has arrived where it is. A target that moves by more than
-``progress`` between periods starts the count again. For a robot that stops where it arrives the
-radius stays below the success radius (a cell), so a robot that stops by this rule counts as placed;
-one that could still get closer keeps closing in, since every period of progress restarts the count.
-Bicycles use a wider radius (1 m) together with ``close_in``: a bicycle that circles its target with
-the wheel hard over, 0.6-0.7 m off, gets no closer lap after lap (eq. 5 picks the same steer at every
-node of the circle); arrived, the close-in manoeuvre (``bicycle_close_in.py``) takes it the rest of the way.
+``progress`` between periods starts the count again. The radius stays below the success radius
+(a cell), so a robot that stops by this rule counts as placed; one that could still get closer
+keeps closing in, since every period of progress restarts the count.
 """
 
 from __future__ import annotations

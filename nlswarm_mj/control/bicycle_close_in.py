@@ -20,6 +20,12 @@ rather than push into a neighbour. Within ``radius`` it stops; the settle piece
 holds it. While it manoeuvres it counts as arrived (the CML is not asked to plan inside its goal cell),
 for at most ``patience`` periods per target and within ``leash`` of the target; after that the
 planner has it back.
+
+Circling. Eq. 5 may pick the same hard steer at every node of a circle round the target that never
+enters its cell nor comes within the settle radius (0.6-0.7 m off, lap after lap: the revisit memory is
+shorter than the circle). A bicycle within ``leash`` of its target whose heading has turned a full
+circle without getting ``PROGRESS`` m closer has arrived as near as its map takes it, and closes in as
+above. A push does not turn a bicycle round, so a parked bicycle pushed off its point is the planner's.
 """
 
 from __future__ import annotations
@@ -43,6 +49,8 @@ PATIENCE = 150
 REACH = 1.0
 """Metres: a path through the target longer than this (most of a circle) is taken only when reversing is vetoed;
 a short reverse brings the target ahead, where a quarter circle reaches it."""
+PROGRESS = 0.02
+"""Metres closer than its best that restart a bicycle's count of turning (as ``arrive_stalled``'s)."""
 LEASH = 1.2
 """Metres from the target beyond which a manoeuvring bicycle is given back to the planner."""
 
@@ -96,14 +104,22 @@ class BicycleCloseIn(Piece):
         """Per robot, periods manoeuvred for its current target."""
         self.target = np.zeros((0, 2))
         """Per robot, the target those periods were spent on (NaN: none yet)."""
+        self.best = np.zeros(0)
+        """Per robot, its closest distance (m) to that target since it last got ``PROGRESS`` closer."""
+        self.turned = np.zeros(0)
+        """Per robot, radians its heading has turned since then."""
+        self.heading = np.zeros(0)
+        """Per robot, its heading last period (NaN: none yet)."""
 
     def start(self, period: Period) -> None:
         n = len(period.arrived)
-        grow_rows(self, n, {"closing": False, "last": STOP, "spent": 0, "target": np.nan})
+        grow_rows(self, n, {"closing": False, "last": STOP, "spent": 0, "target": np.nan, "best": np.inf,
+                            "turned": 0.0, "heading": np.nan})
         closing, last, spent, target = self.closing[:n], self.last[:n], self.spent[:n], self.target[:n]
         moved = ~(np.hypot(*(period.targets - target).T) < TARGET_MOVE)  # NaN: a new target
         spent[moved], target[moved] = 0, period.targets[moved]
         distance = np.where(period.has_target, period.distances, np.nan)
+        self._circling(period, moved, distance)
         mine = closing & period.has_target & (distance <= self.leash) & (spent < self.patience)
         period.arrived[mine] = True  # reversing takes it beyond the settle radius: it is still arriving
         done = mine & ~(distance > self.radius)  # within the radius: it stops, whatever the approach held
@@ -118,6 +134,20 @@ class BicycleCloseIn(Piece):
         closing[rows], last[rows], spent[rows] = True, action, spent[rows] + 1
         period.actions[rows] = action
         period.coasting[rows] = action != STOP
+
+    def _circling(self, period: Period, moved: NDArray[np.bool_], distance: NDArray[np.float64]) -> None:
+        """Count each bicycle's turning since it last got closer; one that turned a full circle within the leash
+        has arrived (``period.arrived``)."""
+        n = len(distance)
+        best, turned, heading = self.best[:n], self.turned[:n], self.heading[:n]
+        theta = period.states[:, 2]
+        turn = np.abs(np.remainder(theta - heading + np.pi, 2 * np.pi) - np.pi)
+        turned += np.where(np.isnan(turn), 0.0, turn)
+        heading[:] = theta
+        closer = moved | (distance < best - PROGRESS)
+        best[closer], turned[closer] = np.where(np.isnan(distance[closer]), np.inf, distance[closer]), 0.0
+        circling = period.has_target & ~period.arrived & (distance <= self.leash) & (turned >= 2 * np.pi)
+        period.arrived[circling] = True
 
     def _motions(self, states: NDArray[np.float64], targets: NDArray[np.float64], last: NDArray[np.int64],
                  mask: NDArray[np.integer] | None) -> NDArray[np.int64]:

@@ -18,7 +18,7 @@ from nlswarm_mj.control.piece import Period
 HARD_LEFT, HARD_RIGHT = STEERS[0], STEERS[-1]
 R_HARD = BICYCLE_WHEELBASE / np.tan(BICYCLE_STEER_ANGLES[0])
 SUCCESS_RADIUS = 0.5  # nlswarm evaluate's: one cell
-BEFORE = {"close_in": None, "arrive_stalled": None}
+BEFORE = {"close_in": None}
 """The MuJoCo bicycle's arrival before: settling and approach only."""
 
 
@@ -82,6 +82,28 @@ def test_a_reversing_bicycle_stays_arrived_beyond_the_settle_radius_until_its_pa
     assert not period.arrived[0]
 
 
+def test_a_bicycle_that_turned_a_full_circle_near_its_target_without_getting_closer_has_arrived() -> None:
+    piece = BicycleCloseIn(0.4)
+    for k in range(40):  # 0.65 m round the target, heading tangent, 9° a period: a full circle in 40 periods
+        angle = 2 * np.pi * k / 40
+        period = _period(0.65 * np.cos(angle), 0.65 * np.sin(angle), angle + np.pi / 2, arrived=False)
+        piece.start(period)
+        assert not period.arrived[0]  # not before the circle is complete
+    for k in (40, 41):  # back at the start and one step on: 360° and 369° turned, no closer
+        angle = 2 * np.pi * k / 40
+        period = _period(0.65 * np.cos(angle), 0.65 * np.sin(angle), angle + np.pi / 2, arrived=False)
+        piece.start(period)
+    assert period.arrived[0] and int(period.actions[0]) != STOP
+
+
+def test_a_parked_bicycle_pushed_off_its_point_is_left_to_the_planner() -> None:
+    piece = BicycleCloseIn(0.4)
+    for k in range(60):  # pushed sideways from 0.2 to 0.8 m, its heading unchanged
+        period = _period(0.2 + 0.01 * k, 0.0, np.pi / 2, arrived=False)
+        piece.start(period)
+        assert not period.arrived[0]
+
+
 def test_bad_arguments_are_refused() -> None:
     with pytest.raises(ValueError, match="bicycle close_in"):
         BicycleCloseIn(0.4, aim=0.5)
@@ -93,9 +115,9 @@ def _controller(**changes) -> CMLController:
     return trained.with_options(dataclasses.replace(trained.controller.options, **changes)).controller
 
 
-def test_the_mujoco_bicycle_ships_close_in_and_arrival_where_it_circles() -> None:
+def test_the_mujoco_bicycle_ships_close_in() -> None:
     options = _controller().options
-    assert (options.close_in, options.arrive_stalled, options.settle, options.approach) == (0.4, 1.0, 0.4, True)
+    assert (options.close_in, options.arrive_stalled, options.settle, options.approach) == (0.4, None, 0.4, True)
 
 
 @pytest.mark.parametrize("sim", ["kinematic", "mujoco"])
