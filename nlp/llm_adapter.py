@@ -148,6 +148,12 @@ def train(out: Path = DEFAULT_ADAPTER, model_path: str | None = None, examples: 
     order = sorted(range(len(encoded)), key=lambda i: len(encoded[i][0]) + len(encoded[i][1]))
     batches = [order[i: i + batch] for i in range(0, len(order), batch)]
     pad = parser.tokenizer.eos_token_id or 0
+    # every token an answer can hold: the loss is a softmax over these only
+    vocabulary = sorted({t for _, answer in encoded for t in answer}
+                        | set(parser.answer_vocabulary()))
+    answer_rows = model.lm_head.weight[torch.tensor(vocabulary)].detach()
+    position = torch.full((model.config.vocab_size,), -1, dtype=torch.long)
+    position[torch.tensor(vocabulary)] = torch.arange(len(vocabulary))
     layers = model.model.layers
 
     # the frozen lower layers once: right padding keeps every real token's state exact, as
@@ -219,12 +225,13 @@ def train(out: Path = DEFAULT_ADAPTER, model_path: str | None = None, examples: 
             h = hidden
             for layer in layers[first:]:
                 h = layer(h, position_embeddings=rope, position_ids=position_ids)
-            # predict token t+1 from position t, on the answer only
+            # predict token t+1 from position t, on the answer only, scored among the
+            # answer vocabulary (decoding is restricted to it, so that is the choice it makes)
             target = labels[:, 1:]
             mask = target != -100
             states = model.model.norm(h[:, :-1][mask])
-            logits = model.lm_head(states).float()
-            loss = torch.nn.functional.cross_entropy(logits, target[mask])
+            logits = (states @ answer_rows.T).float()
+            loss = torch.nn.functional.cross_entropy(logits, position[target[mask]])
             loss.backward()
             optimizer.step()
             schedule.step()

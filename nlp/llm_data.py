@@ -164,6 +164,7 @@ _VERBS = ("form", "make", "create", "build", "arrange yourselves in", "arrange t
           "put together", "go into", "position yourselves in", "form up in", "please form",
           "everyone make", "robots, form", "swarm, make", "all robots form", "I want",
           "can you make", "could you form", "let's make", "draw", "shape up into")
+_GUARD_VERBS = ("surround", "encircle", "flank", "ring", "guard", "protect", "enclose")
 _ARTICLES = ("a ", "a ", "an ", "the ", "")
 _OPENERS = ("", "", "", "", "please ", "hey, ", "ok ", "now ", "swarm: ", "team, ", "alright, ",
             "could you ", "I'd like you to ", "go ahead and ", "quickly ")
@@ -245,7 +246,7 @@ def add_typos(rng: random.Random, text: str, rate: float) -> str:
 def _surface(rng: random.Random, text: str) -> str:
     """Case, punctuation and typo noise on a clean sentence."""
     roll = rng.random()
-    if roll < 0.25:
+    if roll < 0.4:  # a third of dev's commands have typos; typos must not read as noise
         text = add_typos(rng, text, rng.choice((0.1, 0.2, 0.3)))
     roll = rng.random()
     if roll < 0.08:
@@ -297,6 +298,8 @@ def _command_text(rng: random.Random, command: Command, agent: str | None) -> st
             f"{np_} centered on {agent}", f"{verb} {np_}, {agent} in the middle",
             f"{np_} around {agent}", f"{agent} in the center of {np_}",
             f"{verb} {np_} at {agent}", f"{verb} {np_} with {agent} at its center",
+            f"{rng.choice(_GUARD_VERBS)} {agent} with {np_}", f"escort {agent} in {np_}",
+            f"{agent} {rng.choice(_GUARD_VERBS)} with {np_}",
         )
         text = rng.choice(templates)
         return rng.choice(_OPENERS) + text + rng.choice(_CLOSERS)

@@ -248,23 +248,31 @@ class LLMParser:
             messages.append({"role": "assistant", "content": _answer(shape, preposition, obj)})
         self._messages = messages
         self._chat = bool(getattr(self.tokenizer, "chat_template", None))
+        # the transformer without its output layer: the answer's tokens are scored alone
+        self._body = self.model.get_decoder()
+        self.vocabulary_only = True
+        """Score only the answer vocabulary's tokens (False: the whole vocabulary, which decides
+        the same and is slower; kept to check that)."""
         # transformers 5 renamed past_key_values to cache; accept either
         self._cache_kw = (
-            "cache" if "cache" in inspect.signature(self.model.forward).parameters
+            "cache" if "cache" in inspect.signature(self._body.forward).parameters
             else "past_key_values"
         )
         prefix = self._conversation_text(None)
         ids = self._ids(prefix)
+        self._prefix_len = len(ids)
+        self._prefix_text = prefix
+        self._digits = [self._single_token(str(d)) for d in range(10)]
+        self._object_end = self._ids(self._ends[2])
+        vocabulary = self.answer_vocabulary()
+        self._vocabulary = torch.tensor(vocabulary)
+        self._answer_rows = self.model.get_output_embeddings().weight[self._vocabulary].detach()
         self._cache = None
         with torch.inference_mode():
             self._forward(torch.tensor([ids]))
         # a second copy of the few-shot cache, for the content-free input of calibration
         self._neutral_cache = copy.deepcopy(self._cache)
         self._priors: dict[str, object] = {}
-        self._prefix_len = len(ids)
-        self._prefix_text = prefix
-        self._digits = [self._single_token(str(d)) for d in range(10)]
-        self._object_end = self._ids(self._ends[2])
 
     # -- text and tokens ---------------------------------------------------------------------
 
@@ -315,17 +323,29 @@ class LLMParser:
     # -- the model, on the cached prefix ------------------------------------------------------
 
     def _forward(self, batch):
-        """Run the model on ``batch`` after the cached tokens; the cache grows by them."""
-        out = self.model(batch, use_cache=True, **{self._cache_kw: self._cache})
+        """Run the model on ``batch`` after the cached tokens; the cache grows by them.
+
+        Returns:
+            The next token's scores after the last position, over the whole vocabulary but
+            computed only for the tokens an answer can hold (:meth:`answer_vocabulary`; -inf
+            elsewhere): decoding never looks at any other, and the full output layer would
+            cost a fifth of a one-token step.
+        """
+        torch = self._torch
+        out = self._body(batch, use_cache=True, **{self._cache_kw: self._cache})
         cache = getattr(out, "cache", None)
         self._cache = cache if cache is not None else out.past_key_values
-        return out.logits
+        last = out.last_hidden_state[0, -1]
+        if not self.vocabulary_only:
+            return self.model.get_output_embeddings()(last).float()
+        scores = torch.full((self.model.config.vocab_size,), float("-inf"))
+        scores[self._vocabulary] = (last @ self._answer_rows.T).float()
+        return scores
 
     def _feed(self, ids: list[int]):
-        """Append ``ids`` to the cache; the log-probabilities of the next token."""
-        torch = self._torch
-        logits = self._forward(torch.tensor([ids]))
-        return torch.log_softmax(logits[0, -1].float(), dim=-1)
+        """Append ``ids`` to the cache; the log-probabilities of the next token (among the
+        answer vocabulary)."""
+        return self._torch.log_softmax(self._forward(self._torch.tensor([ids])), dim=-1)
 
     def _truncate(self, length: int) -> None:
         extra = self._cache.get_seq_length() - length
@@ -345,11 +365,11 @@ class LLMParser:
             ids = self._ids(full[len(self._prefix_text):]) + self._ids(answer_so_far)
             main, self._cache = self._cache, self._neutral_cache
             try:
-                logits = self._forward(torch.tensor([ids]))
+                scores = self._forward(torch.tensor([ids]))
                 self._truncate(self._prefix_len)
             finally:
                 self._neutral_cache, self._cache = self._cache, main
-            self._priors[answer_so_far] = torch.log_softmax(logits[0, -1].float(), dim=-1)
+            self._priors[answer_so_far] = torch.log_softmax(scores, dim=-1)
         return self._priors[answer_so_far]
 
     def _decode(self, next_logp, answer_so_far: str, values: list[str], end: str,
@@ -470,6 +490,17 @@ class LLMParser:
                 ids += self._value_tokens(answer, value, ends[slot])
             answer += pre + value + ends[slot]
         return prompt, ids
+
+    def answer_vocabulary(self) -> list[int]:
+        """Every token an answer can hold (each slot's values as decoding feeds them, the
+        digits, the ends): the adapter is trained to choose among these, as decoding does."""
+        tokens = set(self._digits) | set(self._object_end)
+        tokens |= set(self.teacher_ids("", None)[1])
+        for shape in SHAPES:
+            for preposition in PREPOSITIONS:
+                for obj in (*PLACES, "agent 10"):
+                    tokens |= set(self.teacher_ids("", Command(shape, preposition, obj))[1])
+        return sorted(tokens)
 
     def _agent_number(self, logp) -> str:
         """Digits of the agent number, each the most likely digit; stops at the closing quote."""

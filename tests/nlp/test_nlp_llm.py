@@ -177,3 +177,26 @@ def test_llm_backend_is_reachable_through_parse(llm, monkeypatch) -> None:
     assert nlp.parse("form a circle around agent 1", backend="llm") == Command(
         "circle", "around", "agent 1"
     )
+
+
+@pytest.mark.llm
+@pytest.mark.slow
+def test_scoring_only_the_answer_vocabulary_decides_as_the_whole_vocabulary(llm,
+                                                                          monkeypatch) -> None:
+    texts = [text for text, _ in GOLDEN[:6]] + ["hello, how are you?", "form a dodecahedron"]
+
+    def outcomes():
+        found = []
+        for text in texts:
+            try:
+                answer = llm.parse(text)
+            except nlp.ParseError:
+                answer = None
+            found.append((answer, llm.last_refusal_gap))
+        return found
+
+    restricted = outcomes()
+    monkeypatch.setattr(llm, "vocabulary_only", False)
+    whole = outcomes()
+    assert [a for a, _ in restricted] == [a for a, _ in whole]
+    assert [g for _, g in restricted] == pytest.approx([g for _, g in whole], abs=1e-3)
