@@ -14,11 +14,13 @@ weights at load, so parsing with it costs nothing extra. This is LoRA as PEFT im
 written out here in a few lines because PEFT pulls in ``accelerate``, which the project does
 not depend on.
 
-Train (on two shared CPU cores about 20 + 20 minutes; the two stages tried so far, which left
-the model refusing too many commands — docs/nlp.md — so no adapter is shipped yet):
-    .venv/bin/python -m nlp.llm_adapter --examples 1200 --lr 3e-3 --out /tmp/stage1.safetensors
-    .venv/bin/python -m nlp.llm_adapter --examples 700 --seed 1 --epochs 3 \\
-        --resume /tmp/stage1.safetensors
+Train (issue 12; the loss is a softmax over the answer vocabulary, the tokens constrained
+decoding chooses among; one torch thread on two CPU cores shared with other work, about 50
+minutes; ``--save-every`` leaves a usable adapter if the run is stopped):
+    .venv/bin/python -m nlp.llm_adapter --examples 4000 --epochs 2 --threads 1 --lr 2e-3 \\
+        --save-every 100
+The two earlier stages (1200 examples for one epoch, then 700 more for part of three, with the
+full-vocabulary loss) left the model refusing a third of the commands (BENCHMARKS.md).
 """
 
 from __future__ import annotations
@@ -121,7 +123,7 @@ def reported_texts() -> set[str]:
 
 def train(out: Path = DEFAULT_ADAPTER, model_path: str | None = None, examples: int = 2600,
           epochs: int = 1, seed: int = 0, rank: int = 16, alpha: float = 32.0,
-          top_layers: int = 8, lr: float = 2e-3, batch: int = 8, threads: int = 2,
+          top_layers: int = 8, lr: float = 2e-3, batch: int = 8, threads: int = 1,
           save_every: int = 0, resume: Path | None = None, log=print) -> dict:
     """Train the adapter on generated commands and write it to ``out``.
 
@@ -263,7 +265,9 @@ def _save(wrapped: dict, out: Path, meta: dict) -> None:
         tensors[name + ".lora_A"] = module.lora_A.detach().to(torch.float16).contiguous()
         tensors[name + ".lora_B"] = module.lora_B.detach().to(torch.float16).contiguous()
     out.parent.mkdir(parents=True, exist_ok=True)
-    save_file(tensors, str(out), metadata=meta)
+    partial = out.with_name(out.name + ".partial")  # a stopped run never leaves half a file
+    save_file(tensors, str(partial), metadata=meta)
+    partial.replace(out)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -279,7 +283,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rank", type=int, default=16)
     parser.add_argument("--top-layers", type=int, default=8)
     parser.add_argument("--lr", type=float, default=2e-3)
-    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--threads", type=int, default=1,
+                        help="torch threads (default 1: a second one slows a shared 2-core machine)")
     parser.add_argument("--resume", type=Path, default=None,
                         help="start from this adapter (same layers) instead of zero")
     args = parser.parse_args(argv)

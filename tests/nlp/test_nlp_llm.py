@@ -200,3 +200,31 @@ def test_scoring_only_the_answer_vocabulary_decides_as_the_whole_vocabulary(llm,
     whole = outcomes()
     assert [a for a, _ in restricted] == [a for a, _ in whole]
     assert [g for _, g in restricted] == pytest.approx([g for _, g in whole], abs=1e-3)
+
+
+@pytest.mark.llm
+@pytest.mark.slow
+def test_a_hugging_face_folder_loads_through_the_same_code(llm, tmp_path) -> None:
+    """The paper's 8B model comes as a local folder: the same weights saved as one answer the
+    same, adapted (compact prompt) or as a model the adapter does not fit (few-shot prompt)."""
+    from nlp.llm_parser import LLMParser
+
+    llm.model.save_pretrained(tmp_path)
+    llm.tokenizer.save_pretrained(tmp_path)
+    texts = [text for text, _ in GOLDEN[:4]] + ["hello, how are you?"]
+
+    def answers(parser):
+        found = []
+        for text in texts:
+            try:
+                found.append(parser.parse(text))
+            except nlp.ParseError:
+                found.append(None)
+        return found
+
+    same = LLMParser(tmp_path, adapter=None, compact=llm.compact)
+    same.refusal_margin = llm.refusal_margin
+    assert answers(same) == answers(llm)
+    few_shot = LLMParser(tmp_path, adapter=None, compact=False)
+    assert not few_shot.compact
+    assert all(a is None or Command.from_dict(a.as_dict()) == a for a in answers(few_shot))
