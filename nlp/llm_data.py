@@ -349,23 +349,10 @@ def _special_command(rng: random.Random) -> tuple[str, Command]:
     return f"{verb} {_shape_np(rng, shape)}", Command(shape, "at", "center")
 
 
-def _default_command(rng: random.Random) -> tuple[str, Command]:
-    """A shape with no place: the schema's default, at the centre ("form a circle")."""
-    shape = rng.choice(SHAPES)
-    np_ = _shape_np(rng, shape)
-    text = rng.choice((f"{rng.choice(_VERBS)} {np_}", f"{np_}", f"{np_}, please",
-                       f"{rng.choice(_VERBS)} {np_} please", f"{np_} formation"))
-    return rng.choice(_OPENERS) + text + rng.choice(_CLOSERS), Command(shape, "at", "center")
-
-
 def random_command(rng: random.Random) -> tuple[str, Command]:
     """One generated command and its text."""
-    roll = rng.random()
-    if roll < 0.1:
+    if rng.random() < 0.1:
         text, command = _special_command(rng)
-        return _surface(rng, text), command
-    if roll < 0.16:  # dev's and the schema's default; rare in the templates below
-        text, command = _default_command(rng)
         return _surface(rng, text), command
     shape = rng.choice(SHAPES)
     if rng.random() < 0.5:
@@ -427,8 +414,6 @@ def random_refusal(rng: random.Random) -> str:
         k2 = _agent_number(rng)
         text = rng.choice((f"{verb} {np_} around {agent} and {agent_phrase(rng, k2)}",
                            f"{verb} {np_} between {agent} and {agent_phrase(rng, k2)}",
-                           f"{np_} between {agent} and {agent_phrase(rng, k2)}",
-                           f"{verb} {np_} in between {agent} and {agent_phrase(rng, k2)}",
                            f"{np_} between {place} and {agent}",
                            f"{verb} {np_} around {agent} or {agent_phrase(rng, k2)}"))
     elif roll < 0.74:
