@@ -15,7 +15,7 @@ written out here in a few lines because PEFT pulls in ``accelerate``, which the 
 not depend on.
 
 Train (issue 12; the loss is a softmax over the answer vocabulary, the tokens constrained
-decoding chooses among; one torch thread on two CPU cores shared with other work, about 50
+decoding chooses among; one torch thread on two CPU cores shared with other work, about 42
 minutes; ``--save-every`` leaves a usable adapter if the run is stopped):
     .venv/bin/python -m nlp.llm_adapter --examples 4000 --epochs 2 --threads 1 --lr 2e-3 \\
         --save-every 100
