@@ -193,56 +193,72 @@ class TankDetour(Piece):
         ids = decision.rows
         out = np.array(mask, dtype=np.int8, copy=True)
         nodes = period.nodes[ids]
-        heading = nodes % 4
-        rows = np.arange(len(ids))
-        self.seen[ids, heading] = out[:, FORWARD] != 0  # True = FREE (1), False = BLOCKED (0)
-        self.seen[ids, (heading + 2) % 4] = out[:, BACKWARD] != 0
-        self.seen_age[ids, heading] = self.seen_age[ids, (heading + 2) % 4] = 0
         codes = self.codes(nodes[:, None], _MOTIONS[None, :])  # (K, 4)
         scores = self.scores(decision, nodes)
-        best = np.argmax(scores[rows[:, None], codes], axis=1)  # env action, ungated
+        best = np.argmax(np.take_along_axis(scores, codes, 1), axis=1).tolist()  # env action, ungated
+        # row by row in Python: a few robots, some thirty numpy calls fewer than the array form, the same operations
+        move, periods, hit_distance = self.move.tolist(), self.periods.tolist(), self.hit_distance.tolist()
+        spin, far_from, seen, seen_age = self.spin.tolist(), period.distances[ids].tolist(), self.seen, self.seen_age
+        rows, headings, on, best_free = ids.tolist(), [], [], []
+        for k, (i, node, permitted) in enumerate(zip(rows, nodes.tolist(), out.tolist())):
+            heading = node % 4
+            seen[i, heading] = FREE if permitted[FORWARD] != 0 else BLOCKED
+            seen[i, (heading + 2) % 4] = FREE if permitted[BACKWARD] != 0 else BLOCKED
+            seen_age[i, heading] = seen_age[i, (heading + 2) % 4] = 0
+            headings.append(heading)
+            on.append(move[i] >= 0)
+            best_free.append(permitted[best[k]] != 0)
         cells = period.where.cells[ids]
-        on = self.move[ids] >= 0
-        best_free = out[rows, best] != 0
         # the cell's latent distance is read by the detouring robots' leave test and by a hit: neither, not computed
-        distance = leave = None
-        if np.count_nonzero(on):
-            distance = self._cell_distance(cells, decision.goals)
-            leave = on & best_free & (distance < self.hit_distance[ids])
-        else:
-            leave = on.copy()  # nobody detours: nobody leaves
-        timed_out = on & (self.periods[ids] >= self.max_periods)
-        if np.count_nonzero(timed_out):
-            self.side[ids[timed_out]] *= -1  # that side led nowhere: the next detour takes the other
-            self.hit_distance[ids[timed_out]] = np.inf
-            leave |= timed_out
-        if np.count_nonzero(leave):
-            self.move[ids[leave]] = -1
-            on &= ~leave
-        far = period.distances[ids] > self.min_distance
-        vetoed = (best < 2) & ~best_free  # best is a motion, 0-3: FORWARD or BACKWARD
-        hit = ~on & vetoed & far
-        if np.count_nonzero(hit):
+        distance = self._cell_distance(cells, decision.goals) if any(on) else None
+        cell_distance = None if distance is None else distance.tolist()
+        hits, vetoed_moves, spinning, waiting = [], [], [], []
+        for k, i in enumerate(rows):
+            if on[k]:
+                leave = best_free[k] and cell_distance[k] < hit_distance[i]
+                if periods[i] >= self.max_periods:  # timed out: that side led nowhere, the next detour takes the other
+                    self.side[i] = -self.side[i]
+                    self.hit_distance[i] = np.inf
+                    leave = True
+                if leave:
+                    self.move[i] = -1
+                    on[k] = False
+            far = far_from[k] > self.min_distance
+            vetoed = best[k] < 2 and not best_free[k]  # best is a motion, 0-3: FORWARD or BACKWARD
+            if on[k]:
+                continue
+            if vetoed and far:
+                hits.append(k)
+                vetoed_moves.append(headings[k] if best[k] == FORWARD else (headings[k] + 2) % 4)
+            elif far and spin[i] >= SPIN:  # a hit's spin was zeroed, and it is on: never both
+                spinning.append(k)
+            elif vetoed:  # within min_distance, a vetoed drive means waiting: turning instead is the spin on the spot
+                waiting.append(k)
+        positions = period.states[ids, :2] if hits or spinning else None
+        if hits:
             if distance is None:
                 distance = self._cell_distance(cells, decision.goals)
-            h = hit.nonzero()[0]
-            self._hit(ids, h, np.where(best[h] == FORWARD, heading[h], (heading[h] + 2) % 4), distance, cells,
-                      decision.goals, period.states[ids, :2])
-            on |= hit
-        spinning = ~on & far & (self.spin[ids] >= SPIN)
-        if np.count_nonzero(spinning):
-            on |= self._hit_spinning(ids, spinning.nonzero()[0], cells, decision.goals, period.states[ids, :2])
-        # within min_distance, a vetoed drive means waiting: turning instead is the spin on the spot
-        wait = ~on & vetoed & ~far
-        out[wait, :4] = 0
-        if not np.count_nonzero(on):
+            self._hit(ids, np.array(hits, dtype=np.int64), np.array(vetoed_moves, dtype=np.int64), distance, cells,
+                      decision.goals, positions)
+            for k in hits:
+                on[k] = True
+        if spinning:
+            for k in self._hit_spinning(ids, np.array(spinning, dtype=np.int64), cells, decision.goals,
+                                        positions).nonzero()[0].tolist():
+                on[k] = True
+        if waiting:
+            out[waiting, :4] = 0
+        r = [k for k in range(len(rows)) if on[k]]
+        if not r:
             return out
-        r = on.nonzero()[0]
-        choice = self._follow(ids[r], heading[r], period.states[ids[r], :2])
-        r, choice = r[choice != LOST], choice[choice != LOST]  # the obstacle lost: the gate's mask, eq. 5 decides
-        out[r, :4] = 0
-        go = choice >= 0  # every way seen blocked: the controller makes it wait
-        out[r[go], choice[go]] = 1
+        xy = period.states[:, :2].tolist()
+        choices = self._follow([rows[k] for k in r], [headings[k] for k in r], [xy[rows[k]] for k in r])
+        for k, choice in zip(r, choices):
+            if choice == LOST:  # the obstacle lost: the gate's mask, eq. 5 decides
+                continue
+            out[k, :4] = 0
+            if choice >= 0:  # every way seen blocked: the controller makes it wait
+                out[k, choice] = 1
         return out
 
     def _hit_spinning(self, ids, s, cells, goals, positions) -> NDArray[np.bool_]:
@@ -278,15 +294,14 @@ class TankDetour(Piece):
         self.clear_turns[ids[h]] = 0
         self.driven[ids[h]] = False
 
-    def _follow(self, ids: NDArray[np.int64], heading: NDArray[np.int64],
-                positions: NDArray[np.float64]) -> NDArray[np.int64]:
+    def _follow(self, ids: list[int], heading: list[int], positions: list[list[float]]) -> list[int]:
         """The one action of each detouring robot: drive along the first way not seen blocked, or turn to it;
         ``LOST`` where the obstacle is lost (the detour ends there and eq. 5 decides).
 
         Integer logic on a few robots: row by row in Python (the vectorised form made some 50 numpy calls on
         one or two rows, a tenth of a tank's decision)."""
         choices = []
-        for i, h, (x, y) in zip(ids.tolist(), heading.tolist(), positions.tolist()):
+        for i, h, (x, y) in zip(ids, heading, positions):
             move, side, seen, driven = int(self.move[i]), int(self.side[i]), self.seen[i].tolist(), bool(self.driven[i])
             toward, away, reverse = (move + side) % 4, (move - side) % 4, (move + 2) % 4
             dx, dy = _WORLD_MOVES[move]
@@ -323,7 +338,7 @@ class TankDetour(Piece):
                     self.move[i] = -1  # free space: nothing is there any more (it circled a cell corner)
                     choice = LOST
             choices.append(choice)
-        return np.array(choices, dtype=np.int64)
+        return choices
 
     def _cell_distance(self, cells: NDArray[np.int64], goals: Any) -> NDArray[np.float64]:
         """min over the cell's headings and the goal's members of ‖s* − s‖: the CML's cost-to-go of the cell."""
