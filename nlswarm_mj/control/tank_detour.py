@@ -195,7 +195,7 @@ class TankDetour(Piece):
         nodes = period.nodes[ids]
         codes = self.codes(nodes[:, None], _MOTIONS[None, :])  # (K, 4)
         scores = self.scores(decision, nodes)
-        best = np.argmax(np.take_along_axis(scores, codes, 1), axis=1).tolist()  # env action, ungated
+        best = np.argmax(scores[np.arange(len(ids))[:, None], codes], axis=1).tolist()  # env action, ungated
         # row by row in Python: a few robots, some thirty numpy calls fewer than the array form, the same operations
         move, periods, hit_distance = self.move.tolist(), self.periods.tolist(), self.hit_distance.tolist()
         spin, far_from, seen, seen_age = self.spin.tolist(), period.distances[ids].tolist(), self.seen, self.seen_age
