@@ -3,10 +3,11 @@
     PYTHONPATH=. OMP_NUM_THREADS=1 taskset -c 0 python bench/edge_hook_times.py FILE.edge [ROUNDS]
 
 Wraps every hook a piece overrides (``start``, ``ask``, ``restrict``, ``finish``), the hold's ``due``/``record``,
-the planner's ``act``/``_scores``, the read-out and goal state, ``_decide`` and ``act`` with a ``time.thread_time``
-timer, replays the file's recorded inputs ROUNDS times (default 3), and prints per name: ms per step (CPU),
-calls per step, µs per call, largest first. Nested timers overlap (``act`` holds all the others); the wrappers add
-about a microsecond per call. What a loaded machine inflates least: CPU time of this thread.
+the tank detour's latent distance, hits and follower (inside its ``restrict``), the planner's ``act``/``_scores``,
+the read-out and goal state, ``_decide`` and ``act`` with a ``time.thread_time`` timer, replays the file's recorded
+inputs ROUNDS times (default 3), and prints per name: ms per step (CPU), calls per step, µs per call, largest first.
+Nested timers overlap (``act`` holds all the others); the wrappers add about a microsecond per call. What a loaded
+machine inflates least: CPU time of this thread.
 """
 
 from __future__ import annotations
@@ -44,6 +45,9 @@ def main() -> None:
         for hook in ("start", "ask", "restrict", "finish"):
             if getattr(type(piece), hook) is not getattr(Piece, hook):
                 wrap(piece, hook, f"{type(piece).__name__}.{hook}")
+        for inner in ("_cell_distance", "_hit", "_hit_spinning", "_follow"):  # the tank detour's parts of ``restrict``
+            if hasattr(piece, inner):
+                wrap(piece, inner, f"{type(piece).__name__}.{inner}")
         if hasattr(piece, "state") and hasattr(piece.state, "due"):
             wrap(piece.state, "due", "NodeHold.due")
             wrap(piece.state, "record", "NodeHold.record")
