@@ -783,9 +783,8 @@ def _coordinated_with_agent(items: list, i: int, words: list[str]) -> bool:
     if i > 0 and items[i - 1].kind == "ref" and before >= 0 and words[before] in _COORDINATORS:
         return True
     end = start + len(items[i].text.split())
-    after = end + (end < len(words) and words[end] in ("the", "a"))
     return (i + 1 < len(items) and items[i + 1].kind == "ref" and end < len(words)
-            and words[end] in _COORDINATORS and after < len(words))
+            and words[end] in _COORDINATORS)
 
 
 _PHRASAL_OBJECTS = frozenset({"the", "them", "us", "yourselves", "yourself", "themselves", "it"})
