@@ -160,13 +160,13 @@ class BicycleCloseIn(Piece):
         n, m = closest.shape
         allowed = np.ones((n, m), dtype=bool) if mask is None else np.asarray(mask)[:, :m] > 0
         fits = (closest <= self.aim) & allowed
+        near = (closest <= self.radius) & allowed
         kept = np.zeros((n, m), dtype=bool)
         keeps = (last != STOP) & (last != BACKWARD)
         kept[keeps, last[keeps]] = True
-        kept &= (closest <= self.radius) & allowed
+        kept &= near
         reverse = np.zeros((n, m), dtype=bool)
         reverse[:, BACKWARD] = allowed[:, BACKWARD]
-        near = (closest <= self.radius) & allowed
         # in order of preference: a path through the target soon, the motion it is making, a reverse, a long path,
         # a path that only passes within the radius (it stops there)
         tiers = (fits & (travel <= self.reach), kept, reverse, fits, near)
