@@ -1,7 +1,7 @@
 """The parser backends side by side: accuracy per slot, exact match, refusals, latency, memory.
 
 Run:  .venv/bin/python bench/bench_parser.py [--json PATH] [--backends hdc,llm]
-                                             [--set eval|dev|holdout|blind_r1|blind_r2|blind_r3|blind_r4|blind_r5|blind_r6|blind_r7|PATH]
+                                             [--set eval|dev|holdout|blind_r1|blind_r2|blind_r3|blind_r4|blind_r5|blind_r6|blind_r7|blind_r8|PATH]
                                              [--limit N] [--llm-model PATH] [--threads T]
 
 Each backend runs in its own fresh interpreter, so its memory figure is its own: resident set
@@ -152,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--backends", default="hdc,llm",
                         help="comma-separated backends to compare (default: hdc,llm)")
-    parser.add_argument("--set", default="eval", help="a shipped set (eval, dev, holdout, blind_r1, blind_r2, blind_r3, blind_r4, blind_r5, blind_r6, blind_r7) or a JSONL path")
+    parser.add_argument("--set", default="eval", help="a shipped set (eval, dev, holdout, blind_r1, blind_r2, blind_r3, blind_r4, blind_r5, blind_r6, blind_r7, blind_r8) or a JSONL path")
     parser.add_argument("--limit", type=int, default=None,
                         help="at most N examples per backend (round robin over groups)")
     parser.add_argument("--llm-model", default=None,

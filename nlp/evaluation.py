@@ -5,7 +5,7 @@ The sets live in ``nlp/data/`` as JSONL, one example a line: ``{"text": ..., "ex
 that must raise ParseError (``"expected": null`` says the same), each with a ``group``
 ("plain", "typos", "refusal", ...). ``dev.jsonl`` is the set the parser was tuned on;
 ``eval.jsonl`` the one it is reported on; ``holdout.jsonl`` was written after it;
-``blind_r1.jsonl`` … ``blind_r7.jsonl`` by people who never saw the lexicon (docs/nlp.md says
+``blind_r1.jsonl`` … ``blind_r8.jsonl`` by people who never saw the lexicon (docs/nlp.md says
 how the sets were kept apart).
 """
 
@@ -24,7 +24,7 @@ import numpy as np
 from nlp.errors import ParseError
 from tasks.command import KEYS, Command
 
-SETS: tuple[str, ...] = ("dev", "eval", "holdout", "blind_r1", "blind_r2", "blind_r3", "blind_r4", "blind_r5", "blind_r6", "blind_r7")
+SETS: tuple[str, ...] = ("dev", "eval", "holdout", "blind_r1", "blind_r2", "blind_r3", "blind_r4", "blind_r5", "blind_r6", "blind_r7", "blind_r8")
 """The labelled sets shipped in ``nlp/data``."""
 
 
