@@ -41,6 +41,7 @@ from nlp.command_vectors import MAX_AGENT_NUMBER, command_space
 from nlp.errors import ParseError
 from nlp.lexicon import (
     ABILITY_WORDS,
+    ASIDE_SUBJECTS,
     CANCEL_PHRASES,
     CONDITION_OPENERS,
     COMPASS_ABBREVIATIONS,
@@ -67,6 +68,7 @@ from nlp.lexicon import (
     RIGHT_HOMOPHONES,
     SIDE_TO_RELATION,
     SIDED_SHAPES,
+    SIGN_OFFS,
     STATEMENT_WORDS,
     SUBJECTS,
     SUBORDINATORS,
@@ -721,6 +723,74 @@ def _drop_spans(items: list[_Item], words: list[str]) -> list[_Item]:
             continue
         out.append(item)
     return out
+
+
+_JOINING_WORDS = frozenset({
+    "and", "or", "but", "so", "then", "that", "which", "who", "where", "if", "unless", "whether",
+    "than", "like",
+}) | SUBORDINATORS | CONDITION_OPENERS | REQUEST_WORDS
+"""Words after which "we"/"i"/"they" continue the clause ("so we can see", "can we ...")."""
+
+_CHOOSING_IN_ASIDE = frozenset({
+    Kind.SHAPE, Kind.UNKNOWN_SHAPE, Kind.SHAPE_NOUN, Kind.SIDED, Kind.RELATION, Kind.AROUND,
+    Kind.UNSUPPORTED, Kind.NEGATION, "described", "ref",
+})
+"""Items that keep a clause in the command: a shape, a relation, an agent, and a negation, which
+still refuses ("form a circle, i dont think so")."""
+
+
+def _run_on_clauses(words: list[str], clauses: list[int], items: list[_Item]) -> list[int]:
+    """Clause indices with an unpunctuated run-on split: "form a diamond below agent 0 we need
+    eyes on the south gate" is two clauses, the second opened by "we" (:data:`ASIDE_SUBJECTS`),
+    once a shape came before it and no joining word directly precedes it."""
+    first_shape = min((it.position for it in items if it.kind in (Kind.SHAPE, "described")),
+                      default=len(words))
+    out, shift = [], 0
+    for q, word in enumerate(words):
+        if (first_shape < q < len(words) - 1 and word in ASIDE_SUBJECTS
+                and clauses[q - 1] == clauses[q] and words[q - 1] not in _JOINING_WORDS):
+            shift += 1
+        out.append(clauses[q] + shift)
+    return out
+
+
+def _asides(words: list[str], clauses: list[int], items: list[_Item]) -> set[int]:
+    """Positions the command does not include: the speaker's asides and a radio sign-off.
+
+    An aside is a clause after the one naming the shape, opened by "we", "i" or "they", that
+    chooses nothing and negates nothing (:data:`_CHOOSING_IN_ASIDE`) and names a place only as
+    the adjective of another noun: in "..., we need eyes on the south gate" the "south" is not
+    the command's ("we need it at the top", "we like the top left" still name one). A sign-off (:data:`SIGN_OFFS`) is the last clause, or "over
+    and out" ending the text."""
+    shape_clauses = [clauses[it.position] for it in items if it.kind in (Kind.SHAPE, "described")]
+    if not shape_clauses:
+        return set()
+    dropped: set[int] = set()
+    for q, word in enumerate(words):
+        clause = clauses[q]
+        if word not in ASIDE_SUBJECTS or clause <= shape_clauses[0] or (
+                q > 0 and clauses[q - 1] == clause):
+            continue
+        span = [k for k in range(q, len(words)) if clauses[k] == clause]
+        own = [it for it in items if clauses[it.position] == clause]
+        named = any(it.kind == "place" and not _modifies_noun(words, clauses, it) for it in own)
+        if named or any(it.kind in _CHOOSING_IN_ASIDE for it in own):
+            continue
+        dropped.update(span)
+    if len(words) >= 3 and tuple(words[-3:]) == ("over", "and", "out"):
+        dropped.update(range(len(words) - 3, len(words)))
+    last = [k for k in range(len(words)) if clauses[k] == clauses[-1]] if words else []
+    if last and last[0] > 0 and tuple(words[k] for k in last) in SIGN_OFFS:
+        dropped.update(last)
+    return dropped
+
+
+def _modifies_noun(words: list[str], clauses: list[int], place: _Item) -> bool:
+    """True if the place's words describe the word after them, one the parser does not know
+    ("the south gate", "the left wheel"): an adjective there, not a place of the arena."""
+    after = place.position + len(place.text.split())
+    return (after < len(words) and clauses[after] == clauses[place.position]
+            and _entry(words[after]) is None)
 
 
 def _bare_agent_numbers(items: list[_Item], words: list[str]) -> list[_Item]:
@@ -1665,7 +1735,11 @@ def parse_hdc(text: str) -> Command:
     items = _agent_references(items, text, words)
     items = _bare_agent_numbers(items, words)
     items = _describe_shapes(items)
+    clauses = _run_on_clauses(words, clauses, items)
     items = _group_places(items, text, clauses, words)
+    aside = _asides(words, clauses, items)
+    if aside:
+        items = [it for it in items if it.position not in aside]
     _one_robot_moved(items, words, text)
     _dropped_choice(words, clauses, items, text)
     cancel = _cancelled(words, clauses, items)

@@ -220,6 +220,16 @@ CONDITION_OPENERS = frozenset({"once", "when", "whenever", "after", "before", "u
 """Opening a clause before the command's, these say when to do it ("once robot 4 has stopped
 moving, make a square around robot 9"): that clause is background, like a reason."""
 
+ASIDE_SUBJECTS = frozenset({"we", "i", "they"})
+"""A clause these open after the command, choosing nothing, is the speaker's aside ("form a
+diamond below agent 0, we need eyes on the south gate"): its places are not the command's.
+Without punctuation they still open a clause when the command's shape came before them and no
+joining word ("and", "that", "can") precedes."""
+
+SIGN_OFFS = frozenset({("over", "and", "out"), ("over",), ("out",)})
+"""A radio sign-off ending the text in a clause of its own: "hexagon at the left. over and out"
+ends the message; "over" there asks for no relation."""
+
 CORRECTION_CLAUSES = frozenset({"no", "wait", "nope", "nah", "sorry", "correction", "oops"})
 """A clause of only these words retracts ("hexagon below rover 4, wait, rover 9")."""
 

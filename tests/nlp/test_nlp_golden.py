@@ -291,8 +291,27 @@ BLIND_R7: list[tuple[str, tuple[str, str, str]]] = [
     ("turn around and make a square", ("square", "at", "center")),
 ]
 
+BLIND_R8: list[tuple[str, tuple[str, str, str]]] = [
+    # a clause the speaker adds after the command ("we"/"i"/"they", punctuated or run on) that
+    # chooses nothing is an aside: a place there that describes another noun is not the object
+    ("form a diamond below agent 0 we need eyes on the south gate", ("diamond", "below", "agent 0")),
+    ("make a line above robot 2, they watch the west door", ("line", "above", "agent 2")),
+    ("make a line above robot 2 i have to check the left wheel", ("line", "above", "agent 2")),
+    # ... but a place it names is still one ("we like the top left"), and asks for the place
+    ("form a square, we like the top left", ("square", "at", "top_left")),
+    ("form a star we need it on the left", ("star", "at", "left")),
+    # a radio sign-off ends the message
+    ("hexagon at the left side of the arena. over and out", ("hexagon", "at", "left")),
+    ("hexagon at the left side of the arena over and out", ("hexagon", "at", "left")),
+    ("form a circle around agent 2, over", ("circle", "around", "agent 2")),
+]
+
 REFUSALS: list[tuple[str, str]] = [
     ("", "empty"),
+    # blind_r8: a negation in the speaker's aside still refuses, and "over" in the command asks
+    ("form a circle, i dont think so", "negates"),
+    ("make a circle around agent 3 i dont want a square", "negates"),
+    ("put a square above. over", "'above' of what"),
     # blind_r7: an agent and a place joined by "and"/"or" are two objects; two relations to one
     # object are two relations
     ("make a star around robot 4 and the middle", "two different objects"),
@@ -413,7 +432,7 @@ REFUSALS: list[tuple[str, str]] = [
 
 
 @pytest.mark.parametrize(("text", "expected"), GOLDEN + REPORTED + BLIND_R2 + BLIND_R3
-                         + BLIND_R4 + BLIND_R5 + BLIND_R7)
+                         + BLIND_R4 + BLIND_R5 + BLIND_R7 + BLIND_R8)
 def test_golden_command(text: str, expected: tuple[str, str, str]) -> None:
     assert nlp.parse(text) == Command(*expected)
 
