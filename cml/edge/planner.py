@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cml.edge.model import EdgeCML
+from cml.edge.revisit_memory import RevisitMemory
 
 
 class EdgePlanner:
@@ -53,20 +54,17 @@ class EdgePlanner:
         """Per prefix length j + 1: the prefixes' last codes, half their prefix norms (a column), the index of each
         one's parent prefix (None at the first level) and where each first code's run of prefixes starts."""
         self._firsts = self._levels[0][0]
+        self._walk = _flat_walk(self._levels)
+        """The tree as one array of prefixes, level after level: (every prefix's last code, half its norm (a column),
+        per level after the first its rows and its parents' rows, where each level's run of each first code starts)."""
         self.reset()
 
     def reset(self, agents: ArrayLike | None = None) -> None:
         """Forget the visit memory of the given agent ids (all when None)."""
         if agents is None:
-            self._nodes = np.full((0, self.revisit_memory), -1, dtype=np.int64)
-            self._actions = np.zeros((0, self.revisit_memory), dtype=np.int64)
-            self._steps = np.zeros(0, dtype=np.int64)
-            self._goals: NDArray[np.float32] | None = None
+            self._memory = RevisitMemory(self.revisit_memory)
             return
-        ids = np.asarray(agents, dtype=np.int64).reshape(-1)
-        ids = ids[ids < len(self._steps)]
-        self._nodes[ids] = -1
-        self._steps[ids] = 0
+        self._memory.reset(np.asarray(agents, dtype=np.int64).reshape(-1).tolist())
 
     def act(self, nodes: ArrayLike, goals: ArrayLike, mask: ArrayLike | None = None,
             agents: ArrayLike | None = None, states: ArrayLike | None = None,
@@ -82,17 +80,15 @@ class EdgePlanner:
         permitted = model.gate(mask, len(node))
         scores = self._scores(node, goal_states, states) if scores is None else scores
         if self.revisit_memory:
-            ids = self._agent_ids(agents, len(node))
-            self._start_memory(ids, goals.reshape(len(node), -1).astype(np.float32, copy=False))
-            permitted = self._least_repeated(ids, node, permitted)
+            ids, listed = self._agent_ids(agents, len(node)), node.tolist()
+            self._memory.start(ids, goals.reshape(len(node), -1).astype(np.float32, copy=False))
+            permitted = self._memory.least_repeated(ids, listed, permitted)
         if not permitted.any(axis=1).all():
             rows = np.flatnonzero(~permitted.any(axis=1)).tolist()
             raise ValueError(f"agents {rows[:10]} have no permitted action in the mask; at least one is needed")
         actions = np.where(permitted, scores, -np.inf).argmax(axis=1).astype(np.int64)
         if self.revisit_memory:
-            slot = self._steps[ids] % self.revisit_memory
-            self._nodes[ids, slot], self._actions[ids, slot] = node, actions
-            self._steps[ids] += 1
+            self._memory.record(ids, listed, actions.tolist())
         return actions
 
     def _scores(self, nodes: NDArray[np.int64], goal_states: NDArray[np.float32],
@@ -110,63 +106,32 @@ class EdgePlanner:
             offset = 0.0
         # the prefixes as rows, the (agent, member) pairs as columns: gathers of whole rows (``take`` along axis 0
         # was 4x faster than indexing the last axis of a (B, G, n) array). Σ_{i≤j} u_{a_i} per distinct prefix:
-        # the same float32 additions as cumsum along the sequence, in its order; the max over the prefixes,
-        # sequences and members is exact in any order
+        # the same float32 additions as cumsum along the sequence, in its order (each level's prefix is its
+        # parent's sum plus its last code's u, written in place over that u); the max over the prefixes,
+        # sequences and members is exact in any order. Every level in one array: one gather of the codes' u, one
+        # subtraction of the half norms and one reduction to the levels' first-code runs for all levels at once
         batch, members = u.shape[:2]
-        per_code = u.reshape(batch * members, -1).T  # (n_actions, B·G)
-        prefix = half_best = None
-        for last, half_norm2, parent, runs in self._levels:
-            step = np.take(per_code, last, axis=0)
-            prefix = step if prefix is None else np.take(prefix, parent, axis=0) + step
-            here = prefix - half_norm2  # (2 Σu − ‖Σv‖²) / 2, exactly
-            here = here if runs is None else np.maximum.reduceat(here, runs, axis=0)  # best of each first code
-            half_best = here if half_best is None else np.maximum(half_best, here, out=half_best)
+        lasts, half_norm2, links, runs = self._walk
+        prefix = np.take(u.reshape(batch * members, -1).T, lasts, axis=0)  # (n_prefixes, B·G): each prefix's step
+        for rows, parents in links:
+            here = prefix[rows]  # a view: the level's steps, then its sums
+            np.add(np.take(prefix, parents, axis=0), here, out=here)
+        prefix -= half_norm2  # (2 Σu − ‖Σv‖²) / 2, exactly
+        half_best = np.maximum.reduceat(prefix, runs, axis=0).reshape(self.lookahead, len(self._firsts), -1).max(axis=0)
         closeness = 2 * half_best
         closeness -= offset
         best = np.full((batch, self.model.n_actions), -np.inf, dtype=closeness.dtype)
         best[:, self._firsts] = closeness.reshape(-1, batch, members).max(axis=2).T  # the nearest member
         return best
 
-    def _agent_ids(self, agents: ArrayLike | None, batch: int) -> NDArray[np.int64]:
+    def _agent_ids(self, agents: ArrayLike | None, batch: int) -> list[int]:
         if agents is None:
-            return np.arange(batch)
+            return list(range(batch))
         ids = np.asarray(agents, dtype=np.int64).reshape(-1)
         listed = ids.tolist()  # a handful of ids: a set checks them in less time than bincount or unique
         if len(ids) != batch or (batch and (min(listed) < 0 or len(set(listed)) < batch)):
             raise ValueError(f"agents must be {batch} distinct ids >= 0, got {np.asarray(agents).tolist()}")
-        return ids
-
-    def _start_memory(self, ids: NDArray[np.int64], goal_key: NDArray[np.float32]) -> None:
-        """Grow the memory to hold ``ids``; clear the agents whose goal changed."""
-        if self._goals is not None and self._goals.shape[1] != goal_key.shape[1]:
-            self.reset()
-        grow = max(int(ids.max()) + 1 - len(self._steps), 0)
-        if grow or self._goals is None:
-            known = len(self._steps)
-            self._nodes = np.concatenate([self._nodes, np.full((grow, self.revisit_memory), -1, np.int64)])
-            self._actions = np.concatenate([self._actions, np.zeros((grow, self.revisit_memory), np.int64)])
-            self._steps = np.concatenate([self._steps, np.zeros(grow, np.int64)])
-            old = self._goals if self._goals is not None else np.full((known, goal_key.shape[1]), np.nan, np.float32)
-            self._goals = np.concatenate([old, np.full((grow, goal_key.shape[1]), np.nan, np.float32)])
-        new = (self._goals[ids] != goal_key).any(axis=1)  # NaN: never seen, counts as changed
-        if np.count_nonzero(new):  # the others' goals are the same values already
-            changed = ids[new]
-            self._nodes[changed] = -1
-            self._steps[changed] = 0
-            self._goals[changed] = goal_key[new]
-
-    def _least_repeated(self, ids: NDArray[np.int64], nodes: NDArray[np.int64],
-                        permitted: NDArray[np.bool_]) -> NDArray[np.bool_]:
-        """Restrict ``permitted`` to the actions each agent repeated least at its current node."""
-        here = self._nodes[ids] == nodes[:, None]  # (B, M)
-        if not np.count_nonzero(here):  # nothing was taken at these nodes: every count 0, the mask as it is
-            return permitted
-        # per action, how often it was taken here: whole counts, so the order of the additions (``np.add.at``'s
-        # before, much slower on 10 robots) does not matter
-        taken = self._actions[ids][:, :, None] == np.arange(permitted.shape[1])  # (B, M, n_actions)
-        repeats = (taken & here[:, :, None]).sum(axis=1, dtype=np.float32)
-        repeats = np.where(permitted, repeats, np.inf)
-        return permitted & (repeats == repeats.min(axis=1, keepdims=True))
+        return listed
 
 
 def _prefix_tree(seq: NDArray[np.int64], prefix_norm2: NDArray[np.float32]) -> list[tuple]:
@@ -185,3 +150,17 @@ def _prefix_tree(seq: NDArray[np.int64], prefix_norm2: NDArray[np.float32]) -> l
         levels.append((np.ascontiguousarray(seq[first, j]), half, parent, runs))
         parents = first
     return levels
+
+
+def _flat_walk(levels: list[tuple]) -> tuple:
+    """The prefix tree of ``_prefix_tree`` as one array of prefixes, level after level: every prefix's last code
+    and half norm (a column), per level after the first (its rows as a slice, its parents' rows in the array), and
+    where each first code's run starts at every level (a first-level prefix is its own run), for one
+    ``maximum.reduceat`` to (levels × first codes) rows."""
+    starts = np.cumsum([0] + [len(last) for last, *_ in levels])
+    links = [(slice(starts[j], starts[j + 1]), starts[j - 1] + parent)
+             for j, (_, _, parent, _) in enumerate(levels) if parent is not None]
+    runs = np.concatenate([starts[j] + (np.arange(len(last)) if r is None else r)
+                           for j, (last, _, _, r) in enumerate(levels)])
+    return (np.concatenate([last for last, *_ in levels]), np.concatenate([half for _, half, *_ in levels]),
+            links, runs)

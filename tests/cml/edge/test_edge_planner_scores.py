@@ -42,33 +42,3 @@ def test_tree_scores_equal_the_per_sequence_sums(lookahead: int, goal_set: bool)
     if lookahead == 1 and not goal_set:
         want = (goal_states - model.embed(nodes)) @ model.W_v  # eq. 5
     np.testing.assert_array_equal(got, want)
-
-
-def test_revisit_memory_choices_equal_the_full_count_on_random_visits() -> None:
-    """The memory skips its counts when no remembered decision was at the agents' nodes; the actions and the
-    permitted sets are those of counting every time (whole counts, the least repeated kept)."""
-    rng = np.random.default_rng(3)
-    n_states, n_actions, dim, memory = 6, 5, 16, 3
-    model = EdgeCML(rng.normal(0, 0.1, (dim, n_states)).astype(np.float32),
-                    rng.normal(0, 1, (dim, n_actions)).astype(np.float32))
-    planner = EdgePlanner(model, revisit_memory=memory)
-    skipped = counted = 0
-    for _ in range(300):
-        agents = np.flatnonzero(rng.random(8) < 0.5)
-        if len(agents) == 0:
-            continue
-        nodes = rng.integers(0, n_states, len(agents))  # few nodes: agents come back to them
-        permitted = rng.random((len(agents), n_actions)) < 0.7
-        permitted[:, 0] |= ~permitted.any(axis=1)
-        goals = np.repeat(model.W_q[:, [0]].T, len(agents), axis=0)  # one goal: the memory is never cleared
-        planner._start_memory(agents, goals)  # grown to these agents, as ``act`` does first
-        here = planner._nodes[agents] == nodes[:, None]
-        taken = planner._actions[agents][:, :, None] == np.arange(n_actions)
-        repeats = np.where(permitted, (taken & here[:, :, None]).sum(axis=1, dtype=np.float32), np.inf)
-        want = permitted & (repeats == repeats.min(axis=1, keepdims=True))
-        got = planner._least_repeated(agents, nodes, permitted)
-        assert np.array_equal(got, want)
-        skipped, counted = skipped + (not here.any()), counted + bool(here.any())
-        actions = planner.act(nodes, goals, permitted.astype(np.int8), agents=agents)
-        assert got[np.arange(len(agents)), actions].all()
-    assert skipped > 0 and counted > 0
