@@ -83,8 +83,8 @@ class EdgePlanner:
             ids, listed = self._agent_ids(agents, len(node)), node.tolist()
             self._memory.start(ids, goals.reshape(len(node), -1).astype(np.float32, copy=False))
             permitted = self._memory.least_repeated(ids, listed, permitted)
-        if not permitted.any(axis=1).all():
-            rows = np.flatnonzero(~permitted.any(axis=1)).tolist()
+        rows = [k for k, row in enumerate(permitted.tolist()) if not any(row)]  # a few rows: no numpy reduction
+        if rows:
             raise ValueError(f"agents {rows[:10]} have no permitted action in the mask; at least one is needed")
         actions = np.where(permitted, scores, -np.inf).argmax(axis=1).astype(np.int64)
         if self.revisit_memory:

@@ -32,6 +32,8 @@ class RevisitMemory:
             self._goals: list[NDArray[np.float32] | None] = []
             """Each agent's goal key, a float32 row; None: never seen (counts as changed)."""
             self._goal_bytes: list[bytes | None] = []
+            self._goal_nan: list[bool] = []
+            """Whether the goal key holds a NaN (never equal to itself: that agent's memory is cleared every call)."""
             self._width: int | None = None
             return
         for i in agents:
@@ -51,14 +53,12 @@ class RevisitMemory:
             self._steps.append(0)
             self._goals.append(None)
             self._goal_bytes.append(None)
-        finite = None  # equal bytes are equal values unless a NaN is among them: checked once, when needed
+            self._goal_nan.append(False)
         for k, i in enumerate(ids):
             row = goal_key[k]
             key = row.tobytes()
-            if key == self._goal_bytes[i]:
-                if finite is None:
-                    finite = not np.isnan(goal_key).any()
-                if finite or not np.isnan(row).any():
+            if key == self._goal_bytes[i]:  # the same bits: the same values, unless a NaN is among them
+                if not self._goal_nan[i]:
                     continue
             elif self._goals[i] is not None and not (self._goals[i] != row).any():  # e.g. 0.0 and −0.0: the same goal
                 continue
@@ -66,6 +66,7 @@ class RevisitMemory:
             self._steps[i] = 0
             self._goals[i] = row.copy()
             self._goal_bytes[i] = key
+            self._goal_nan[i] = bool(np.isnan(row).any())
 
     def least_repeated(self, ids: list[int], nodes: list[int], permitted: NDArray[np.bool_]) -> NDArray[np.bool_]:
         """``permitted`` restricted to the actions each agent took least often at its current node."""

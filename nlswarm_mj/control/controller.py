@@ -291,7 +291,8 @@ class CMLController:
         """Eq. 5, gated, winner-take-all for ``rows``, under the mask the pieces narrowed."""
         s, t, nodes = period.states, period.targets, period.nodes[rows]
         where = period.where.take(rows)
-        decision = Decision(rows, self.latent.goal_states(s[rows], t[rows], where), self.latent.latent_states(s[rows], where))
+        decision = Decision(rows, self.latent.goal_states(s[rows], t[rows], where),
+                            lambda: self.latent.latent_states(s[rows], where))  # read only where a piece needs it
         mask = None if period.action_mask is None else period.action_mask[rows]
         for piece in self.pieces:
             mask = piece.restrict(period, decision, mask)

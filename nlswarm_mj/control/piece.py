@@ -63,19 +63,29 @@ class Period:
         return self.where.distances if self.where is not None else target_distances(self.states, self.targets)
 
 
-@dataclass
 class Decision:
-    """The robots that ask the CML this period, with their latent states."""
+    """The robots that ask the CML this period, with their latent states.
 
-    rows: NDArray[np.int64]
-    """Their rows in the period (K,)."""
-    goals: Any
-    """s* per row (K × dim), or goal sets (K × G × dim)."""
-    latent: Any
-    """s = W_q o per row (K × dim)."""
-    scores: Any = None
-    """The planner's ungated scores of every code (K × n_codes), once a piece asked for them: the
-    planner then gates these instead of computing them again (the lookahead is most of a tank's step)."""
+    ``latent`` may be given as a function of no arguments that returns it: it is then computed when a piece
+    or the planner first reads it (with the paper's one-hot read-out the planner embeds the nodes itself,
+    and a tank's pieces never read it: the gather is skipped)."""
+
+    def __init__(self, rows: NDArray[np.int64], goals: Any, latent: Any, scores: Any = None) -> None:
+        self.rows = rows
+        """Their rows in the period (K,)."""
+        self.goals = goals
+        """s* per row (K × dim), or goal sets (K × G × dim)."""
+        self._latent = latent
+        self.scores = scores
+        """The planner's ungated scores of every code (K × n_codes), once a piece asked for them: the
+        planner then gates these instead of computing them again (the lookahead is most of a tank's step)."""
+
+    @property
+    def latent(self) -> Any:
+        """s = W_q o per row (K × dim)."""
+        if callable(self._latent):
+            self._latent = self._latent()
+        return self._latent
 
 
 class Piece:
