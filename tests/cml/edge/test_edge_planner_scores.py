@@ -42,3 +42,23 @@ def test_tree_scores_equal_the_per_sequence_sums(lookahead: int, goal_set: bool)
     if lookahead == 1 and not goal_set:
         want = (goal_states - model.embed(nodes)) @ model.W_v  # eq. 5
     np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("goal_set", [False, True])
+def test_tree_scores_equal_the_per_sequence_sums_where_the_last_step_decides(goal_set: bool) -> None:
+    """Small moves toward far goals: the best prefix is often a whole 3-code sequence, so a wrong sum or parent
+    at the deepest level changes the scores (with unit moves the first code alone wins almost everywhere)."""
+    rng = np.random.default_rng(11)
+    n_states, n_actions, dim = 40, 6, 32
+    model = EdgeCML(rng.normal(0, 1.0, (dim, n_states)).astype(np.float32),
+                    rng.normal(0, 0.3, (dim, n_actions)).astype(np.float32))
+    successors = rng.random((n_actions, n_actions)) < 0.6
+    successors[:, 0] = True
+    planner = EdgePlanner(model, lookahead=3, successors=successors)
+    nodes = rng.integers(0, n_states, 9)
+    goal_nodes = rng.integers(0, n_states, (9, 4)) if goal_set else rng.integers(0, n_states, 9)
+    goal_states = np.moveaxis(model.W_q[:, goal_nodes], 0, -1).copy()
+    want = _per_sequence(planner, model.embed(nodes), goal_states)
+    np.testing.assert_array_equal(planner._scores(nodes, goal_states), want)
+    shorter = EdgePlanner(model, lookahead=2, successors=successors)  # the same sequences' prefixes, one code less
+    assert (_per_sequence(shorter, model.embed(nodes), goal_states) != want).any()  # the third code matters here
