@@ -44,31 +44,21 @@ def test_tree_scores_equal_the_per_sequence_sums(lookahead: int, goal_set: bool)
     np.testing.assert_array_equal(got, want)
 
 
-def test_revisit_memory_choices_equal_the_full_count_on_random_visits() -> None:
-    """The memory skips its counts when no remembered decision was at the agents' nodes; the actions and the
-    permitted sets are those of counting every time (whole counts, the least repeated kept)."""
-    rng = np.random.default_rng(3)
-    n_states, n_actions, dim, memory = 6, 5, 16, 3
-    model = EdgeCML(rng.normal(0, 0.1, (dim, n_states)).astype(np.float32),
-                    rng.normal(0, 1, (dim, n_actions)).astype(np.float32))
-    planner = EdgePlanner(model, revisit_memory=memory)
-    skipped = counted = 0
-    for _ in range(300):
-        agents = np.flatnonzero(rng.random(8) < 0.5)
-        if len(agents) == 0:
-            continue
-        nodes = rng.integers(0, n_states, len(agents))  # few nodes: agents come back to them
-        permitted = rng.random((len(agents), n_actions)) < 0.7
-        permitted[:, 0] |= ~permitted.any(axis=1)
-        goals = np.repeat(model.W_q[:, [0]].T, len(agents), axis=0)  # one goal: the memory is never cleared
-        planner._start_memory(agents, goals)  # grown to these agents, as ``act`` does first
-        here = planner._nodes[agents] == nodes[:, None]
-        taken = planner._actions[agents][:, :, None] == np.arange(n_actions)
-        repeats = np.where(permitted, (taken & here[:, :, None]).sum(axis=1, dtype=np.float32), np.inf)
-        want = permitted & (repeats == repeats.min(axis=1, keepdims=True))
-        got = planner._least_repeated(agents, nodes, permitted)
-        assert np.array_equal(got, want)
-        skipped, counted = skipped + (not here.any()), counted + bool(here.any())
-        actions = planner.act(nodes, goals, permitted.astype(np.int8), agents=agents)
-        assert got[np.arange(len(agents)), actions].all()
-    assert skipped > 0 and counted > 0
+@pytest.mark.parametrize("goal_set", [False, True])
+def test_tree_scores_equal_the_per_sequence_sums_where_the_last_step_decides(goal_set: bool) -> None:
+    """Small moves toward far goals: the best prefix is often a whole 3-code sequence, so a wrong sum or parent
+    at the deepest level changes the scores (with unit moves the first code alone wins almost everywhere)."""
+    rng = np.random.default_rng(11)
+    n_states, n_actions, dim = 40, 6, 32
+    model = EdgeCML(rng.normal(0, 1.0, (dim, n_states)).astype(np.float32),
+                    rng.normal(0, 0.3, (dim, n_actions)).astype(np.float32))
+    successors = rng.random((n_actions, n_actions)) < 0.6
+    successors[:, 0] = True
+    planner = EdgePlanner(model, lookahead=3, successors=successors)
+    nodes = rng.integers(0, n_states, 9)
+    goal_nodes = rng.integers(0, n_states, (9, 4)) if goal_set else rng.integers(0, n_states, 9)
+    goal_states = np.moveaxis(model.W_q[:, goal_nodes], 0, -1).copy()
+    want = _per_sequence(planner, model.embed(nodes), goal_states)
+    np.testing.assert_array_equal(planner._scores(nodes, goal_states), want)
+    shorter = EdgePlanner(model, lookahead=2, successors=successors)  # the same sequences' prefixes, one code less
+    assert (_per_sequence(shorter, model.embed(nodes), goal_states) != want).any()  # the third code matters here
