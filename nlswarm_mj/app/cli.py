@@ -385,7 +385,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     config = sweep.SweepConfig(
         controllers=tuple(args.controllers), agent_types=tuple(args.agent_types), sims=tuple(args.sims),
-        seeds=parse_seeds(args.seeds), episodes=args.episodes, n_agents=args.agents, steps=args.steps,
+        seeds=parse_seeds(args.seeds), episodes=args.episodes, mujoco_episodes=args.mujoco_episodes,
+        n_agents=args.agents, steps=args.steps,
         gating=args.gating, transitions=args.transitions, minibatches=args.minibatches, shipped=args.shipped)
     for flag, path in (("json", args.json), ("markdown", args.markdown)):
         if path and not Path(path).parent.is_dir():
@@ -785,6 +786,8 @@ def _sweep_flags(sub) -> None:
     p.add_argument("--seeds", nargs="+", default=["100-104"], metavar="SEED",
                    help="seeds, e.g. 100 101 102 or 100-104; each seeds its cell's training and evaluation")
     p.add_argument("--episodes", type=int, default=10, help="evaluation episodes per cell")
+    p.add_argument("--mujoco-episodes", dest="mujoco_episodes", type=int,
+                   help="evaluation episodes per MuJoCo cell (default: --episodes); the markdown says so")
     p.add_argument("--agents", type=int, default=10, help="robots per evaluation episode")
     p.add_argument("--steps", type=int, default=400, help="control periods per evaluation episode (0.1 s each)")
     p.add_argument("--gating", action=argparse.BooleanOptionalAction, default=False,

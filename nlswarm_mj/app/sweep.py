@@ -18,7 +18,7 @@ import json
 import os
 import socket
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -66,6 +66,9 @@ class SweepConfig:
     seeds: tuple[int, ...]
     episodes: int = 10
     """Evaluation episodes per cell."""
+    mujoco_episodes: int | None = None
+    """Evaluation episodes per MuJoCo cell (None: ``episodes``): a MuJoCo episode costs physics, so a
+    grid over both simulators may evaluate its MuJoCo cells on fewer (the markdown says so)."""
     n_agents: int = 10
     """Robots per evaluation episode."""
     steps: int = 400
@@ -93,7 +96,8 @@ class SweepConfig:
                 raise ValueError(f"{flag}: a value is given twice; each counts once")
         for controller in self.controllers:
             sweep_controllers.controller(controller)  # refuses unknown and not-built ones
-        for flag, value in (("--episodes", self.episodes), ("--agents", self.n_agents), ("--steps", self.steps),
+        for flag, value in (("--episodes", self.episodes), ("--mujoco-episodes", self.mujoco_episodes),
+                            ("--agents", self.n_agents), ("--steps", self.steps),
                             ("--transitions", self.transitions), ("--minibatches", self.minibatches)):
             if value is not None and value < 1:
                 raise ValueError(f"{flag} {value}: must be a whole number >= 1")
@@ -111,11 +115,22 @@ class SweepConfig:
 
     @property
     def spec(self) -> EvalSpec:
+        """The evaluation of a kinematic cell (and of a MuJoCo one without ``mujoco_episodes``)."""
         return EvalSpec(self.episodes, self.n_agents, self.steps, self.gating)
 
+    def spec_for(self, sim: str) -> EvalSpec:
+        """The evaluation of a cell on ``sim``."""
+        if sim == "mujoco" and self.mujoco_episodes is not None:
+            return replace(self.spec, episodes=self.mujoco_episodes)
+        return self.spec
+
     def cell_settings(self) -> dict[str, Any]:
-        """What a cell's result depends on besides its own four names: a file resumed must match."""
-        return {"budget": asdict(self.budget), "evaluation": asdict(self.spec)}
+        """What a cell's result depends on besides its own four names: a file resumed must match
+        (a file written without ``mujoco_episodes`` holds no ``evaluation_mujoco``)."""
+        settings = {"budget": asdict(self.budget), "evaluation": asdict(self.spec)}
+        if self.mujoco_episodes is not None:
+            settings["evaluation_mujoco"] = asdict(self.spec_for("mujoco"))
+        return settings
 
     def to_dict(self) -> dict[str, Any]:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
@@ -125,17 +140,20 @@ def run_cell(entry: SweepController, cell: Cell, budget: TrainBudget, spec: Eval
              keep_checkpoint: bool) -> dict[str, Any]:
     """Train and evaluate one cell (the body of its Ray task): its row, plus ``checkpoint_bytes``
     when ``keep_checkpoint``. Runs on one torch thread (BENCHMARKS.md: a second one only contends)."""
+    import time
+
     import torch
 
     import nlswarm_mj
 
     torch.set_num_threads(1)
     trained = entry.train(cell.agent_type, cell.sim, cell.seed, budget)
+    start = time.perf_counter()
     result = entry.evaluate(trained, cell.agent_type, cell.sim, cell.seed, spec)
     row = {
         **_names(cell), "status": "ok",
         "train": {"wall_time_s": trained.wall_time_s, "env_samples": trained.env_samples, **trained.details},
-        "eval": result.as_dict(), "samples": result.samples,
+        "eval": result.as_dict(), "eval_wall_time_s": time.perf_counter() - start, "samples": result.samples,
         "worker": {"host": socket.gethostname(), "package": str(Path(nlswarm_mj.__file__).parent)},
     }  # fmt: skip
     if keep_checkpoint:
@@ -246,7 +264,7 @@ def run_sweep(config: SweepConfig, json_path: str | os.PathLike[str], write: Wri
         engine = {"engine": "ray", "ray_version": ray.__version__,
                   "cluster_cpus": int(ray.cluster_resources().get("CPU", 0)), "address": address or "local"}
         task = ray.remote(num_cpus=1)(run_cell)
-        pending = {task.remote(registry[c.controller], c, config.budget, config.spec, folder is not None): c
+        pending = {task.remote(registry[c.controller], c, config.budget, config.spec_for(c.sim), folder is not None): c
                    for c in todo}  # fmt: skip
         bar = tqdm(total=len(cells), initial=len(cells) - len(todo), unit="cell", desc="sweep", disable=not progress)
         payload = payload_for(config, rows, engine, ran)

@@ -75,26 +75,32 @@ class SweepController(Protocol):
 
 @dataclass(frozen=True)
 class CMLSweepController:
-    """The Cognitive Map Learner, trained per cell with the shipped checkpoint's recipe.
+    """The Cognitive Map Learner, trained per cell the way the shipped checkpoint was made.
 
     The recipe (lattice, coding, observation code, budget, planner) is the one the shipped
-    checkpoint for that type and simulator was trained with, with the cell's seed and no warm
-    start: a sweep measures what training from random weights costs.
+    checkpoint for that type and simulator was trained with, with the cell's seed. Where the
+    shipped checkpoint was fine-tuned from another shipped one (the MuJoCo tank: the kinematic
+    map, fine-tuned on MuJoCo), the cell trains that one first from random weights with its own
+    recipe and fine-tunes it the same way (``training.shipped_stages``); wall time and samples count
+    every stage. Otherwise it starts from random weights: a sweep measures what training costs.
     """
 
     name: str = "cml"
 
-    def recipe(self, agent_type: str, sim: str, seed: int, budget: TrainBudget):
-        """The ``LearnConfig`` a cell trains with."""
-        from nlswarm_mj.app.training import shipped_recipe
+    def stages(self, agent_type: str, sim: str, seed: int, budget: TrainBudget) -> list:
+        """The ``LearnConfig`` of each stage a cell trains, first to last (the budget applies to each)."""
+        from nlswarm_mj.app.training import shipped_stages
 
-        base = shipped_recipe(agent_type, sim)
-        changes = {"seed": seed}
+        changes: dict[str, Any] = {"seed": seed}
         if budget.transitions is not None:
             changes["n_transitions"] = budget.transitions
         if budget.minibatches is not None:
             changes["n_minibatches"] = budget.minibatches
-        return replace(base, **changes)
+        return [replace(stage, **changes) for stage in shipped_stages(agent_type, sim)]
+
+    def recipe(self, agent_type: str, sim: str, seed: int, budget: TrainBudget):
+        """The ``LearnConfig`` of the cell's last stage: the one its checkpoint plans with."""
+        return self.stages(agent_type, sim, seed, budget)[-1]
 
     def train(self, agent_type: str, sim: str, seed: int, budget: TrainBudget) -> TrainedCell:
         from nlswarm_mj.app import training
@@ -103,18 +109,26 @@ class CMLSweepController:
             training.load_default(agent_type, sim)  # none shipped: says how to train one
             path = training.default_checkpoint(agent_type, sim)
             return TrainedCell(path.read_bytes(), None, None, {"checkpoint": f"shipped {path.name}"})
-        config = self.recipe(agent_type, sim, seed, budget)
+        stages, done = self.stages(agent_type, sim, seed, budget), []
         start = time.perf_counter()
-        trained = training.learn(config, progress=False)
         with tempfile.TemporaryDirectory() as folder:
-            path = training.save(trained, Path(folder) / "cell.safetensors")
+            path = Path(folder) / "cell.safetensors"
+            for config in stages:
+                began = time.perf_counter()
+                trained = training.learn(replace(config, warm_start=str(path) if done else None), progress=False)
+                if done:  # the checkpoint names its warm start, not a temporary file
+                    config = replace(config, warm_start=f"trained in this cell ({done[-1]['sim']})")
+                    trained = replace(trained, config=config)
+                training.save(trained, path)
+                done.append(_stage_facts(config, trained, time.perf_counter() - began))
             wall = time.perf_counter() - start
             blob = path.read_bytes()
-        log = trained.log
-        return TrainedCell(blob, wall, trained.explore_steps * config.explore_agents, {
-            "checkpoint": "trained in this cell", "recipe": config.to_dict(), "transitions": trained.transitions,
-            "minibatches": len(log.prediction_error), "best_minibatch": log.best_minibatch,
-            "training_evaluations": len(log.eval_minibatch), "minibatch_loop_s": log.wall_time_s,
+        last = done[-1]
+        return TrainedCell(blob, wall, sum(s["env_samples"] for s in done), {
+            "checkpoint": "trained in this cell", "recipe": config.to_dict(),
+            **{k: last[k] for k in ("transitions", "minibatches", "best_minibatch", "training_evaluations",
+                                    "minibatch_loop_s")},
+            "trained_on": ", then fine-tuned on ".join(s["sim"] for s in done), "stages": done,
         })  # fmt: skip
 
     def evaluate(self, trained: TrainedCell, agent_type: str, sim: str, seed: int, spec: EvalSpec) -> EvalResult:
@@ -126,6 +140,16 @@ class CMLSweepController:
             controller = training.load(path)
         return controller.evaluate(episodes=spec.episodes, seed=seed, n_agents=spec.n_agents,
                                    max_steps=spec.max_steps, gating=spec.gating)
+
+
+def _stage_facts(config, trained, wall_time_s: float) -> dict[str, Any]:
+    """What one CML training stage of a cell used and reached, for the row's ``train.stages``."""
+    log = trained.log
+    return {"sim": config.sim, "warm_start": config.warm_start,
+            "wall_time_s": wall_time_s, "env_samples": trained.explore_steps * config.explore_agents,
+            "transitions": trained.transitions, "n_transitions": config.n_transitions, "lr": config.lr,
+            "minibatches": len(log.prediction_error), "best_minibatch": log.best_minibatch,
+            "training_evaluations": len(log.eval_minibatch), "minibatch_loop_s": log.wall_time_s}
 
 
 @dataclass(frozen=True)

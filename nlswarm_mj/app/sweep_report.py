@@ -97,8 +97,8 @@ POOLED_HEAD = ("controller", "type", "sim", "seeds", "train wall time (s)", "env
 
 
 def markdown(payload: dict[str, Any]) -> str:
-    """The pooled table (mean [95 % CI], worst seed) and the per-cell table."""
-    lines = [_row(POOLED_HEAD), _row(["---"] * len(POOLED_HEAD))]
+    """What each cell's evaluation was, the pooled table (mean [95 % CI], worst seed) and the per-cell table."""
+    lines = [evaluation_note(payload["config"]), "", _row(POOLED_HEAD), _row(["---"] * len(POOLED_HEAD))]
     for row in payload["pooled"]:
         seeds = f"{len(row['seeds'])}" + (f" ({len(row['failed_seeds'])} failed)" if row["failed_seeds"] else "")
         names = [row["controller"], row["agent_type"], row["sim"], seeds]
@@ -136,6 +136,19 @@ def markdown(payload: dict[str, Any]) -> str:
         lines.append(_row([row["key"], "ok", wall, samples, f"{100 * e['success_rate']:.1f}", ratio,
                            str(e["collisions"]), f"{100 * e['stuck_rate']:.1f}"]))
     return "\n".join(lines) + "\n"
+
+
+def evaluation_note(config: Mapping[str, Any]) -> str:
+    """One line: the episodes, robots and periods each cell was evaluated on, per simulator where they differ."""
+    def per_seed(episodes: int) -> str:
+        return f"{episodes} episodes × {config['n_agents']} robots"
+
+    gating = "gating on" if config["gating"] else "gating off"
+    text = f"Evaluation per cell and seed: {per_seed(config['episodes'])}, {config['steps']} periods, {gating}"
+    mujoco = config.get("mujoco_episodes")
+    if mujoco is not None and mujoco != config["episodes"] and "mujoco" in config["sims"]:
+        text += f"; MuJoCo rows: {per_seed(mujoco)} (fewer: a MuJoCo episode costs physics)"
+    return text + "."
 
 
 def _row(cells: Sequence[str]) -> str:

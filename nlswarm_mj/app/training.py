@@ -410,6 +410,21 @@ def shipped_recipe(agent_type: str, sim: str) -> LearnConfig:
     return replace(LearnConfig.from_dict(read_metadata(path)["learn"]), warm_start=None)
 
 
+def shipped_stages(agent_type: str, sim: str, _after: tuple[str, ...] = ()) -> list[LearnConfig]:
+    """The recipes that made the shipped controller for this type and simulator, first to last,
+    each without its warm start: :func:`shipped_recipe`, preceded by the stages of the shipped
+    checkpoint it was warm-started from when that is another shipped default (the MuJoCo tank:
+    the kinematic tank's map, fine-tuned on MuJoCo). A warm start from any other file is not
+    followed: it cannot be retrained from a recipe, so that stage starts from random weights."""
+    stages = [shipped_recipe(agent_type, sim)]
+    path = default_checkpoint(agent_type, sim)
+    start = read_metadata(path)["learn"].get("warm_start") if path.is_file() else None
+    for other in BACKENDS:
+        if other not in (sim, *_after) and start and Path(start).name == default_checkpoint(agent_type, other).name:
+            return shipped_stages(agent_type, other, (*_after, sim)) + stages
+    return stages
+
+
 def refuse_other_arena(trained: Any, path: str | Path, arena_size: float) -> None:
     """A controller (CML, hierarchical or RL) drives the arena it was trained for: another is refused
     with the command that trains one for it.

@@ -1,7 +1,8 @@
 """``nlswarm sweep``: cells as Ray tasks on a local Ray, a failing cell kept apart, resume, bad flags.
 
-The slow test trains real CMLs (a small budget: 1000 transitions, 100 minibatches) on a local Ray
-of two CPUs. A failing cell is made by a registry entry that raises for one seed and trains the
+The slow tests train real CMLs (a small budget: 1000 transitions, 100 minibatches; the MuJoCo tank
+cell, kinematic then fine-tuned on MuJoCo, 300 transitions and 10 minibatches a stage) on a local
+Ray of two CPUs. A failing cell is made by a registry entry that raises for one seed and trains the
 real CML for the others (the registry is how controllers plug in); it travels to the workers by
 value, as this test module is not importable there.
 """
@@ -10,12 +11,12 @@ from __future__ import annotations
 
 import json
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import pytest
 
-from nlswarm_mj.app import cli, sweep, sweep_report
+from nlswarm_mj.app import cli, sweep, sweep_report, training
 from nlswarm_mj.app.sweep_controllers import CMLSweepController
 
 SMALL = ["--agent-types", "holonomic", "--sims", "kinematic", "--seeds", "1", "2", "--episodes", "1",
@@ -58,6 +59,7 @@ def test_an_unknown_controller_is_refused(capsys: pytest.CaptureFixture[str], tm
 
 @pytest.mark.parametrize(("flags", "says"), [
     (["--episodes", "0"], "--episodes 0: must be a whole number >= 1"),
+    (["--mujoco-episodes", "0"], "--mujoco-episodes 0: must be a whole number >= 1"),
     (["--seeds", "5", "5"], "seed 5 given twice"),
     (["--agent-types", "drone"], "invalid choice: 'drone'"),
     (["--controllers", "ppo"], "invalid choice: 'ppo'"),
@@ -79,6 +81,18 @@ def test_a_results_file_of_another_sweep_is_refused_not_mixed(capsys, tmp_path: 
     assert out.read_text() == before  # refused before anything was written over it
     out.write_text('{"kind": "something else"}')
     assert "is not an nlswarm sweep's results" in _error_line(capsys, [*SMALL, "--json", str(out)])
+
+
+def test_mujoco_cells_may_be_evaluated_on_fewer_episodes_and_the_table_says_so(capsys, tmp_path: Path) -> None:
+    both = replace(CONFIG, sims=("kinematic", "mujoco"), episodes=10)
+    config = replace(both, mujoco_episodes=4)
+    assert (config.spec_for("kinematic").episodes, config.spec_for("mujoco").episodes) == (10, 4)
+    first_line = sweep_report.markdown(sweep_report.payload_for(config, {}, {"engine": "ray"}, [])).splitlines()[0]
+    assert "4 episodes × 4 robots" in first_line and "10 episodes × 4 robots" in first_line
+    out = tmp_path / "s.json"  # a file evaluated on 10 MuJoCo episodes is not resumed with 4
+    cli.write_json(out, sweep_report.payload_for(both, {}, {"engine": "ray"}, []))
+    argv = [*SMALL, "--sims", "kinematic", "mujoco", "--episodes", "10", "--mujoco-episodes", "4", "--json", str(out)]
+    assert "holds a sweep with other per-cell settings" in _error_line(capsys, argv)
 
 
 def test_without_ray_the_error_says_how_to_install_it(capsys, tmp_path: Path, monkeypatch) -> None:
@@ -146,3 +160,36 @@ def test_a_small_sweep_survives_a_failing_cell_and_resumes_without_recomputing(l
     out = capsys.readouterr().out
     assert "0 cells ran, 2 skipped" in out and "| cml | holonomic | kinematic | 2 |" in md.read_text()
     assert png.stat().st_size > 0
+
+
+MUJOCO = sweep.SweepConfig(controllers=("cml",), agent_types=("tank",), sims=("mujoco",), seeds=(1,), episodes=1,
+                           n_agents=2, steps=40, transitions=300, minibatches=10)
+
+
+@pytest.mark.slow
+def test_a_mujoco_tank_cell_trains_both_stages_counts_both_and_resumes(local_ray, tmp_path) -> None:
+    path, kept = tmp_path / "mujoco.json", tmp_path / "checkpoints"
+    kept.mkdir()
+
+    def run(entry) -> dict:
+        return sweep.run_sweep(MUJOCO, path, lambda data: cli.write_json(path, data), controllers={"cml": entry},
+                               checkpoints=kept, progress=False)
+
+    (row,) = run(CMLSweepController())["cells"]
+    assert row["status"] == "ok", row.get("error")
+    train = row["train"]
+    kinematic, mujoco = train["stages"]
+    assert (kinematic["sim"], mujoco["sim"]) == ("kinematic", "mujoco")
+    assert train["trained_on"] == "kinematic, then fine-tuned on mujoco"
+    assert mujoco["warm_start"] == "trained in this cell (kinematic)" and mujoco["lr"] == 0.1
+    assert train["env_samples"] == kinematic["env_samples"] + mujoco["env_samples"]
+    assert min(kinematic["env_samples"], mujoco["env_samples"]) >= 300  # every edge is a robot-step
+    assert train["wall_time_s"] >= kinematic["wall_time_s"] + mujoco["wall_time_s"]
+    assert row["eval"]["robots"] == 2 and row["eval_wall_time_s"] > 0
+    saved = training.load(train["saved"])  # the checkpoint plans as the shipped MuJoCo tank does
+    assert saved.controller.options == training.load_default("tank", "mujoco").controller.options
+    assert saved.config.sim == "mujoco" and saved.config.warm_start == "trained in this cell (kinematic)"
+
+    again = run(FailsOnSeeds(fail_seeds=(1,)))  # would fail if the done cell were recomputed
+    assert again["run"] == {"ran": [], "skipped": ["cml/tank/mujoco/1"], "failed": [], "not_done": []}
+    assert again["cells"] == [row]
