@@ -147,13 +147,16 @@ def run_cell(entry: SweepController, cell: Cell, budget: TrainBudget, spec: Eval
     import nlswarm_mj
 
     torch.set_num_threads(1)
+    cpu = time.process_time()
     trained = entry.train(cell.agent_type, cell.sim, cell.seed, budget)
-    start = time.perf_counter()
+    start, cpu_trained = time.perf_counter(), time.process_time()
     result = entry.evaluate(trained, cell.agent_type, cell.sim, cell.seed, spec)
     row = {
         **_names(cell), "status": "ok",
         "train": {"wall_time_s": trained.wall_time_s, "env_samples": trained.env_samples, **trained.details},
-        "eval": result.as_dict(), "eval_wall_time_s": time.perf_counter() - start, "samples": result.samples,
+        "eval": result.as_dict(), "eval_wall_time_s": time.perf_counter() - start,
+        "cpu_time_s": {"train": cpu_trained - cpu, "eval": time.process_time() - cpu_trained},  # the worker's own
+        "samples": result.samples,
         "worker": {"host": socket.gethostname(), "package": str(Path(nlswarm_mj.__file__).parent)},
     }  # fmt: skip
     if keep_checkpoint:

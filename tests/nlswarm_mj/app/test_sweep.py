@@ -186,6 +186,7 @@ def test_a_mujoco_tank_cell_trains_both_stages_counts_both_and_resumes(local_ray
     assert min(kinematic["env_samples"], mujoco["env_samples"]) >= 300  # every edge is a robot-step
     assert train["wall_time_s"] >= kinematic["wall_time_s"] + mujoco["wall_time_s"]
     assert row["eval"]["robots"] == 2 and row["eval_wall_time_s"] > 0
+    assert 0 < row["cpu_time_s"]["train"] and 0 < row["cpu_time_s"]["eval"]
     saved = training.load(train["saved"])  # the checkpoint plans as the shipped MuJoCo tank does
     assert saved.controller.options == training.load_default("tank", "mujoco").controller.options
     assert saved.config.sim == "mujoco" and saved.config.warm_start == "trained in this cell (kinematic)"
