@@ -141,7 +141,7 @@ def markdown(payload: dict[str, Any]) -> str:
 def evaluation_note(config: Mapping[str, Any]) -> str:
     """One line: the episodes, robots and periods each cell was evaluated on, per simulator where they differ."""
     def per_seed(episodes: int) -> str:
-        return f"{episodes} episodes × {config['n_agents']} robots"
+        return f"{episodes} episode{'s' if episodes != 1 else ''} × {config['n_agents']} robots"
 
     gating = "gating on" if config["gating"] else "gating off"
     text = f"Evaluation per cell and seed: {per_seed(config['episodes'])}, {config['steps']} periods, {gating}"
