@@ -7,14 +7,10 @@ beside a parked line waited there until its walk to room timed out: development 
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
-from nlswarm_mj.app import training
-from nlswarm_mj.control import tank_detour
-from nlswarm_mj.sim.env import parallel_env
+from nlswarm_mj.control import tank_detour, tank_fenced
 
 BACKWARD, STOP = 1, 4  # the tank's env actions (forward, backward, rotate_left, rotate_right, stop)
 
@@ -32,48 +28,24 @@ LINE = np.array([[3.9, 4.48, 1.67], [-4.61, 4.5, 3.13], [2.66, 4.56, 1.65], [4.5
 ROOM = (2.64, 2.58)
 
 
-def _drive(poses: np.ndarray, robot: int, target: tuple[float, float], periods: int,
-           scripted=lambda k: {}) -> tuple[np.ndarray, np.ndarray]:
-    """``robot`` planned by the shipped tank controller toward ``target``, the others stopped but for
-    ``scripted(period)`` ({agent name: action}); its positions (periods + 1 × 2) and actions."""
-    controller = training.load_default("tank", "kinematic").controller
-    env = parallel_env(agent_types="tank", backend="kinematic", n_agents=len(poses), clearance=0.35,
-                       gate_cone=math.radians(60), max_cycles=10**6)
-    name, goal = f"agent_{robot}", np.array([target], dtype=np.float64)
-    targets = np.full((len(poses), 2), np.nan)
-    targets[robot] = target
-    try:
-        obs, infos = env.reset(seed=0, options={"poses": poses})
-        env.set_targets(targets)
-        path, actions = [obs[name][:2]], []
-        for k in range(periods):
-            step = {**dict.fromkeys(env.possible_agents, STOP), **scripted(k)}
-            state = obs[name][None].astype(np.float64)
-            step[name] = int(controller.act(state, goal, infos[name]["action_mask"][None])[0])
-            actions.append(step[name])
-            obs, _, _, _, infos = env.step(step)
-            path.append(obs[name][:2])
-        return np.array(path, dtype=np.float64), np.array(actions)
-    finally:
-        env.close()
-
-
 def _west_robot_backs_off(k: int) -> dict[str, int]:
     return {"agent_3": BACKWARD} if LEAVES <= k < LEAVES + LEAVING else {}
 
 
-def test_a_boxed_in_tank_takes_the_way_that_opened_and_reaches_its_target() -> None:
-    path, actions = _drive(BOX, 0, BOX_TARGET, 400, _west_robot_backs_off)
+def test_a_boxed_in_tank_takes_the_way_that_opened_and_reaches_its_target(drive_tank) -> None:
+    path, actions = drive_tank(BOX, 0, BOX_TARGET, 400, _west_robot_backs_off)
     assert np.hypot(*(path[-1] - BOX_TARGET)) <= 0.5
     assert (actions[-20:] == STOP).all()  # and it stopped there
 
 
-def test_remembering_a_blocked_way_for_ever_leaves_the_tank_waiting_in_its_cell(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(tank_detour, "FORGET", 10**9)  # the follower's memory as it was: until the cell changes
-    path, actions = _drive(BOX, 0, BOX_TARGET, 400, _west_robot_backs_off)
+def test_remembering_a_blocked_way_for_ever_leaves_the_tank_waiting_in_its_cell(monkeypatch: pytest.MonkeyPatch,
+                                                                               drive_tank) -> None:
+    monkeypatch.setattr(tank_detour, "FORGET", 10**9)  # the follower's memory as it was: until the cell changes,
+    monkeypatch.setattr(tank_fenced.FencedEscape, "begin", lambda self, *args: None)  # and no look between the bins
+    path, actions = drive_tank(BOX, 0, BOX_TARGET, 400, _west_robot_backs_off)
     assert np.hypot(*(path[-1] - BOX[0, :2])) < 0.1 and (actions[-100:] == STOP).all()
 
 
-def test_an_object_agent_in_a_corner_beside_a_parked_line_walks_out_to_its_room() -> None:
-    path, _ = _drive(LINE, 3, ROOM, 300)  # the pipeline's walk to room has half a command's 600 periods
+def test_an_object_agent_in_a_corner_beside_a_parked_line_walks_out_to_its_room(drive_tank) -> None:
+    path, _ = drive_tank(LINE, 3, ROOM, 300)  # the pipeline's walk to room has half a command's 600 periods
     assert np.hypot(*(path - ROOM).T).min() <= 0.5
