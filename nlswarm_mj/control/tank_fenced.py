@@ -10,13 +10,19 @@ four bins again every few seconds, to the end of the command: development seed 4
 target's bearing 131°.
 
 What. Such a tank turns on the spot through half a turn (forward and backward together read every
-direction once), toward the target's side first, and remembers where the gate let it drive; it
-takes the free direction nearest the target's bearing (at once, if one lies within ``NEAR`` of it),
-faces it (forward or backward, whichever is the shorter turn) and drives ``leg`` metres along it:
-out of the fence, or the rest of the way to a point inside it. The drive ends early where the gate
-vetoes it or the tank stops moving; then the detour and the CML decide again from where it stands.
-Where no direction is free it waits, as before, and looks again at the follower's next "every way
-blocked". Only turns in place and straight drives, the tank's own primitives, under the gate.
+direction once) and remembers where the gate let it drive; of the free directions whose neighbours
+on both sides (the next readings, a turn step away) are free too, it takes the one nearest the
+target's bearing, if that lies within ``TOWARD`` of it, faces it (forward or backward, whichever is
+the shorter turn) and drives ``leg`` metres along it: out of the fence, or the rest of the way to a
+point inside it. The drive ends early where the gate vetoes it or the tank stops moving; then the
+detour and the CML decide again from where it stands. Where no such direction is free it waits, as
+before, and looks again at the follower's next "every way blocked". Only turns in place and
+straight drives, the tank's own primitives, under the gate.
+
+Why those two conditions (development seeds 40-49, the first form took the free direction nearest
+the bearing, whatever it was): a gap's edge is where a neighbour stands just outside the gate's
+cone, and a way out that leads away from the target leads back into the fence; the first 47
+episodes lost 9 tanks (524 -> 515 placed) and collisions rose from 54 to 89.
 """
 
 from __future__ import annotations
@@ -32,8 +38,8 @@ FORWARD, BACKWARD, LEFT, RIGHT = 0, 1, 2, 3
 """The tank's motion actions (``agents.SPECS['tank']``)."""
 IDLE, SCAN, FACE, DRIVE = 0, 1, 2, 3
 """What a robot's escape is doing: nothing, turning to read the gate, turning to the way out, driving it."""
-NEAR = 0.2
-"""Radians from the target's bearing within which a free direction ends the scan at once (a turn step)."""
+TOWARD = math.pi / 2
+"""Largest angle (rad) between the way out and the target's bearing: a way away from the target leads back."""
 FACING = 0.12
 """Heading error (rad) at which the turn to the way out ends (the hold's ``ALIGN_TOLERANCE``: never skipped at 0.2 rad a period)."""
 STILL = 0.02
@@ -69,10 +75,10 @@ class FencedEscape:
         """The scan's turn (LEFT or RIGHT)."""
         self.turned = np.zeros(0)
         """Radians turned in the scan so far."""
+        self.seen: list[list[tuple[float, bool]]] = []
+        """Per robot, the scan's readings so far: (direction (world, rad), whether the gate let it drive that way)."""
         self.way = np.zeros(0)
-        """The free direction (world, rad) nearest the target's bearing seen so far; NaN = none."""
-        self.error = np.zeros(0)
-        """Its angle from the target's bearing (rad)."""
+        """The way out (world, rad)."""
         self.heading = np.zeros(0)
         """The heading to face for the drive (rad)."""
         self.drive = np.zeros(0, dtype=np.int64)
@@ -94,7 +100,7 @@ class FencedEscape:
         bearing = math.atan2(target[1] - pose[1], target[0] - pose[0])
         self.phase[i], self.periods[i], self.turned[i] = SCAN, 0, 0.0
         self.turn[i] = LEFT if _wrap(bearing - pose[2]) >= 0 else RIGHT
-        self.way[i], self.error[i] = np.nan, np.inf
+        self.seen[i] = []
         self.last[i] = pose[:2]
 
     def end(self, i: int) -> None:
@@ -122,15 +128,14 @@ class FencedEscape:
         bearing = math.atan2(target[1] - y, target[0] - x)
         if self.phase[i] == SCAN:
             self.turned[i] += abs(turned)
-            for action, direction in ((FORWARD, theta), (BACKWARD, theta + math.pi)):
-                error = abs(_wrap(direction - bearing))
-                if permitted[action] != 0 and error < self.error[i]:
-                    self.way[i], self.error[i] = _wrap(direction), error
-            if self.error[i] > NEAR and self.turned[i] < math.pi:
+            self.seen[i] += [(_wrap(theta), permitted[FORWARD] != 0), (_wrap(theta + math.pi), permitted[BACKWARD] != 0)]
+            if self.turned[i] < math.pi:
                 return int(self.turn[i])
-            if not np.isfinite(self.way[i]):  # fenced at every heading: wait, as before
+            way = _way_out(self.seen[i], bearing)
+            if way is None:  # no room toward the target at any heading: wait, as before
                 self.phase[i] = IDLE
                 return None
+            self.way[i] = way
             forward_turn = abs(_wrap(float(self.way[i]) - theta))
             self.drive[i] = FORWARD if forward_turn <= math.pi / 2 else BACKWARD
             self.heading[i] = self.way[i] if self.drive[i] == FORWARD else _wrap(float(self.way[i]) + math.pi)
@@ -150,5 +155,19 @@ class FencedEscape:
     def _grow(self, n: int) -> None:
         if len(self.phase) >= n:
             return
-        grow_rows(self, n, {"phase": IDLE, "turn": LEFT, "turned": 0.0, "way": np.nan, "error": np.inf,
+        self.seen += [[] for _ in range(n - len(self.seen))]
+        grow_rows(self, n, {"phase": IDLE, "turn": LEFT, "turned": 0.0, "way": np.nan,
                             "heading": 0.0, "drive": FORWARD, "origin": np.nan, "last": np.nan, "periods": 0})
+
+
+def _way_out(readings: list[tuple[float, bool]], bearing: float) -> float | None:
+    """Of the free readings whose neighbours on both sides, in the order of direction, are free too, the
+    direction nearest ``bearing`` within ``TOWARD`` of it; None where there is none."""
+    ordered = sorted(readings)
+    n, best, way = len(ordered), TOWARD, None
+    for k, (direction, free) in enumerate(ordered):
+        if free and ordered[k - 1][1] and ordered[(k + 1) % n][1]:
+            error = abs(_wrap(direction - bearing))
+            if error <= best:
+                best, way = error, direction
+    return way

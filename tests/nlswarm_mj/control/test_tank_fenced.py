@@ -48,17 +48,22 @@ def _escape_from(free, bearing: float, periods: int = 60):
 
 
 def test_the_escape_drives_one_leg_along_the_free_direction_nearest_the_target() -> None:
-    gap = np.radians(120)  # free only within 15 degrees of 120 degrees; the target's bearing 100 degrees
-    actions, pose = _escape_from(lambda d: int(abs((d - gap + np.pi) % (2 * np.pi) - np.pi) < np.radians(15)),
+    gap = np.radians(120)  # free only within 25 degrees of 120 degrees; the target's bearing 100 degrees
+    actions, pose = _escape_from(lambda d: int(abs((d - gap + np.pi) % (2 * np.pi) - np.pi) < np.radians(25)),
                                  np.radians(100))
     drives = [a for a in actions if a in (tank_fenced.FORWARD, tank_fenced.BACKWARD)]
     assert len(drives) == 5 and actions[-5:] == drives  # turned, then drove the 0.5 m leg in one go
-    assert abs(np.degrees(np.arctan2(pose[1], pose[0])) - 120) < 15  # along the gap
+    assert abs(np.degrees(np.arctan2(pose[1], pose[0])) - 120) < 15  # inside the gap, off its edges
     assert abs(np.hypot(pose[0], pose[1]) - 0.5) < 0.05
 
 
-def test_the_escape_ends_without_driving_where_no_direction_is_free() -> None:
-    actions, pose = _escape_from(lambda d: 0, np.radians(100))
+@pytest.mark.parametrize("free", [
+    lambda d: 0,  # fenced at every heading
+    lambda d: int(abs((d - np.radians(280) + np.pi) % (2 * np.pi) - np.pi) < np.radians(40)),  # free only away from the target
+    lambda d: int(abs((d - np.radians(100) + np.pi) % (2 * np.pi) - np.pi) < np.radians(6)),  # a sliver: no room beside it
+])
+def test_the_escape_ends_without_driving_where_no_way_toward_the_target_has_room(free) -> None:
+    actions, pose = _escape_from(free, np.radians(100))
     assert set(actions) <= {tank_fenced.LEFT, tank_fenced.RIGHT} and 14 <= len(actions) <= 17  # half a turn
     assert np.hypot(pose[0], pose[1]) == 0
 
