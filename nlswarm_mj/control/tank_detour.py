@@ -185,6 +185,7 @@ class TankDetour(Piece):
             spin[i] = spin[i] + abs((turn[i] + pi) % (2 * pi) - pi) if still else 0.0
         self.move[:n], self.periods[:n], self.spin[:n] = move, periods, spin
         self.escaping = {}
+        self.escape.tick()
         if self.escape.busy.any():  # rare: a tank fenced in at all four world moves
             self._escape(period, turn)
         if moved_rows:  # most periods no target moves

@@ -44,6 +44,10 @@ FACING = 0.12
 """Heading error (rad) at which the turn to the way out ends (the hold's ``ALIGN_TOLERANCE``: never skipped at 0.2 rad a period)."""
 STILL = 0.02
 """Metres a period below which a drive has stopped moving (pressed against something)."""
+REST = 30
+"""Periods (3 s, the follower's ``FORGET``) a robot whose scan found no way out waits before it scans again:
+without it, the follower's next "every way blocked" came at once and a fenced tank turned on the spot,
+scan after scan, for the rest of the command (development seed 41's circle: 25 scans by one robot)."""
 MAX_PERIODS = 80
 """Periods after which an escape ends whatever it is doing (half a turn is about 16, a leg 10)."""
 
@@ -88,15 +92,24 @@ class FencedEscape:
         self.last = np.zeros((0, 2))
         """Where the robot stood in the previous period (m)."""
         self.periods = np.zeros(0, dtype=np.int64)
+        self.rest = np.zeros(0, dtype=np.int64)
+        """Periods before the robot may scan again (after a scan that found no way out)."""
 
     @property
     def busy(self) -> NDArray[np.bool_]:
         """Which robots are escaping."""
         return self.phase != IDLE
 
+    def tick(self) -> None:
+        """A period passed: every rest is one period shorter."""
+        np.maximum(self.rest - 1, 0, out=self.rest)
+
     def begin(self, i: int, pose: NDArray[np.float64], target: NDArray[np.float64]) -> None:
-        """Robot ``i`` found every world move blocked: it starts to scan, turning toward its target's side."""
+        """Robot ``i`` found every world move blocked: it starts to scan, turning toward its target's side
+        (unless it is resting after a scan that found no way out: it waits then)."""
         self._grow(i + 1)
+        if self.rest[i] > 0:
+            return
         bearing = math.atan2(target[1] - pose[1], target[0] - pose[0])
         self.phase[i], self.periods[i], self.turned[i] = SCAN, 0, 0.0
         self.turn[i] = LEFT if _wrap(bearing - pose[2]) >= 0 else RIGHT
@@ -132,8 +145,8 @@ class FencedEscape:
             if self.turned[i] < math.pi:
                 return int(self.turn[i])
             way = _way_out(self.seen[i], bearing)
-            if way is None:  # no room toward the target at any heading: wait, as before
-                self.phase[i] = IDLE
+            if way is None:  # no room toward the target at any heading: wait, as before, and look again later
+                self.phase[i], self.rest[i] = IDLE, REST
                 return None
             self.way[i] = way
             forward_turn = abs(_wrap(float(self.way[i]) - theta))
@@ -157,7 +170,8 @@ class FencedEscape:
             return
         self.seen += [[] for _ in range(n - len(self.seen))]
         grow_rows(self, n, {"phase": IDLE, "turn": LEFT, "turned": 0.0, "way": np.nan,
-                            "heading": 0.0, "drive": FORWARD, "origin": np.nan, "last": np.nan, "periods": 0})
+                            "heading": 0.0, "drive": FORWARD, "origin": np.nan, "last": np.nan, "periods": 0,
+                            "rest": 0})
 
 
 def _way_out(readings: list[tuple[float, bool]], bearing: float) -> float | None:

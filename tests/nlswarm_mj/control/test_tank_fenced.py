@@ -71,3 +71,18 @@ def test_the_escape_ends_without_driving_where_no_way_toward_the_target_has_room
 def test_an_escape_leg_must_be_positive() -> None:
     with pytest.raises(ValueError, match="leg"):
         tank_fenced.FencedEscape(leg=0.0)
+
+
+def test_after_a_scan_that_found_no_way_out_the_tank_waits_before_it_scans_again() -> None:
+    escape = tank_fenced.FencedEscape(leg=0.5)
+    pose, target, fenced = np.array([0.0, 0.0, 0.0]), np.array([1.0, 1.0]), np.array([0, 0, 1, 1, 1])
+    escape.begin(0, pose, target)
+    while escape.step(0, pose, target, fenced, 0.2) is not None:
+        pose[2] += 0.2
+    for _ in range(tank_fenced.REST - 1):
+        escape.tick()
+        escape.begin(0, pose, target)
+        assert not escape.busy[0]  # resting: the follower's "every way blocked" means waiting
+    escape.tick()
+    escape.begin(0, pose, target)
+    assert escape.busy[0]
