@@ -213,7 +213,7 @@ class CMLController:
                 if d.agent_type == "holonomic" else
                 TankDetour(hold, self.latent, self._ungated_scores, self.coding.codes,
                            lambda codes: self.model.W_v[:, codes].T, d.n_headings,
-                           min_distance=d.cell_size, min_leg=d.cell_size / 2, escape_leg=d.cell_size)),
+                           min_distance=d.cell_size, min_leg=d.cell_size / 2)),
         }
         return tuple(built[name] for name in PIECE_ORDER if built[name] is not None)
 

@@ -37,9 +37,6 @@ with a way to their target free). Started and ended by the CML:
   to room timed out, development seed 64) — skipping moves seen blocked in this cell — driving it if it is along
   its heading and free, else turning toward it (the turn is held to the bin centre by the hold's
   ``align``; the next decision sees whether that way is free).
-- *fenced*: where every world move is seen blocked, the robot looks between the heading bins and drives
-  the free heading nearest its target one cell (``nlswarm_mj.control.tank_fenced``; it waited there to
-  the end of the command before, development seed 42); then the follower and the CML decide again.
 - *wait*: within ``min_distance`` of the target a vetoed drive stops the robot instead (turning
   away from it is the spin on the spot, next to its target).
 - *lost*: it turned toward the obstacle's side ``LOST_TURNS`` times in a row with no way it would
@@ -66,7 +63,6 @@ from nlswarm_mj.control.hold import Hold
 from nlswarm_mj.control.latent_goal import LatentGoal
 from nlswarm_mj.control.node_hold import TARGET_MOVE
 from nlswarm_mj.control.piece import Decision, Period, Piece, grow_rows
-from nlswarm_mj.control.tank_fenced import FencedEscape
 
 FORWARD, BACKWARD, LEFT, RIGHT = 0, 1, 2, 3
 """The tank's motion actions (``agents.SPECS['tank']``: forward, backward, rotate_left, rotate_right, stop)."""
@@ -104,15 +100,13 @@ class TankDetour(Piece):
         min_distance: no detour starts within this distance (m) of the target.
         max_periods: periods after which a detour is abandoned (and the next takes the other side).
         min_leg: metres driven along a move before the follower turns toward the obstacle's side.
-        escape_leg: metres a tank fenced in at all four world moves drives along the free heading between them.
 
     Raises:
         ValueError: not 4 heading bins, max_periods < 1 or negative min_distance.
     """
 
     def __init__(self, hold: Hold, latent: LatentGoal, scores, codes, predicted, n_headings: int,
-                 min_distance: float = 0.5, max_periods: int = 150, min_leg: float = 0.25,
-                 escape_leg: float = 0.5) -> None:
+                 min_distance: float = 0.5, max_periods: int = 150, min_leg: float = 0.25) -> None:
         if n_headings != 4:
             raise ValueError(f"the tank detour needs 4 heading bins (a heading is a world move), got {n_headings}")
         if max_periods < 1 or min_distance < 0:
@@ -120,8 +114,6 @@ class TankDetour(Piece):
         self.hold, self.latent, self.scores, self.codes, self.predicted = hold, latent, scores, codes, predicted
         self.min_distance, self.max_periods = float(min_distance), int(max_periods)
         self.min_leg = float(min_leg)
-        self.escape = FencedEscape(escape_leg)
-        """Fenced-in tanks' ways out between the heading bins (their actions replace the hold's and the CML's)."""
         self.reset()
 
     def reset(self) -> None:
@@ -149,9 +141,6 @@ class TankDetour(Piece):
         self.driven = np.zeros(0, dtype=bool)
         """The robot drove since its hit (before that, a blocked side gives way to the other)."""
         self.target = np.zeros((0, 2))
-        self.escape.reset()
-        self.escaping: dict[int, int] = {}
-        """This period's action of each escaping robot (row -> env action)."""
 
     @property
     def active(self) -> NDArray[np.bool_]:
@@ -184,10 +173,6 @@ class TankDetour(Piece):
             still = not new_cell and shift[i] < SPIN_STILL and active and not on and not moved
             spin[i] = spin[i] + abs((turn[i] + pi) % (2 * pi) - pi) if still else 0.0
         self.move[:n], self.periods[:n], self.spin[:n] = move, periods, spin
-        self.escaping = {}
-        self.escape.tick()
-        if self.escape.busy.any():  # rare: a tank fenced in at all four world moves
-            self._escape(period, turn)
         if moved_rows:  # most periods no target moves
             self.hit_distance[moved_rows] = np.inf
             self.side[moved_rows] = 0
@@ -200,27 +185,6 @@ class TankDetour(Piece):
         self.pose[:n] = pose
         if on_rows:  # the follower decides at every node, and again where its held drive became gated
             self.hold.due[on_rows] |= self.hold.scheduled[on_rows]
-
-    def _escape(self, period: Period, turn: list[float]) -> None:
-        """This period's actions of the escaping robots; one whose escape ended (or whose detour did) asks again."""
-        busy = self.escape.busy
-        for i in np.flatnonzero(busy[: len(period.nodes)]).tolist():
-            if self.move[i] < 0 or period.action_mask is None:  # the target moved, or it arrived: the detour ended
-                self.escape.end(i)
-                continue
-            action = self.escape.step(i, period.states[i, :3], period.targets[i], period.action_mask[i], turn[i])
-            if action is None:  # out, or nowhere to go: the follower and the CML decide again from here
-                self.move[i] = -1
-                self.hold.due[i] = True
-            else:
-                self.escaping[i] = action
-
-    def ask(self, period: Period, rows: NDArray[np.int64]) -> NDArray[np.int64]:
-        if not self.escaping:
-            return rows
-        for i, action in self.escaping.items():
-            period.actions[i] = action
-        return rows[~np.isin(rows, list(self.escaping))]
 
     def restrict(self, period: Period, decision: Decision,
                  mask: NDArray[np.integer] | None) -> NDArray[np.integer] | None:
@@ -293,10 +257,8 @@ class TankDetour(Piece):
             if choice == LOST:  # the obstacle lost: the gate's mask, eq. 5 decides
                 continue
             out[k, :4] = 0
-            if choice >= 0:
+            if choice >= 0:  # every way seen blocked: the controller makes it wait
                 out[k, choice] = 1
-            else:  # every way seen blocked: it waits now, and from the next period looks between the bins
-                self.escape.begin(rows[k], period.states[rows[k], :3], period.targets[rows[k]])
         return out
 
     def _hit_spinning(self, ids, s, cells, goals, positions) -> NDArray[np.bool_]:

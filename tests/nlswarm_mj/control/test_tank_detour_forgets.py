@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from nlswarm_mj.control import tank_detour, tank_fenced
+from nlswarm_mj.control import tank_detour
 
 BACKWARD, STOP = 1, 4  # the tank's env actions (forward, backward, rotate_left, rotate_right, stop)
 
@@ -40,8 +40,7 @@ def test_a_boxed_in_tank_takes_the_way_that_opened_and_reaches_its_target(drive_
 
 def test_remembering_a_blocked_way_for_ever_leaves_the_tank_waiting_in_its_cell(monkeypatch: pytest.MonkeyPatch,
                                                                                drive_tank) -> None:
-    monkeypatch.setattr(tank_detour, "FORGET", 10**9)  # the follower's memory as it was: until the cell changes,
-    monkeypatch.setattr(tank_fenced.FencedEscape, "begin", lambda self, *args: None)  # and no look between the bins
+    monkeypatch.setattr(tank_detour, "FORGET", 10**9)  # the follower's memory as it was: until the cell changes
     path, actions = drive_tank(BOX, 0, BOX_TARGET, 400, _west_robot_backs_off)
     assert np.hypot(*(path[-1] - BOX[0, :2])) < 0.1 and (actions[-100:] == STOP).all()
 
