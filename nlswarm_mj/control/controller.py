@@ -90,6 +90,10 @@ class PlannerOptions:
     (``nlswarm_mj.control.hold``); False = re-plan every control period."""
     align: bool = False
     """With ``hold``: a turn in place is held until the heading reaches a bin centre."""
+    edge_margin: float | None = None
+    """With ``hold``: a node change ends a hold only once the robot is this fraction of a bin past the edge of the
+    node where the hold began (cells: of ``cell_size``, headings: of a heading bin), so it decides inside the new
+    node (``nlswarm_mj.control.edge_margin``); None = at the edge, as exploration does."""
     approach: bool = False
     """With ``hold``: a robot entering its goal cell keeps driving while it closes in on the target
     (``nlswarm_mj.control.approach``)."""
@@ -122,6 +126,8 @@ class PlannerOptions:
             raise ValueError(f"arrive_stalled must be > 0 m or None, got {self.arrive_stalled!r}")
         if self.close_in is not None and not self.close_in > 0:
             raise ValueError(f"close_in must be > 0 m or None, got {self.close_in!r}")
+        if self.edge_margin is not None and not 0 < self.edge_margin < 0.5:
+            raise ValueError(f"edge_margin must be a fraction of a bin in (0, 0.5) or None, got {self.edge_margin!r}")
         if self.settle is not None and not self.settle > 0:
             raise ValueError(f"settle must be > 0 m or None, got {self.settle!r}")
 
@@ -196,7 +202,7 @@ class CMLController:
                              f"{self.coding.kind!r} coding, goal {o.goal!r}, hold {o.hold}, {d.n_headings} headings")
         if o.close_in is not None and d.agent_type == "holonomic":
             raise ValueError("close_in is a manoeuvre of robots with a heading: tanks and bicycles only, got holonomic")
-        hold = Hold(d, o.align) if o.hold else None
+        hold = Hold(d, o.align, o.edge_margin) if o.hold else None
         built = {
             "arrive_radius": None if o.arrive_radius is None else ArriveWithin(o.arrive_radius),
             "arrive_stalled": None if o.arrive_stalled is None else ArriveStalled(o.arrive_stalled),

@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 
 from nlswarm_mj.agents import SPECS
 from nlswarm_mj.control.discretise import Discretiser
+from nlswarm_mj.control.edge_margin import EdgeMargin
 from nlswarm_mj.control.node_hold import NodeHold
 from nlswarm_mj.control.piece import Period, Piece
 
@@ -21,12 +22,15 @@ class Hold(Piece):
     Args:
         discretiser: the robots' node layout (heading bins, agent type).
         align: hold turns in place until the heading reaches a bin centre (``PlannerOptions.align``).
+        edge_margin: a node change ends a hold only this fraction of a bin past the edge (``PlannerOptions.edge_margin``;
+            None = at the edge).
     """
 
-    def __init__(self, discretiser: Discretiser, align: bool) -> None:
+    def __init__(self, discretiser: Discretiser, align: bool, edge_margin: float | None = None) -> None:
         names = SPECS[discretiser.agent_type].actions
         self.state = NodeHold(discretiser.n_headings, tuple(i for i, a in enumerate(names) if a.startswith("rotate")),
-                              align, drives=tuple(i for i, a in enumerate(names) if a in ("forward", "backward")))
+                              align, drives=tuple(i for i, a in enumerate(names) if a in ("forward", "backward")),
+                              edge_margin=None if edge_margin is None else EdgeMargin(discretiser, edge_margin))
         """The held actions (shared with the pieces that refine the hold: approach, commit)."""
         self.due = np.zeros(0, dtype=bool)
         """Robots that must ask the CML this period (B,), set by :meth:`start` (commit may clear some)."""

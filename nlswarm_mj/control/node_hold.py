@@ -7,7 +7,8 @@ makes the planner's revisit memory count periods instead of decisions: after one
 rule out the action it is still executing. Holding keeps the decisions on the learned edges and
 makes revisit suppression mean what it says (do not repeat at a node what was already tried there).
 
-A robot re-decides when its node changed, when its held action becomes masked (lidar gating), when
+A robot re-decides when its node changed (with an ``edge_margin``: once it is that margin past the edge of
+the node where its hold began, ``nlswarm_mj.control.edge_margin``), when its held action becomes masked (lidar gating), when
 its target moved (by ``TARGET_MOVE`` or more), when the last period left it where it was (``STALL_MOVE``, ``STALL_TURN``:
 pressed against a wall or a robot), or after ``max_hold`` periods without a new node.
 
@@ -26,6 +27,8 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
+
+from nlswarm_mj.control.edge_margin import EdgeMargin
 
 ALIGN_TOLERANCE = 0.12
 """Heading error (rad) from a bin centre at which an aligning rotation ends (a tank turns
@@ -52,10 +55,11 @@ class NodeHold:
         drives: env actions that drive straight (started from a bin centre when ``align``).
         align: hold rotations until the heading reaches a bin centre.
         max_hold: periods an action is held without a new node before deciding again.
+        edge_margin: a node change counts only once the robot is this margin past the edge (None = at the edge).
     """
 
     def __init__(self, n_headings: int, rotations: tuple[int, ...] = (), align: bool = False, max_hold: int = 30,
-                 drives: tuple[int, ...] = ()) -> None:
+                 drives: tuple[int, ...] = (), edge_margin: EdgeMargin | None = None) -> None:
         if max_hold < 1:
             raise ValueError(f"max_hold must be >= 1 period, got {max_hold}")
         self.bin_width = 2.0 * np.pi / n_headings
@@ -64,6 +68,7 @@ class NodeHold:
         self.drives = np.asarray(drives, dtype=np.int64)
         self._rotations, self._drives = tuple(self.rotations.tolist()), tuple(self.drives.tolist())
         self.max_hold = int(max_hold)
+        self.edge_margin = edge_margin
         self.reset()
 
     def reset(self) -> None:
@@ -105,6 +110,7 @@ class NodeHold:
         # operations as the array form (``%`` is ``np.remainder`` for floats), so the same answers
         pi, w, half = np.pi, self.bin_width, 0.5 * self.bin_width
         node, action = self._node.tolist(), self._action.tolist()
+        near = [False] * n if self.edge_margin is None else self.edge_margin.near(states, self._node, nodes).tolist()
         periods, after = self._periods.tolist(), self._after.tolist()
         turn, heading = step[:, 2].tolist(), states[:, 2].tolist() if self.align else None
         gate = None if action_mask is None else np.asarray(action_mask).tolist()
@@ -114,7 +120,7 @@ class NodeHold:
         for i, new in enumerate(nodes.tolist()):
             moved = shift[i] >= STALL_MOVE or abs((turn[i] + pi) % (2 * pi) - pi) >= STALL_TURN
             same_target = drift[i] < TARGET_MOVE  # NaN: not the same
-            d = new != node[i] or periods[i] >= max_hold or not same_target or (
+            d = (new != node[i] and not near[i]) or periods[i] >= max_hold or not same_target or (
                 not moved and periods[i] >= 2 and node[i] >= 0)
             if align:
                 offset = abs((heading[i] + half) % w - half)  # :meth:`_offset`
