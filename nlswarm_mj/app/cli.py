@@ -492,6 +492,8 @@ def _add_planner_flags(parser: argparse.ArgumentParser) -> None:
                    help="decide once per node: hold each action until the node changes")
     p.add_argument("--align", action=argparse.BooleanOptionalAction, default=None,
                    help="with --hold: hold a turn in place until the heading reaches a bin centre")
+    p.add_argument("--edge-margin", dest="edge_margin", type=float,
+                   help="with --hold: a node change ends a hold only this fraction of a bin (0-0.5) past the edge")
     p.add_argument("--approach", action=argparse.BooleanOptionalAction, default=None,
                    help="with --hold: a robot entering its goal cell keeps driving while it closes in")
     p.add_argument("--commit", action=argparse.BooleanOptionalAction, default=None,

@@ -34,3 +34,12 @@ def test_run_records_each_agent_types_planner(tmp_path: Path) -> None:
     assert set(planner) == {"holonomic", "tank", "bicycle"}
     for kind, options in planner.items():
         assert PlannerOptions(**options) == training.load_default(kind, "kinematic").controller.options
+
+
+def test_evaluate_lays_an_edge_margin_over_the_checkpoints_and_refuses_one_outside_half_a_bin(tmp_path: Path,
+                                                                                             capsys) -> None:
+    shipped = training.load_default("tank", "kinematic").controller.options
+    assert _evaluate(tmp_path, "--edge-margin", "0.2") == asdict(replace(shipped, edge_margin=0.2))
+    code = cli.main(["evaluate", "--agent-type", "tank", "--sim", "kinematic", "--episodes", "1", "--edge-margin", "0.7"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "edge_margin must be a fraction of a bin in (0, 0.5)" in err[0]
