@@ -4,7 +4,10 @@ its hops and the BFS hops, its final distance, its first actions.
 The hops (node changes until the robot entered its goal cell, what the ratio counts) are also split:
 ``cell_hops`` changed the position cell (the rest changed only the heading bin), ``flicker_hops`` returned
 to the node of two hops before (a pose jiggling on a bin edge), and ``reverse_periods`` counts the
-periods it was sent ``backward`` before entering its goal cell.
+periods it was sent ``backward`` before entering its goal cell. The out-and-back hops (two per flicker)
+are split by the motions that made them (``out_and_back``): the same motion both ways (the pose jiggled
+across the edge), ``backward`` one way and a forward motion the other (a reverse that crossed an edge and
+was undone at once), a steer one way and then the other, or any other change.
 
 The path-length ratio of ``nlswarm evaluate`` is a mean over robots and a few long loops dominate it;
 this says which start poses cost them. Same episodes as ``nlswarm evaluate --seed S`` (the same rng
@@ -55,7 +58,7 @@ def robot_records(trained, seed: int, episodes: int) -> list[dict]:
             start, goals = node.copy(), c.goal_nodes(targets)
             in_goal = np.where((goals == node[:, None]).any(axis=1), 0, -1)
             hops, actions = np.zeros(N_AGENTS, dtype=np.int64), [[] for _ in range(N_AGENTS)]
-            visited = [[int(n)] for n in node]
+            visited, motions = [[int(n)] for n in node], [[] for _ in range(N_AGENTS)]
             for step in range(1, MAX_STEPS + 1):
                 a = c.act(states, targets, stack_masks(infos, env.possible_agents))
                 for i in np.flatnonzero(in_goal < 0):
@@ -65,6 +68,7 @@ def robot_records(trained, seed: int, episodes: int) -> list[dict]:
                 new = c.discretiser.nodes(states)
                 for i in np.flatnonzero((new != node) & (in_goal < 0)):
                     visited[i].append(int(new[i]))
+                    motions[i].append(int(a[i]))
                 hops += (new != node) & (in_goal < 0)
                 node = new
                 in_goal[(in_goal < 0) & (goals == node[:, None]).any(axis=1)] = step
@@ -81,6 +85,7 @@ def robot_records(trained, seed: int, episodes: int) -> list[dict]:
                     "ratio": float(hops[i] / shortest[i]) if measured else None, "entered_goal_cell_at": int(in_goal[i]),
                     "actions": "".join(map(str, actions[i][:80])),
                     **hop_split(visited[i], c.discretiser.n_headings * c.discretiser.n_steer, actions[i]),
+                    "out_and_back": out_and_back(visited[i], motions[i]),
                 })
     finally:
         env.close()
@@ -94,6 +99,28 @@ def hop_split(visited: list[int], per_cell: int, actions: list[int]) -> dict[str
     return {"cell_hops": sum(a != b for a, b in zip(cells, cells[1:])),
             "flicker_hops": sum(visited[k] == visited[k - 2] for k in range(2, len(visited))),
             "reverse_periods": actions.count(BACKWARD)}
+
+
+LEFT, RIGHT = {2, 3}, {4, 5}  # steer_hard_left, steer_left; steer_right, steer_hard_right
+
+
+def out_and_back(visited: list[int], motions: list[int]) -> dict[str, int]:
+    """One robot's out-and-back hops (node A -> B -> A, two hops each) by the motions that made them
+    (``motions[k]``: the action sent the period of the hop into ``visited[k + 1]``)."""
+    kinds = {"same_motion": 0, "reverse_then_forward": 0, "steer_back": 0, "other": 0}
+    for k in range(2, len(visited)):
+        if visited[k] != visited[k - 2]:
+            continue
+        out, back = motions[k - 2], motions[k - 1]
+        if out == back:
+            kinds["same_motion"] += 2
+        elif BACKWARD in (out, back):
+            kinds["reverse_then_forward"] += 2
+        elif {out, back} & LEFT and {out, back} & RIGHT:
+            kinds["steer_back"] += 2
+        else:
+            kinds["other"] += 2
+    return kinds
 
 
 def main() -> None:
@@ -117,6 +144,8 @@ def main() -> None:
     rated = [r for r in records if r["ratio"] is not None]
     print("measured robots: " + ", ".join(f"{k} {sum(r[k] for r in rated):g}" for k in
                                           ("hops", "bfs_hops", "cell_hops", "flicker_hops", "reverse_periods")))
+    kinds = {k: sum(r["out_and_back"][k] for r in rated) for k in rated[0]["out_and_back"]} if rated else {}
+    print("out-and-back hops by motion: " + ", ".join(f"{k} {v}" for k, v in kinds.items()))
     write_json(Path(args.out), {"sim": args.sim, "options": dataclasses.asdict(options), "robots": records})
 
 
