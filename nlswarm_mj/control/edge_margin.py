@@ -3,9 +3,9 @@
 Why. With the hold a robot decides again the period its node changes, so every decision is taken
 right at a bin edge, and the move the CML then picks often leads straight back across it: a
 bicycle that reversed into the next cell steers forward into the cell it came from, one that
-steered into the next heading bin steers back out of it. On MuJoCo, whose steering and yaw lag
-the set-points, such a robot swings across the same edge every few periods (dev seeds 78-82,
-BENCHMARKS.md, "MuJoCo bicycles: hysteresis at bin edges (issue 11)"). With a margin the robot keeps its
+steered into the next heading bin steers back out of it (the MuJoCo bicycle, dev seed 78: 0.33
+such out-and-back hops per shortest-path hop; BENCHMARKS.md, "MuJoCo bicycles: hysteresis at bin
+edges, measured and not shipped"). With a margin the robot keeps its
 held motion until it is ``fraction`` of a bin past the edge of the node where its hold began, so
 it decides inside the new node, and a move back must travel the margin before it counts again.
 """
