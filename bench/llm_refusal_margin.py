@@ -1,7 +1,8 @@
 """The adapted LLM's refusal margin, chosen on a labelled set (``dev``; never a reported one).
 
-An adapted model refuses when log p("none") exceeds the likeliest shape's by more than a margin
-(``nlp.llm_parser.REFUSAL_MARGIN``). This parses every example once with refusal by margin
+An adapted model refuses when its refusal score exceeds a margin: log p("none") minus the
+likeliest shape's (``nlp.llm_parser.REFUSAL_MARGIN``), or, for an adapter with a refusal head
+(``nlp/llm_refusal_head.py``), the head's log-odds of refusing (its margin is stored with it). This parses every example once with refusal by margin
 switched off, keeps each one's gap and answer, and scores every candidate margin from them:
 exact match over the commands, and refusals, for each. The margin chosen maximises their sum
 (commands and non-commands weigh equally whatever their counts), the smaller on a tie.

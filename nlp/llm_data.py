@@ -439,6 +439,20 @@ def random_refusal(rng: random.Random) -> str:
     return _surface(rng, text)
 
 
+def _distinct(n: int, exclude: Iterable[str], draw) -> list[tuple[str, Command | None]]:
+    """``n`` pairs from ``draw(count so far)`` whose texts are new and not in ``exclude``."""
+    seen: set[str] = {text.lower() for text in exclude}
+    out: list[tuple[str, Command | None]] = []
+    while len(out) < n:
+        text, command = draw(len(out))
+        key = text.lower()
+        if key in seen or not text.strip():
+            continue
+        seen.add(key)
+        out.append((text, command))
+    return out
+
+
 def generate(n: int, seed: int = 0, refusal_share: float = 0.25,
              exclude: Iterable[str] = ()) -> list[tuple[str, Command | None]]:
     """``n`` distinct (text, Command or None) pairs; None means the text must be refused.
@@ -447,16 +461,71 @@ def generate(n: int, seed: int = 0, refusal_share: float = 0.25,
     which a template can happen to write word for word ("form a line").
     """
     rng = random.Random(seed)
-    seen: set[str] = {text.lower() for text in exclude}
-    out: list[tuple[str, Command | None]] = []
-    while len(out) < n:
-        if rng.random() < refusal_share:
-            text, command = random_refusal(rng), None
-        else:
-            text, command = random_command(rng)
-        key = text.lower()
-        if key in seen or not text.strip():
-            continue
-        seen.add(key)
-        out.append((text, command))
-    return out
+    return _distinct(n, exclude, lambda _: (random_refusal(rng), None)
+                     if rng.random() < refusal_share else random_command(rng))
+
+_CANCELLERS = ("never mind", "cancel that", "scratch that", "forget it", "actually, don't",
+               "no wait, cancel", "abort", "belay that order", "ignore that")
+_FILE_ORDERS = ("save the {s} to a file", "export the {s} as a csv", "delete {s}.json",
+                "open the file {s}.txt", "load the {s} config file", "write the {s} to disk",
+                "rename {s}.png", "print the {s} log")
+_MEDIUMS = ("on the whiteboard", "on paper", "in my notebook", "on the screen", "in the sand",
+            "with a pencil")
+_LONE_TRIPS = ("drive {a} to {p}", "move {a} to {p}", "send {a} to {p}", "{a}, go to {p}",
+               "fly {a} over to {p}", "park {a} at {p}", "take {a} to the charging dock")
+_STATEMENTS = ("I hate {s}s", "{s}s are boring", "the {s} looks nice", "that was a good {s}",
+               "a {s} has corners", "my favourite shape is the {s}", "we formed a {s} yesterday")
+
+
+def refusal_of_the_conventions(rng: random.Random) -> str:
+    """A non-command of a kind the refusal conventions name (docs/nlp.md, "Decisions where the
+    schema is silent") that :func:`random_refusal` does not write: cancelled commands, file
+    orders, one robot driven somewhere, the last/next robot, statements about a shape, drawing on
+    another medium, more wh-questions and "stop" negations; otherwise :func:`random_refusal`."""
+    k = _agent_number(rng)
+    agent = agent_phrase(rng, k)
+    shape = rng.choice(SHAPES)
+    np_ = _shape_np(rng, shape)
+    place = rng.choice(PLACE_PHRASES[rng.choice(PLACES)])
+    roll = rng.random()
+    if roll < 0.12:
+        said = random_command(rng)[0] if rng.random() < 0.4 else \
+            f"{rng.choice(_VERBS[:12])} {np_} around {agent}"
+        text = rng.choice((f"{said}... {rng.choice(_CANCELLERS)}",
+                           f"{rng.choice(_CANCELLERS)}, no {shape}",
+                           f"{rng.choice(('cancel', 'abort', 'forget', 'undo'))} the {shape}",
+                           f"{said}, no wait, never mind"))
+    elif roll < 0.2:
+        text = rng.choice(_FILE_ORDERS).format(s=shape)
+    elif roll < 0.3:
+        text = rng.choice(_LONE_TRIPS).format(a=agent, p=place)
+    elif roll < 0.38:
+        who = rng.choice(("the last robot", "the next robot", "the last agent", "the next one",
+                          "the next agent", "the last drone", "the previous robot"))
+        text = rng.choice((f"{rng.choice(_VERBS[:12])} {np_} around {who}",
+                           f"{np_} {rng.choice(RELATION_WORDS['left_of'])} {who}",
+                           f"surround {who}"))
+    elif roll < 0.45:
+        text = rng.choice(_STATEMENTS).format(s=shape)
+    elif roll < 0.5:
+        text = f"{rng.choice(('draw', 'print', 'sketch', 'paint'))} {np_} {rng.choice(_MEDIUMS)}"
+    elif roll < 0.57:
+        text = rng.choice((f"what does {np_} look like", f"how many robots are in {np_}?",
+                           f"which shape is {agent} in?", f"where is the {shape}?",
+                           f"why did you make {np_}?", f"who formed the {shape}?"))
+    elif roll < 0.62:
+        text = rng.choice((f"stop forming {np_}", f"stop the {shape}", "stop the formation",
+                           f"stop making {np_} around {agent}"))
+    else:
+        return random_refusal(rng)
+    return _surface(rng, text)
+
+
+def generate_balanced(n: int, seed: int = 0,
+                      exclude: Iterable[str] = ()) -> list[tuple[str, Command | None]]:
+    """``n`` distinct (text, Command or None) pairs, half of them to refuse, for training the
+    refusal decision on its own (:mod:`nlp.llm_refusal_head`): commands as :func:`generate`
+    writes them, non-commands from :func:`refusal_of_the_conventions`, alternating."""
+    rng = random.Random(seed)
+    return _distinct(n, exclude, lambda count: (refusal_of_the_conventions(rng), None)
+                     if count % 2 else random_command(rng))

@@ -236,6 +236,15 @@ class LLMParser:
         # an adapted model answers in the compact format it was trained on, with no examples
         self.compact = self.adapter is not None if compact is None else compact
         self.refusal_margin = REFUSAL_MARGIN if self.adapter is not None else 0.0
+        self.refusal_head = None
+        """``(weight, bias, layers, margin)`` of the adapter's trained refusal decision
+        (:mod:`nlp.llm_refusal_head`), or None: refuse by the "none" token's gap."""
+        if self.adapter is not None and self.compact:
+            from nlp.llm_refusal_head import load
+
+            self.refusal_head = load(self.adapter)
+            if self.refusal_head is not None:
+                self.refusal_margin = self.refusal_head[3]
         self.last_refusal_gap = float("nan")
         if self.compact:
             self._leads, self._ends, self._value_prefix = ("", "", ""), (";", ";", "\n"), " "
@@ -247,6 +256,7 @@ class LLMParser:
             messages.append({"role": "user", "content": text})
             messages.append({"role": "assistant", "content": _answer(shape, preposition, obj)})
         self._messages = messages
+        self._value_token_cache: dict[tuple[str, str, str], list[int]] = {}
         self._chat = bool(getattr(self.tokenizer, "chat_template", None))
         # the transformer without its output layer: the answer's tokens are scored alone
         self._body = self.model.get_decoder()
@@ -308,9 +318,14 @@ class LLMParser:
         return ids[0]
 
     def _value_tokens(self, answer_so_far: str, value: str, end: str) -> list[int]:
-        """The tokens of one slot value (and its ``end``) as the decoder feeds them."""
-        value = self._value_prefix + value
-        return self._continuation(answer_so_far, value if value.endswith(" ") else value + end)
+        """The tokens of one slot value (and its ``end``) as the decoder feeds them (kept: the
+        answer prefixes are few, and tokenizing every value anew each parse is wasted time)."""
+        key = (answer_so_far, value, end)
+        if key not in self._value_token_cache:
+            value = self._value_prefix + value
+            self._value_token_cache[key] = self._continuation(
+                answer_so_far, value if value.endswith(" ") else value + end)
+        return list(self._value_token_cache[key])
 
     def _continuation(self, answer_so_far: str, value: str) -> list[int]:
         """Tokens of ``value`` as they appear after ``answer_so_far`` in one tokenization."""
@@ -434,8 +449,13 @@ class LLMParser:
             raise ParseError("the chat template does not extend the few-shot prompt")
         leads, ends, pre = self._leads, self._ends, self._value_prefix
         answer = leads[0]
-        logp = self._feed(self._ids(full[len(self._prefix_text):]) + self._ids(answer))
-        self.last_refusal_gap = gap = self._refusal_gap(logp, answer, ends[0])
+        prompt = self._ids(full[len(self._prefix_text):]) + self._ids(answer)
+        if self.refusal_head is None:
+            logp = self._feed(prompt)
+            gap = self._refusal_gap(logp, answer, ends[0])
+        else:
+            logp, gap = self._feed_and_decide(prompt)
+        self.last_refusal_gap = gap
         if gap > self.refusal_margin:
             raise ParseError(f"the language model found no formation command in {text!r}")
         shape, pending = self._decode(logp, answer, list(SHAPES), ends[0])
@@ -455,6 +475,20 @@ class LLMParser:
             return Command.from_dict(json.loads(command_json))
         except ValueError as error:
             raise ParseError(f"the language model's answer is no valid command: {error}") from None
+
+    def _feed_and_decide(self, prompt: list[int]):
+        """Feed the prompt, and score the refusal head on the states that pass computed
+        (its log-odds of refusing; no extra step)."""
+        from nlp.llm_refusal_head import StateCapture, pooled
+
+        weight, bias, layers, _ = self.refusal_head
+        capture = StateCapture(self.model, layers)
+        try:
+            logp = self._feed(prompt)
+        finally:
+            capture.close()
+        score = pooled(capture.states, layers, 0, len(prompt)) @ weight + bias
+        return logp, float(score)
 
     def _refusal_gap(self, logp, answer: str, end: str) -> float:
         """log p("none") minus log p(the likeliest shape), on the first token of each.
