@@ -237,14 +237,14 @@ class LLMParser:
         self.compact = self.adapter is not None if compact is None else compact
         self.refusal_margin = REFUSAL_MARGIN if self.adapter is not None else 0.0
         self.refusal_head = None
-        """``(weight, bias, layers, margin)`` of the adapter's trained refusal decision
-        (:mod:`nlp.llm_refusal_head`), or None: refuse by the "none" token's gap."""
+        """``(weight, bias, gap weight, layers, margin)`` of the adapter's trained refusal
+        decision (:mod:`nlp.llm_refusal_head`), or None: refuse by the "none" token's gap."""
         if self.adapter is not None and self.compact:
             from nlp.llm_refusal_head import load
 
             self.refusal_head = load(self.adapter)
             if self.refusal_head is not None:
-                self.refusal_margin = self.refusal_head[3]
+                self.refusal_margin = self.refusal_head[4]
         self.last_refusal_gap = float("nan")
         if self.compact:
             self._leads, self._ends, self._value_prefix = ("", "", ""), (";", ";", "\n"), " "
@@ -454,7 +454,7 @@ class LLMParser:
             logp = self._feed(prompt)
             gap = self._refusal_gap(logp, answer, ends[0])
         else:
-            logp, gap = self._feed_and_decide(prompt)
+            logp, gap = self._feed_and_decide(prompt, answer, ends[0])
         self.last_refusal_gap = gap
         if gap > self.refusal_margin:
             raise ParseError(f"the language model found no formation command in {text!r}")
@@ -476,19 +476,28 @@ class LLMParser:
         except ValueError as error:
             raise ParseError(f"the language model's answer is no valid command: {error}") from None
 
-    def _feed_and_decide(self, prompt: list[int]):
-        """Feed the prompt, and score the refusal head on the states that pass computed
-        (its log-odds of refusing; no extra step)."""
+    def _feed_and_decide(self, prompt: list[int], answer: str, end: str):
+        """Feed the prompt, and score the refusal head on the states that pass computed, with
+        the token gap (:mod:`nlp.llm_refusal_head`; no extra step)."""
         from nlp.llm_refusal_head import StateCapture, pooled
 
-        weight, bias, layers, _ = self.refusal_head
+        weight, bias, gap_weight, layers, _ = self.refusal_head
         capture = StateCapture(self.model, layers)
         try:
             logp = self._feed(prompt)
         finally:
             capture.close()
         score = pooled(capture.states, layers, 0, len(prompt)) @ weight + bias
-        return logp, float(score)
+        return logp, float(score) + gap_weight * self._refusal_gap(logp, answer, end)
+
+    def gap_after(self, state) -> float:
+        """The token gap (:meth:`_refusal_gap`) after the output ``state`` (final norm applied)
+        of a prompt's last token: what the head's training data needs, without a parse."""
+        torch = self._torch
+        scores = torch.full((self.model.config.vocab_size,), float("-inf"))
+        scores[self._vocabulary] = (state @ self._answer_rows.T).float()
+        leads, ends = self._leads, self._ends
+        return self._refusal_gap(scores, leads[0], ends[0])
 
     def _refusal_gap(self, logp, answer: str, end: str) -> float:
         """log p("none") minus log p(the likeliest shape), on the first token of each.

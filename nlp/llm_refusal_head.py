@@ -9,10 +9,15 @@ prompt token (the colon of ``Answer:``) and the mean over the prompt's tokens, s
 into a logistic regression with an L2 penalty, trained on a balanced share of generated
 commands and non-commands (:func:`nlp.llm_data.generate_balanced`, never the labelled sets).
 
-Its score is the log-odds of refusing, which the parser compares with the adapter's refusal
-margin exactly as it compared the token gap, so ``bench/llm_refusal_margin.py`` chooses the
-threshold on ``dev``. The head is stored in the adapter's safetensors file (``refusal_head.*``
-tensors, a ``refusal_head`` JSON metadata entry with its layers, and ``refusal_margin``).
+Its score is the head's log-odds and the adapter's own token gap (log p("none") minus the
+likeliest shape's), each standardised by its spread on the training data and added with equal
+weight: on ``dev`` the two err on different texts (the head on short bare commands such as
+"form a circle", the gap on near-commands such as "between"), and their sum refuses more
+non-commands at every rate of kept commands than either alone (BENCHMARKS.md). The parser
+compares the score with the adapter's refusal margin exactly as it compared the token gap, so
+``bench/llm_refusal_margin.py`` chooses the threshold on ``dev``. The head is stored in the
+adapter's safetensors file (``refusal_head.*`` tensors, a ``refusal_head`` JSON metadata entry
+with its layers, and ``refusal_margin``).
 
 Train (one torch thread):
     .venv/bin/python -m nlp.llm_refusal_head --adapter A.safetensors --out A_head.safetensors \\
@@ -67,7 +72,8 @@ def pooled(states: dict, layers: tuple[int, ...], start: int, end: int, row: int
 
 
 def load(path: Path):
-    """``(weight, bias, layers, margin)`` of the head stored with an adapter, or None."""
+    """``(weight, bias, gap weight, layers, margin)`` of the head stored with an adapter, or
+    None: its score is ``features @ weight + bias + gap weight * token gap``."""
     from safetensors import safe_open
 
     with safe_open(str(path), "pt") as f:
@@ -76,19 +82,25 @@ def load(path: Path):
             return None
         info = json.loads(meta[HEAD_KEY])
         return (f.get_tensor(HEAD_KEY + ".weight").float(), f.get_tensor(HEAD_KEY + ".bias").float(),
-                tuple(info["layers"]), float(meta.get("refusal_margin", "0")))
+                float(f.get_tensor(HEAD_KEY + ".gap")), tuple(info["layers"]),
+                float(meta.get("refusal_margin", "0")))
 
 
 def features(parser, texts: list[str], layers: tuple[int, ...], batch: int = 16, log=None):
     """The head's features of ``texts``, as :meth:`LLMParser.parse` sees them (its prompt
     after the cached ``Command:``), computed in right-padded batches (causal attention: padding
-    only follows, so every real token's state is exact)."""
+    only follows, so every real token's state is exact), and each text's token gap.
+
+    Returns:
+        ``(features, gaps)``.
+    """
     import torch
 
     prefix = parser._ids(parser._prefix_text)
     prompts = [parser.teacher_ids(text, None)[0] for text in texts]
     pad = parser.tokenizer.eos_token_id or 0
-    capture = StateCapture(parser.model, layers)
+    capture = StateCapture(parser.model, tuple(dict.fromkeys((*layers, FINAL))))
+    gaps: list = [None] * len(prompts)
     order = sorted(range(len(prompts)), key=lambda i: len(prompts[i]))  # little padding
     rows: list = [None] * len(prompts)
     start = time.perf_counter()
@@ -102,11 +114,12 @@ def features(parser, texts: list[str], layers: tuple[int, ...], batch: int = 16,
                 parser.model.get_decoder()(ids, use_cache=False)
                 for row, (i, seq) in enumerate(zip(members, chunk)):
                     rows[i] = pooled(capture.states, layers, len(prefix), len(seq), row)
+                    gaps[i] = parser.gap_after(capture.states[FINAL][row, len(seq) - 1])
                 if log and (first // batch) % 25 == 0:
                     log(f"features: {first}/{len(prompts)}, {time.perf_counter() - start:.0f} s")
     finally:
         capture.close()
-    return torch.stack(rows)
+    return torch.stack(rows), torch.tensor(gaps)
 
 
 def fit(x, refuse, l2: float = 1e-3, steps: int = 300):
@@ -134,8 +147,9 @@ def fit(x, refuse, l2: float = 1e-3, steps: int = 300):
     return weight.detach(), bias.detach()
 
 
-def write(adapter: Path, out: Path, weight, bias, info: dict, margin: float) -> None:
+def write(adapter: Path, out: Path, weight, bias, gap: float, info: dict, margin: float) -> None:
     """A copy of ``adapter`` with the head added (atomically)."""
+    import torch
     from safetensors import safe_open
     from safetensors.torch import save_file
 
@@ -144,6 +158,7 @@ def write(adapter: Path, out: Path, weight, bias, info: dict, margin: float) -> 
         tensors = {k: f.get_tensor(k) for k in f.keys() if not k.startswith(HEAD_KEY)}
     tensors[HEAD_KEY + ".weight"] = weight.float().contiguous()
     tensors[HEAD_KEY + ".bias"] = bias.float().reshape(1).contiguous()
+    tensors[HEAD_KEY + ".gap"] = torch.tensor([float(gap)])
     meta[HEAD_KEY] = json.dumps(info)
     meta["refusal_margin"] = repr(float(margin))
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -166,15 +181,22 @@ def train(adapter: Path, out: Path, examples: int = 3000, seed: int = 0,
     torch.set_num_threads(threads)
     parser = LLMParser(model_path, adapter=adapter)
     data = generate_balanced(examples, seed=seed, exclude=reported_texts())
-    x = features(parser, [text for text, _ in data], layers, log=log)
+    x, gaps = features(parser, [text for text, _ in data], layers, log=log)
     refuse = torch.tensor([command is None for _, command in data])
     weight, bias = fit(x, refuse, l2)
     with torch.no_grad():
-        accuracy = float((((x @ weight + bias) > 0) == refuse).float().mean())
+        head = x @ weight + bias
+        accuracy = float(((head > 0) == refuse).float().mean())
+        # equal weights for the head's log-odds and the token gap, each over its spread here
+        spread_head, spread_gap = float(head.std()), float(gaps.std())
+        weight, gap_weight = weight / spread_head, 1.0 / spread_gap
+        bias = (bias - head.mean()) / spread_head - gaps.mean() / spread_gap
+        score = x @ weight + bias + gap_weight * gaps
+        combined = float(((score > 0) == refuse).float().mean())
     info = {"layers": list(layers), "examples": examples, "seed": seed, "l2": l2,
-            "features": "per layer: last prompt token, mean over prompt tokens",
-            "train_accuracy": round(accuracy, 4)}
-    write(adapter, out, weight, bias, info, margin)
+            "features": "per layer: last prompt token, mean over prompt tokens; plus token gap",
+            "train_accuracy_head": round(accuracy, 4), "train_accuracy": round(combined, 4)}
+    write(adapter, out, weight, bias, gap_weight, info, margin)
     log(f"wrote {out}: head on {examples} examples, training accuracy {accuracy:.3f}")
     return info
 
@@ -192,6 +214,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--margin", type=float, default=0.0,
                         help="refuse when the head's log-odds exceed this (chosen on dev)")
     parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--only-margin", action="store_true",
+                        help="keep the adapter's head, only set its --margin (chosen on dev)")
     args = parser.parse_args(argv)
     try:
         layers = tuple(int(v) for v in args.layers.split(","))
@@ -199,6 +223,16 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--layers takes comma-separated integers, got {args.layers!r}")
     if not args.adapter.is_file():
         parser.error(f"adapter {str(args.adapter)!r} does not exist")
+    if args.only_margin:
+        head = load(args.adapter)
+        if head is None:
+            parser.error(f"adapter {str(args.adapter)!r} has no refusal head to set a margin of")
+        from safetensors import safe_open
+
+        with safe_open(str(args.adapter), "pt") as f:
+            info = json.loads(f.metadata()[HEAD_KEY])
+        write(args.adapter, args.out, head[0], head[1], head[2], info, args.margin)
+        return 0
     train(args.adapter, args.out, args.examples, args.seed, layers, args.l2, args.margin,
           args.threads, args.model, log=lambda line: print(line, flush=True))
     return 0

@@ -96,8 +96,10 @@ def test_shipped_adapter_is_small_safetensors() -> None:
         meta = f.metadata()
         keys = list(f.keys())
     assert meta["base"] and int(meta["rank"]) > 0
-    assert keys and all(k.endswith((".lora_A", ".lora_B")) for k in keys)
-    assert {k.rsplit(".", 1)[0].split(".", 3)[-1] for k in keys} <= set(TARGETS)
+    lora = [k for k in keys if not k.startswith("refusal_head.")]  # the trained refusal head
+    assert lora and all(k.endswith((".lora_A", ".lora_B")) for k in lora)
+    assert {k.rsplit(".", 1)[0].split(".", 3)[-1] for k in lora} <= set(TARGETS)
+    assert set(keys) - set(lora) <= {"refusal_head.weight", "refusal_head.bias", "refusal_head.gap"}
 
 
 @pytest.fixture(scope="module")
@@ -223,7 +225,7 @@ def test_a_hugging_face_folder_loads_through_the_same_code(llm, tmp_path) -> Non
         return found
 
     same = LLMParser(tmp_path, adapter=None, compact=llm.compact)
-    same.refusal_margin = llm.refusal_margin
+    same.refusal_margin, same.refusal_head = llm.refusal_margin, llm.refusal_head
     assert answers(same) == answers(llm)
     few_shot = LLMParser(tmp_path, adapter=None, compact=False)
     assert not few_shot.compact

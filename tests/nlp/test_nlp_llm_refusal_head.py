@@ -55,12 +55,12 @@ def test_head_round_trips_through_the_adapter_file(tmp_path) -> None:
     save_file(lora, str(adapter), metadata={"rank": "2", "base": "{}"})
     assert load(adapter) is None
     out = tmp_path / "b.safetensors"
-    write(adapter, out, torch.arange(4.0), torch.tensor(0.5), {"layers": [21, -1]}, -0.75)
-    weight, bias, layers, margin = load(out)
-    assert weight.tolist() == [0.0, 1.0, 2.0, 3.0] and float(bias) == 0.5
+    write(adapter, out, torch.arange(4.0), torch.tensor(0.5), 0.25, {"layers": [21, -1]}, -0.75)
+    weight, bias, gap, layers, margin = load(out)
+    assert weight.tolist() == [0.0, 1.0, 2.0, 3.0] and float(bias) == 0.5 and gap == 0.25
     assert layers == (21, -1) and margin == -0.75
-    write(out, out, torch.zeros(4), torch.tensor(0.0), {"layers": [-1]}, 0.0)  # replaces it
-    assert load(out)[2] == (-1,) and not list(tmp_path.glob("*.partial"))
+    write(out, out, torch.zeros(4), torch.tensor(0.0), 1.0, {"layers": [-1]}, 0.0)  # replaces it
+    assert load(out)[3] == (-1,) and not list(tmp_path.glob("*.partial"))
 
 
 @pytest.mark.llm
@@ -78,9 +78,10 @@ def test_parsing_scores_the_head_on_the_features_it_was_trained_on() -> None:
     llm = get_parser()
     if llm.refusal_head is None:
         pytest.skip("the shipped adapter has no refusal head")
-    weight, bias, layers, _ = llm.refusal_head
+    weight, bias, gap_weight, layers, _ = llm.refusal_head
     texts = ["form a circle around agent 1", "hello there", "a star at the top"]
-    batched = features(llm, texts, layers, batch=3) @ weight + bias
+    x, gaps = features(llm, texts, layers, batch=3)
+    batched = x @ weight + bias + gap_weight * gaps
     for text, expected in zip(texts, batched.tolist()):
         try:
             llm.parse(text)
