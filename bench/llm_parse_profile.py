@@ -8,6 +8,7 @@ over the texts, on the machine's load at the time (say it with them).
 
 Run:  PYTHONPATH=. .venv/bin/python bench/llm_parse_profile.py [--set dev] [--limit 40]
                                         [--adapter PATH] [--threads 1] [--json PATH]
+                                        [--without-head]
 """
 
 from __future__ import annotations
@@ -36,11 +37,11 @@ class PassTimer:
         llm._forward = timed
 
 
-def profile(llm, texts: list[str]) -> list[dict]:
+def profile(llm, texts: list[str], timer: PassTimer | None = None) -> list[dict]:
     """Per text: parse ms, passes, prompt tokens, prompt-pass ms, later-passes ms."""
     from nlp.errors import ParseError
 
-    timer = PassTimer(llm)
+    timer = timer or PassTimer(llm)
     rows = []
     for text in texts:
         timer.passes.clear()
@@ -75,6 +76,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--adapter", default="auto")
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument("--without-head", action="store_true",
+                        help="also parse each text with the refusal head off (refusal off too)")
     args = parser.parse_args(argv)
     import torch
 
@@ -85,8 +88,20 @@ def main(argv: list[str] | None = None) -> int:
     llm = LLMParser(adapter=args.adapter)
     texts = [e.text for e in load_examples(args.set)][: args.limit]
     llm.parse(texts[0])  # warm-up
-    rows = profile(llm, texts)
+    head = llm.refusal_head
+    timer = PassTimer(llm)
+    rows, without = [], []
+    for text in texts:  # alternating, so the machine's load falls on both alike
+        rows += profile(llm, [text], timer)
+        if args.without_head and head is not None:
+            llm.refusal_head, margin = None, llm.refusal_margin
+            llm.refusal_margin = float("inf")
+            without += profile(llm, [text], timer)
+            llm.refusal_head, llm.refusal_margin = head, margin
     result = summary(rows)
+    if without:
+        result["median_ms_without_head"] = statistics.median(r["ms"] for r in without)
+        result["ratio_with_to_without_head"] = result["median_ms"] / result["median_ms_without_head"]
     for key, value in result.items():
         print(f"{key}: {value:.1f}")
     if args.json:
