@@ -17,10 +17,12 @@ TANK_STOP = 4
 """The tank's env action ``stop`` (forward, backward, rotate_left, rotate_right, stop)."""
 
 
-def drive_bicycle(controller, pose, target, steps: int = 200, sim: str = "kinematic") -> tuple[float, np.ndarray]:
-    """One bicycle from ``pose`` towards ``target`` on ``sim``, gating off (as ``nlswarm evaluate``):
-    its final distance to the target and the actions it was sent."""
-    env = parallel_env(agent_types="bicycle", backend=sim, n_agents=1, gating=False, max_cycles=10**6)
+def drive_bicycle(controller, pose, target, steps: int = 200, sim: str = "kinematic",
+                  arena_size: float = 10.0) -> tuple[float, np.ndarray]:
+    """One bicycle from ``pose`` towards ``target`` on ``sim`` in an ``arena_size`` m arena, gating off
+    (as ``nlswarm evaluate``): its final distance to the target and the actions it was sent."""
+    env = parallel_env(agent_types="bicycle", backend=sim, n_agents=1, gating=False, max_cycles=10**6,
+                       arena_size=arena_size)
     targets = np.asarray([target], dtype=np.float64)
     try:
         obs, infos = env.reset(seed=0, options={"poses": np.asarray([pose], dtype=np.float64)})
