@@ -17,8 +17,8 @@ from nlswarm_mj.control.controller import CMLController
 
 STOP = SPECS["bicycle"].actions.index("stop")
 SUCCESS_RADIUS = 0.5  # nlswarm evaluate's: one cell
-BEFORE = {"settle": None, "approach": False}
-"""The arrival of the bicycle checkpoints before: stop on entering the target's cell."""
+BEFORE = {"settle": None, "approach": False, "close_in": None}
+"""The arrival of the bicycle checkpoints before: stop on entering the target's cell (no closing in either)."""
 
 
 def _controller(sim: str = "kinematic", **changes) -> CMLController:
