@@ -67,6 +67,30 @@ def test_no_swap_with_a_parked_robot_that_is_not_in_the_way(parked_at, why) -> N
         assert held.period(swapper, positions) is None, why
 
 
+@pytest.mark.parametrize("stalled_at, parked_at, why", [
+    ([1.0, 0.0], [0.3, -0.9], "the stalled robot, 1 m from its point, would be sent 1.14 m off to the parked one's"),
+    ([2.0, 0.0], [1.494, 1.253], "the parked robot stands 1.95 m from the stalled one's point: 0.05 m nearer, not 0.1"),
+])
+def test_no_swap_that_leaves_the_farther_robot_of_the_pair_no_nearer_its_target(stalled_at, parked_at, why) -> None:
+    # Both parked robots stand nearer the stalled robot's point (0, 0) than it does and within reach:
+    # the swap would only hand the stall on (the chains by a wall, BENCHMARKS.md "Goal swaps that
+    # shorten the pair's longer way").
+    points = np.array([[0.0, 0.0], parked_at])
+    positions = np.array([stalled_at, parked_at])
+    swapper, held = GoalSwapper(arrive_radius=0.5, rule=RULE), _Held([0, 1], points)
+    for _ in range(3 * RULE.stall_periods):
+        assert held.period(swapper, positions) is None, why
+    assert swapper.swaps == []
+
+
+def test_a_swap_that_shortens_the_longer_way_by_the_gain_is_made() -> None:
+    # The second scene above with the parked robot 0.3 m nearer the stalled robot's point: 1.7 m < 2 - 0.1.
+    parked_at = [1.7 * np.cos(np.radians(40)), 1.7 * np.sin(np.radians(40))]
+    points = np.array([[0.0, 0.0], parked_at])
+    swapper, held = GoalSwapper(arrive_radius=0.5, rule=RULE), _Held([0, 1], points)
+    assert _periods(swapper, held, np.array([[2.0, 0.0], parked_at]), 3 * RULE.stall_periods).tolist() == [1, 0]
+
+
 def test_no_swap_with_a_robot_that_has_not_arrived() -> None:
     points = np.array([[0.0, 0.0], [0.5, 3.0]])  # robot 1's own point is far off: it is not parked
     swapper, held = GoalSwapper(arrive_radius=0.5, rule=RULE), _Held([0, 1], points)
@@ -99,7 +123,8 @@ def test_a_fresh_matching_from_the_tracker_restarts_the_stall_count() -> None:
     assert _periods(swapper, held, POSITIONS, 1) is not None
 
 
-@pytest.mark.parametrize("field, value", [("stall_periods", 0), ("progress", -0.1), ("reach", float("inf"))])
+@pytest.mark.parametrize("field, value", [("stall_periods", 0), ("progress", -0.1), ("reach", float("inf")),
+                                          ("gain", 0.0)])
 def test_bad_thresholds_are_refused(field, value) -> None:
     with pytest.raises(ValueError, match=field):
         SwapRule(**{field: value})
