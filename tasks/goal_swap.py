@@ -8,14 +8,14 @@ nearer that point and has the whole inside of the shape free behind it.
 
 :class:`GoalSwapper` watches each robot's distance to its target. A robot that has got no
 ``progress`` m closer for ``stall_periods`` control periods, while a robot already parked at its own
-target stands within ``reach`` m of it, swaps targets with that robot if the swap shortens the
-farther of the two robots' distances to their targets by ``gain`` m: the parked one moves on to the
-farther point, the stalled one takes the place that is being vacated right in front of it. This is
-the deadlock rule of concurrent assignment and planning (goal assignments are interchangeable among
-robots that can reach any point), with the bottleneck test that keeps each swap an improvement: a
-swap that leaves the pair's longer way as long only hands the stall to the parked robot, which by a
-wall stalls in turn and passes the point on. A pair that swapped does not swap again (no
-ping-pong), and every move stays the robots' own controllers'.
+target stands within ``reach`` m of it and nearer the stalled robot's target, swaps targets with
+that robot if the swap lowers the pair's sum of squared distances to their targets: the parked one
+moves on to the farther point, the stalled one takes the place that is being vacated right in front
+of it. This is the deadlock rule of concurrent assignment and planning (goal assignments are
+interchangeable among robots that can reach any point), whose assignment minimises that sum; a swap
+that does not lower it only hands the stall to the parked robot, which by a wall stalls in turn and
+passes the point on. A pair that swapped does not swap again (no ping-pong), and every move stays
+the robots' own controllers'.
 """
 
 from __future__ import annotations
@@ -36,13 +36,11 @@ class SwapRule:
     """Metres closer than its best so far that count as progress."""
     reach: float = 1.5
     """Farthest a parked robot may stand from the stalled one to be the one in its way (m)."""
-    gain: float = 0.1
-    """Metres by which a swap must shorten the farther of the pair's two distances to their targets."""
 
     def __post_init__(self) -> None:
         if not (isinstance(self.stall_periods, int) and self.stall_periods >= 1):
             raise ValueError(f"stall_periods must be a whole number >= 1, got {self.stall_periods!r}")
-        for name in ("progress", "reach", "gain"):
+        for name in ("progress", "reach"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a finite number of metres > 0, got {value!r}")
@@ -101,17 +99,19 @@ class GoalSwapper:
 
     def _blocker(self, a: int, positions: NDArray[np.float64], targets: NDArray[np.float64],
                  arrived: NDArray[np.bool_]) -> int | None:
-        """The parked robot nearest ``a`` whose swap with ``a`` leaves the farther of the two robots
-        nearer its target by ``gain`` m, and that has not swapped with ``a`` before.
+        """The parked robot nearest ``a`` that stands nearer ``a``'s target than ``a`` does, whose swap
+        with ``a`` lowers the pair's sum of squared distances to their targets, and that has not
+        swapped with ``a`` before.
 
-        A swap that does not shorten the pair's longer way only moves the stall to the other robot:
-        by a wall the parked robot, sent to a point it is no nearer to, stalls in turn and passes the
-        point on, and the chain takes robots off points they had reached."""
+        A swap that does not lower it hands the stall on: by a wall the parked robot, sent to a point
+        as far off as the stalled robot's, stalls in turn and passes the point on, and the chain takes
+        robots off points they had reached."""
         positions, targets = np.asarray(positions, float), np.asarray(targets, float)
         gap = np.linalg.norm(positions - positions[a], axis=1)
-        before = np.maximum(np.linalg.norm(positions[a] - targets[a]), np.linalg.norm(positions - targets, axis=1))
-        after = np.maximum(np.linalg.norm(positions[a] - targets, axis=1), np.linalg.norm(positions - targets[a], axis=1))
-        nearer = after < before - self.rule.gain
+        own = np.linalg.norm(positions - targets, axis=1)
+        to_a = np.linalg.norm(positions - targets[a], axis=1)
+        lowers = own[a] ** 2 + own ** 2 > np.linalg.norm(positions[a] - targets, axis=1) ** 2 + to_a ** 2
+        nearer = lowers & (to_a < own[a])
         fresh = np.ones(len(positions), dtype=bool)
         fresh[[a, *(y if x == a else x for x, y in self.swaps if a in (x, y))]] = False
         candidates = np.flatnonzero(arrived & nearer & fresh & (gap <= self.rule.reach))

@@ -68,13 +68,13 @@ def test_no_swap_with_a_parked_robot_that_is_not_in_the_way(parked_at, why) -> N
 
 
 @pytest.mark.parametrize("stalled_at, parked_at, why", [
-    ([1.0, 0.0], [0.3, -0.9], "the stalled robot, 1 m from its point, would be sent 1.14 m off to the parked one's"),
-    ([2.0, 0.0], [1.494, 1.253], "the parked robot stands 1.95 m from the stalled one's point: 0.05 m nearer, not 0.1"),
+    ([1.0, 0.0], [0.3, -0.9], "the stalled robot, 1 m from its point, would be sent 1.14 m off: 2.2 m² against 1 m²"),
+    ([2.0, 0.0], [1.494, 1.253], "the parked robot, 1.95 m from the stalled one's point, 1.35 m from it: 5.6 m² against 4"),
 ])
-def test_no_swap_that_leaves_the_farther_robot_of_the_pair_no_nearer_its_target(stalled_at, parked_at, why) -> None:
+def test_no_swap_that_does_not_lower_the_pairs_sum_of_squared_distances(stalled_at, parked_at, why) -> None:
     # Both parked robots stand nearer the stalled robot's point (0, 0) than it does and within reach:
     # the swap would only hand the stall on (the chains by a wall, BENCHMARKS.md "Goal swaps that
-    # shorten the pair's longer way").
+    # lower the pair's squared distances").
     points = np.array([[0.0, 0.0], parked_at])
     positions = np.array([stalled_at, parked_at])
     swapper, held = GoalSwapper(arrive_radius=0.5, rule=RULE), _Held([0, 1], points)
@@ -83,9 +83,9 @@ def test_no_swap_that_leaves_the_farther_robot_of_the_pair_no_nearer_its_target(
     assert swapper.swaps == []
 
 
-def test_a_swap_that_shortens_the_longer_way_by_the_gain_is_made() -> None:
-    # The second scene above with the parked robot 0.3 m nearer the stalled robot's point: 1.7 m < 2 - 0.1.
-    parked_at = [1.7 * np.cos(np.radians(40)), 1.7 * np.sin(np.radians(40))]
+def test_a_swap_that_lowers_the_sum_of_squared_distances_is_made_off_the_line() -> None:
+    # The parked robot stands beside the straight way, 1.12 m from both: 2.5 m² against 4 m².
+    parked_at = [1.0, 0.5]
     points = np.array([[0.0, 0.0], parked_at])
     swapper, held = GoalSwapper(arrive_radius=0.5, rule=RULE), _Held([0, 1], points)
     assert _periods(swapper, held, np.array([[2.0, 0.0], parked_at]), 3 * RULE.stall_periods).tolist() == [1, 0]
@@ -123,8 +123,7 @@ def test_a_fresh_matching_from_the_tracker_restarts_the_stall_count() -> None:
     assert _periods(swapper, held, POSITIONS, 1) is not None
 
 
-@pytest.mark.parametrize("field, value", [("stall_periods", 0), ("progress", -0.1), ("reach", float("inf")),
-                                          ("gain", 0.0)])
+@pytest.mark.parametrize("field, value", [("stall_periods", 0), ("progress", -0.1), ("reach", float("inf"))])
 def test_bad_thresholds_are_refused(field, value) -> None:
     with pytest.raises(ValueError, match=field):
         SwapRule(**{field: value})
