@@ -9,12 +9,13 @@ nearer that point and has the whole inside of the shape free behind it.
 :class:`GoalSwapper` watches each robot's distance to its target. A robot that has got no
 ``progress`` m closer for ``stall_periods`` control periods, while a robot already parked at its own
 target stands within ``reach`` m of it and nearer the stalled robot's target, swaps targets with
-that robot: the parked one moves on to the farther point, the stalled one takes the place that is
-being vacated right in front of it. This is the deadlock rule of concurrent assignment and planning
-(goal assignments are interchangeable among robots that can reach any point): the total remaining
-travel does not grow by more than the two robots' distance, and a chain of swaps pushes the gap
-outward until it reaches the stalled robot. A pair that swapped does not swap again
-(no ping-pong), and every move stays the robots' own controllers'.
+that robot if the swap lowers the pair's sum of squared distances to their targets: the parked one
+moves on to the farther point, the stalled one takes the place that is being vacated right in front
+of it. This is the deadlock rule of concurrent assignment and planning (goal assignments are
+interchangeable among robots that can reach any point), whose assignment minimises that sum; a swap
+that does not lower it only hands the stall to the parked robot, which by a wall stalls in turn and
+passes the point on. A pair that swapped does not swap again (no ping-pong), and every move stays
+the robots' own controllers'.
 """
 
 from __future__ import annotations
@@ -98,11 +99,19 @@ class GoalSwapper:
 
     def _blocker(self, a: int, positions: NDArray[np.float64], targets: NDArray[np.float64],
                  arrived: NDArray[np.bool_]) -> int | None:
-        """The parked robot nearest ``a`` that stands nearer ``a``'s target than ``a`` does, and
-        has not swapped with ``a`` before."""
-        positions = np.asarray(positions, float)
+        """The parked robot nearest ``a`` that stands nearer ``a``'s target than ``a`` does, whose swap
+        with ``a`` lowers the pair's sum of squared distances to their targets, and that has not
+        swapped with ``a`` before.
+
+        A swap that does not lower it hands the stall on: by a wall the parked robot, sent to a point
+        as far off as the stalled robot's, stalls in turn and passes the point on, and the chain takes
+        robots off points they had reached."""
+        positions, targets = np.asarray(positions, float), np.asarray(targets, float)
         gap = np.linalg.norm(positions - positions[a], axis=1)
-        nearer = np.linalg.norm(positions - targets[a], axis=1) < np.linalg.norm(positions[a] - targets[a])
+        own = np.linalg.norm(positions - targets, axis=1)
+        to_a = np.linalg.norm(positions - targets[a], axis=1)
+        lowers = own[a] ** 2 + own ** 2 > np.linalg.norm(positions[a] - targets, axis=1) ** 2 + to_a ** 2
+        nearer = lowers & (to_a < own[a])
         fresh = np.ones(len(positions), dtype=bool)
         fresh[[a, *(y if x == a else x for x, y in self.swaps if a in (x, y))]] = False
         candidates = np.flatnonzero(arrived & nearer & fresh & (gap <= self.rule.reach))

@@ -67,6 +67,30 @@ def test_no_swap_with_a_parked_robot_that_is_not_in_the_way(parked_at, why) -> N
         assert held.period(swapper, positions) is None, why
 
 
+@pytest.mark.parametrize("stalled_at, parked_at, why", [
+    ([1.0, 0.0], [0.3, -0.9], "the stalled robot, 1 m from its point, would be sent 1.14 m off: 2.2 m² against 1 m²"),
+    ([2.0, 0.0], [1.494, 1.253], "the parked robot, 1.95 m from the stalled one's point, 1.35 m from it: 5.6 m² against 4"),
+])
+def test_no_swap_that_does_not_lower_the_pairs_sum_of_squared_distances(stalled_at, parked_at, why) -> None:
+    # Both parked robots stand nearer the stalled robot's point (0, 0) than it does and within reach:
+    # the swap would only hand the stall on (the chains by a wall, BENCHMARKS.md "Goal swaps that
+    # lower the pair's squared distances").
+    points = np.array([[0.0, 0.0], parked_at])
+    positions = np.array([stalled_at, parked_at])
+    swapper, held = GoalSwapper(arrive_radius=0.5, rule=RULE), _Held([0, 1], points)
+    for _ in range(3 * RULE.stall_periods):
+        assert held.period(swapper, positions) is None, why
+    assert swapper.swaps == []
+
+
+def test_a_swap_that_lowers_the_sum_of_squared_distances_is_made_off_the_line() -> None:
+    # The parked robot stands beside the straight way, 1.12 m from both: 2.5 m² against 4 m².
+    parked_at = [1.0, 0.5]
+    points = np.array([[0.0, 0.0], parked_at])
+    swapper, held = GoalSwapper(arrive_radius=0.5, rule=RULE), _Held([0, 1], points)
+    assert _periods(swapper, held, np.array([[2.0, 0.0], parked_at]), 3 * RULE.stall_periods).tolist() == [1, 0]
+
+
 def test_no_swap_with_a_robot_that_has_not_arrived() -> None:
     points = np.array([[0.0, 0.0], [0.5, 3.0]])  # robot 1's own point is far off: it is not parked
     swapper, held = GoalSwapper(arrive_radius=0.5, rule=RULE), _Held([0, 1], points)
