@@ -41,54 +41,62 @@ N_AGENTS, MAX_STEPS = 10, 400
 BACKWARD = SPECS["bicycle"].actions.index("backward")
 
 
-def robot_records(trained, seed: int, episodes: int) -> list[dict]:
-    """One record per robot of ``episodes`` episodes from ``seed``."""
-    c, cfg = trained.controller, trained.config
+def evaluate_episodes(trained, seed: int, episodes: int):
+    """Yield (episode, env, obs, infos, targets) for the episodes ``nlswarm evaluate --seed S`` runs
+    (the same rng sequence, gating off), the controller reset for each; the env is closed after."""
+    cfg = trained.config
     env = parallel_env(**cfg.env_kwargs(), n_agents=N_AGENTS, gating=False, max_cycles=MAX_STEPS)
     rng = np.random.default_rng(seed)
-    records = []
     try:
         for episode in range(episodes):
             obs, infos = env.reset(seed=int(rng.integers(2**31)))
             targets = random_targets(rng, N_AGENTS, cfg.arena_size, obstacles=env.config.obstacles)
             env.set_targets(targets)
-            c.reset()
-            states = np.stack(list(obs.values())).astype(np.float64)
-            start_states, node = states.copy(), c.discretiser.nodes(states)
-            start, goals = node.copy(), c.goal_nodes(targets)
-            in_goal = np.where((goals == node[:, None]).any(axis=1), 0, -1)
-            hops, actions = np.zeros(N_AGENTS, dtype=np.int64), [[] for _ in range(N_AGENTS)]
-            visited, motions = [[int(n)] for n in node], [[] for _ in range(N_AGENTS)]
-            for step in range(1, MAX_STEPS + 1):
-                a = c.act(states, targets, stack_masks(infos, env.possible_agents))
-                for i in np.flatnonzero(in_goal < 0):
-                    actions[i].append(int(a[i]))
-                obs, _, _, _, infos = env.step(dict(zip(env.possible_agents, a.tolist())))
-                states = np.stack(list(obs.values())).astype(np.float64)
-                new = c.discretiser.nodes(states)
-                for i in np.flatnonzero((new != node) & (in_goal < 0)):
-                    visited[i].append(int(new[i]))
-                    motions[i].append(int(a[i]))
-                hops += (new != node) & (in_goal < 0)
-                node = new
-                in_goal[(in_goal < 0) & (goals == node[:, None]).any(axis=1)] = step
-            final = np.linalg.norm(states[:, :2] - targets, axis=1)
-            shortest = np.take_along_axis(shortest_path_lengths(trained.graph, start), goals, axis=1).min(axis=1)
-            for i in range(N_AGENTS):
-                d = targets[i] - start_states[i, :2]
-                bearing = (np.arctan2(d[1], d[0]) - start_states[i, 2] + np.pi) % (2 * np.pi) - np.pi
-                measured = in_goal[i] > 0 and final[i] <= cfg.cell_size and np.isfinite(shortest[i]) and shortest[i] > 0
-                records.append({
-                    "seed": seed, "episode": episode, "robot": i, "start_distance_m": float(np.hypot(*d)),
-                    "target_bearing_deg": float(np.degrees(bearing)), "hops": int(hops[i]), "bfs_hops": float(shortest[i]),
-                    "success": bool(final[i] <= cfg.cell_size), "final_distance_m": float(final[i]),
-                    "ratio": float(hops[i] / shortest[i]) if measured else None, "entered_goal_cell_at": int(in_goal[i]),
-                    "actions": "".join(map(str, actions[i][:80])),
-                    **hop_split(visited[i], c.discretiser.n_headings * c.discretiser.n_steer, actions[i]),
-                    "out_and_back": out_and_back(visited[i], motions[i]),
-                })
+            trained.controller.reset()
+            yield episode, env, obs, infos, targets
     finally:
         env.close()
+
+
+def robot_records(trained, seed: int, episodes: int) -> list[dict]:
+    """One record per robot of ``episodes`` episodes from ``seed``."""
+    c, cfg = trained.controller, trained.config
+    records = []
+    for episode, env, obs, infos, targets in evaluate_episodes(trained, seed, episodes):
+        states = np.stack(list(obs.values())).astype(np.float64)
+        start_states, node = states.copy(), c.discretiser.nodes(states)
+        start, goals = node.copy(), c.goal_nodes(targets)
+        in_goal = np.where((goals == node[:, None]).any(axis=1), 0, -1)
+        hops, actions = np.zeros(N_AGENTS, dtype=np.int64), [[] for _ in range(N_AGENTS)]
+        visited, motions = [[int(n)] for n in node], [[] for _ in range(N_AGENTS)]
+        for step in range(1, MAX_STEPS + 1):
+            a = c.act(states, targets, stack_masks(infos, env.possible_agents))
+            for i in np.flatnonzero(in_goal < 0):
+                actions[i].append(int(a[i]))
+            obs, _, _, _, infos = env.step(dict(zip(env.possible_agents, a.tolist())))
+            states = np.stack(list(obs.values())).astype(np.float64)
+            new = c.discretiser.nodes(states)
+            for i in np.flatnonzero((new != node) & (in_goal < 0)):
+                visited[i].append(int(new[i]))
+                motions[i].append(int(a[i]))
+            hops += (new != node) & (in_goal < 0)
+            node = new
+            in_goal[(in_goal < 0) & (goals == node[:, None]).any(axis=1)] = step
+        final = np.linalg.norm(states[:, :2] - targets, axis=1)
+        shortest = np.take_along_axis(shortest_path_lengths(trained.graph, start), goals, axis=1).min(axis=1)
+        for i in range(N_AGENTS):
+            d = targets[i] - start_states[i, :2]
+            bearing = (np.arctan2(d[1], d[0]) - start_states[i, 2] + np.pi) % (2 * np.pi) - np.pi
+            measured = in_goal[i] > 0 and final[i] <= cfg.cell_size and np.isfinite(shortest[i]) and shortest[i] > 0
+            records.append({
+                "seed": seed, "episode": episode, "robot": i, "start_distance_m": float(np.hypot(*d)),
+                "target_bearing_deg": float(np.degrees(bearing)), "hops": int(hops[i]), "bfs_hops": float(shortest[i]),
+                "success": bool(final[i] <= cfg.cell_size), "final_distance_m": float(final[i]),
+                "ratio": float(hops[i] / shortest[i]) if measured else None, "entered_goal_cell_at": int(in_goal[i]),
+                "actions": "".join(map(str, actions[i][:80])),
+                **hop_split(visited[i], c.discretiser.n_headings * c.discretiser.n_steer, actions[i]),
+                "out_and_back": out_and_back(visited[i], motions[i]),
+            })
     return records
 
 

@@ -28,7 +28,9 @@
   <worldbody>
     <light name="sun" pos="0 0 10" dir="0 0 -1" directional="true" castshadow="false"
            diffuse="0.5 0.5 0.5" ambient="0.2 0.2 0.2" specular="0 0 0"/>
-    <geom name="floor" type="plane" size="0 0 0.05" material="grid"/>
+    <!-- contact bit 1: the tank's wheels and casters; bit 4 (conaffinity only): the
+         bicycle's wheels and outriggers, which touch the floor and nothing else -->
+    <geom name="floor" type="plane" size="0 0 0.05" material="grid" contype="1" conaffinity="5"/>
     <camera name="top" pos="0 0 20" projection="orthographic" fovy="10.6"/>
   </worldbody>
 </mujoco>

@@ -4,7 +4,10 @@
      axles to WorldConfig.bicycle_wheelbase. Two frictionless outrigger balls 5 mm above the floor
      at the sides (training wheels, soft damped contacts) keep it from tipping over without carrying
      its weight or resisting its motion. The hull (z 0.015..0.19 m) spans the lidar plane (0.15 m); wheels stay
-     below 0.12 m. The lidar is a ring of 8 rangefinders (sites lidar_0..7, cutoff 3 m) in that plane. -->
+     below 0.12 m. The wheels reach 0.235 m fore and aft, past the 0.2 m hull, so wheels and outriggers
+     use contact bit 4 (contype 4, conaffinity 0), which only the floor accepts: they touch the floor and
+     nothing else; a driven tyre (friction 2) that met a neighbour's wheel climbed it and overturned the
+     bicycle. The lidar is a ring of 8 rangefinders (sites lidar_0..7, cutoff 3 m) in that plane. -->
 <mujoco model="bicycle">
   <compiler angle="radian" autolimits="true"/>
 
@@ -21,11 +24,11 @@
         <geom group="0" friction="0.5" contype="2" conaffinity="2"/>
         <default class="bicycle/wheel">
           <geom type="cylinder" size="0.06 0.025" zaxis="0 1 0" friction="2.0" mass="0.3"
-                contype="1" conaffinity="1"/>
+                contype="4" conaffinity="0"/>
         </default>
         <default class="bicycle/outrigger">
           <geom type="sphere" size="0.025" condim="1" friction="0" mass="0.05" solref="0.05 1.5"
-                contype="1" conaffinity="1"/>
+                contype="4" conaffinity="0"/>
         </default>
       </default>
     </default>

@@ -11,6 +11,6 @@
 
   <worldbody>
     <light name="sun" pos="0 0 3" dir="0 0 -1" directional="true"/>
-    <geom name="floor" type="plane" size="2 2 0.05" material="grid"/>
+    <geom name="floor" type="plane" size="2 2 0.05" material="grid" conaffinity="5"/>
   </worldbody>
 </mujoco>

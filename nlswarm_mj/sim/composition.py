@@ -20,7 +20,8 @@ from nlswarm_mj.sim import model_paths as mp
 from nlswarm_mj.sim.world import WorldConfig
 
 WALL_CONTACT_BITS = 2
-"""Contact bit shared by walls, obstacles and robot hulls; wheels and the floor use bit 1, so a
+"""Contact bit shared by walls, obstacles and robot hulls; wheels and the floor use bit 1 (tank)
+or bit 4 (bicycle: its wheels reach past its hull, so bit 4 is one only the floor accepts), so a
 wheel touches only the floor and a robot meets walls and other robots with its hull alone."""
 
 MIN_AGENT_RADIUS = 0.18
