@@ -4,7 +4,7 @@ periods of seeded random actions, and the collisions counted on the way.
 Run on two commits, equal fingerprints say a model change left those swarms' physics bit for bit as it was
 (e.g. a contact change meant for one robot type).
 
-    PYTHONPATH=. .venv/bin/python bench/mujoco_state_fingerprint.py [--swarms tank holonomic tank+holonomic]
+    PYTHONPATH=. .venv/bin/python bench/mujoco_state_fingerprint.py [--swarms tank holonomic tank+holonomic] [--robots 1]
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from nlswarm_mj.agents import SPECS  # noqa: E402
 from nlswarm_mj.sim.backends.mujoco_backend import MujocoBackend  # noqa: E402
 from nlswarm_mj.sim.world import WorldConfig  # noqa: E402
 
-PERIODS, ROBOTS = 300, 6
+PERIODS = 300
 
 
 def fingerprint(types: tuple[str, ...], seed: int = 1) -> tuple[str, int]:
@@ -40,11 +40,12 @@ def fingerprint(types: tuple[str, ...], seed: int = 1) -> tuple[str, int]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--swarms", nargs="+", default=["tank", "holonomic", "tank+holonomic", "bicycle"],
-                        help="robot types joined by '+', repeated over the swarm's 6 robots")
+                        help="robot types joined by '+', repeated over the swarm's robots")
+    parser.add_argument("--robots", type=int, default=6, help="robots per swarm (1: a lone robot, no robot contacts)")
     args = parser.parse_args()
     for swarm in args.swarms:
         kinds = swarm.split("+")
-        types = tuple(kinds[i % len(kinds)] for i in range(ROBOTS))
+        types = tuple(kinds[i % len(kinds)] for i in range(args.robots))
         digest, collisions = fingerprint(types)
         print(f"{swarm:16s} qpos sha1 {digest[:16]}  collisions {collisions}")
 
