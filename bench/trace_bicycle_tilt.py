@@ -1,10 +1,11 @@
-"""The body state of MuJoCo bicycles over ``nlswarm evaluate`` episodes: tilt, chassis height, wheel contacts.
+"""The body state of MuJoCo bicycles over ``nlswarm evaluate`` episodes: tilt, height, contacts.
 
-Re-runs the episodes of ``nlswarm evaluate --agent-type bicycle --sim mujoco --seeds S`` (the same rng sequence,
-gating off, 10 robots, 400 periods, the shipped checkpoint) and, per period, reads each chassis' free joint: its
-tilt (angle of the body z axis from the vertical), roll and pitch, its height, how many wheel-floor contacts it has (MuJoCo contact points) and
-whether its hull touches another robot. Each record is one robot; misses (final distance over one cell)
-carry their per-period trace, so an overturn, a robot lifted onto a neighbour or a flipped heading shows.
+Re-runs the episodes of ``nlswarm evaluate --agent-type bicycle --sim mujoco --seeds S`` (the same
+rng sequence, gating off, 10 robots, 400 periods, the shipped checkpoint) and, per period, reads each
+chassis' free joint: its tilt (angle of the body z axis from the vertical), roll and pitch, its
+height, its wheel-floor contact points and whether its hull touches another robot. Each record is one
+robot; misses (final distance over one cell) carry their per-period trace, so an overturn, a robot
+lifted onto a neighbour or a flipped heading shows.
 
     PYTHONPATH=. .venv/bin/python bench/trace_bicycle_tilt.py --seeds 80 82 --out FILE.json
 """

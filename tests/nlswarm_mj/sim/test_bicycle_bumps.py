@@ -66,7 +66,8 @@ def test_bicycle_wheels_can_touch_the_floor_and_nothing_else() -> None:
     m = backend.model
     floor = m.geom(mp.FLOOR_GEOM).id
     pre = mp.agent_prefix(0)
-    rolling = [m.geom(pre + name).id for name in ("rear_wheel", "front_wheel", "outrigger_left", "outrigger_right")]
+    names = ("rear_wheel", "front_wheel", "outrigger_left", "outrigger_right")
+    rolling = [m.geom(pre + name).id for name in names]
     own_body = m.body(pre + mp.ROOT_BODY).id
     for g in rolling:
         pairs = (m.geom_contype[g] & m.geom_conaffinity) | (m.geom_conaffinity[g] & m.geom_contype)
