@@ -788,7 +788,7 @@ def _asides(words: list[str], clauses: list[int], items: list[_Item]) -> set[int
 def _modifies_noun(words: list[str], clauses: list[int], place: _Item) -> bool:
     """True if the place's words describe the word after them, one the parser does not know
     ("the south gate", "the left wheel"): an adjective there, not a place of the arena."""
-    after = place.position + len(place.text.split())
+    after = place.position + 1  # a place item's position is its run's last token
     return (after < len(words) and clauses[after] == clauses[place.position]
             and _entry(words[after]) is None)
 
@@ -848,11 +848,10 @@ def _canonical(slot: str, value: str | int) -> str:
 def _coordinated_with_agent(items: list, i: int, words: list[str]) -> bool:
     """True if place item ``i`` is joined to an agent by "and"/"or": "around agent 3 and the
     center", "the middle or robot 2" name two objects, where "agent 3 in the center" names one."""
-    start = items[i].position
+    start, end = items[i].value[2], items[i].position + 1  # a place run's first and last token
     before = start - 1 - (start > 0 and words[start - 1] in ("the", "a"))
     if i > 0 and items[i - 1].kind == "ref" and before >= 0 and words[before] in _COORDINATORS:
         return True
-    end = start + len(items[i].text.split())
     return (i + 1 < len(items) and items[i + 1].kind == "ref" and end < len(words)
             and words[end] in _COORDINATORS)
 

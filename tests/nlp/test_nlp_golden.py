@@ -295,6 +295,7 @@ BLIND_R8: list[tuple[str, tuple[str, str, str]]] = [
     # a clause the speaker adds after the command ("we"/"i"/"they", punctuated or run on) that
     # chooses nothing is an aside: a place there that describes another noun is not the object
     ("form a diamond below agent 0 we need eyes on the south gate", ("diamond", "below", "agent 0")),
+    ("form a diamond below agent 0 we need eyes on the south west gate", ("diamond", "below", "agent 0")),
     ("make a line above robot 2, they watch the west door", ("line", "above", "agent 2")),
     ("make a line above robot 2 i have to check the left wheel", ("line", "above", "agent 2")),
     # ... but a place it names is still one ("we like the top left"), and asks for the place
@@ -317,6 +318,7 @@ REFUSALS: list[tuple[str, str]] = [
     ("make a star around robot 4 and the middle", "two different objects"),
     ("a line at the top or agent 2", "two different objects"),
     ("put a square left of agent 1 or the bottom right corner", "two different objects"),
+    ("form a star at the bottom right corner and agent 4", "two different objects"),
     ("a hexagon above or below unit 3", "two different prepositions"),
     # blind_r5: a command called off, a choice taken back, one robot turned in place
     ("make a hexagon below agent 2. oh, never mind", "called off"),
