@@ -739,12 +739,18 @@ _CHOOSING_IN_ASIDE = frozenset({
 still refuses ("form a circle, i dont think so")."""
 
 
+def _first_shape(items: list[_Item]) -> int | None:
+    """The position of the first shape named or described, or None."""
+    return min((it.position for it in items if it.kind in (Kind.SHAPE, "described")), default=None)
+
+
 def _run_on_clauses(words: list[str], clauses: list[int], items: list[_Item]) -> list[int]:
     """Clause indices with an unpunctuated run-on split: "form a diamond below agent 0 we need
     eyes on the south gate" is two clauses, the second opened by "we" (:data:`ASIDE_SUBJECTS`),
     once a shape came before it and no joining word directly precedes it."""
-    first_shape = min((it.position for it in items if it.kind in (Kind.SHAPE, "described")),
-                      default=len(words))
+    first_shape = _first_shape(items)
+    if first_shape is None:
+        return clauses
     out, shift = [], 0
     for q, word in enumerate(words):
         if (first_shape < q < len(words) - 1 and word in ASIDE_SUBJECTS
@@ -760,15 +766,16 @@ def _asides(words: list[str], clauses: list[int], items: list[_Item]) -> set[int
     An aside is a clause after the one naming the shape, opened by "we", "i" or "they", that
     chooses nothing and negates nothing (:data:`_CHOOSING_IN_ASIDE`) and names a place only as
     the adjective of another noun: in "..., we need eyes on the south gate" the "south" is not
-    the command's ("we need it at the top", "we like the top left" still name one). A sign-off (:data:`SIGN_OFFS`) is the last clause, or "over
-    and out" ending the text."""
-    shape_clauses = [clauses[it.position] for it in items if it.kind in (Kind.SHAPE, "described")]
-    if not shape_clauses:
+    the command's ("we need it at the top", "we like the top left" still name one). A sign-off
+    (:data:`SIGN_OFFS`) ends the text: "over and out" anywhere, "over" or "out" as a clause of
+    its own."""
+    first_shape = _first_shape(items)
+    if first_shape is None:
         return set()
     dropped: set[int] = set()
     for q, word in enumerate(words):
         clause = clauses[q]
-        if word not in ASIDE_SUBJECTS or clause <= shape_clauses[0] or (
+        if word not in ASIDE_SUBJECTS or clause <= clauses[first_shape] or (
                 q > 0 and clauses[q - 1] == clause):
             continue
         span = [k for k in range(q, len(words)) if clauses[k] == clause]
@@ -777,11 +784,11 @@ def _asides(words: list[str], clauses: list[int], items: list[_Item]) -> set[int
         if named or any(it.kind in _CHOOSING_IN_ASIDE for it in own):
             continue
         dropped.update(span)
-    if len(words) >= 3 and tuple(words[-3:]) == ("over", "and", "out"):
-        dropped.update(range(len(words) - 3, len(words)))
-    last = [k for k in range(len(words)) if clauses[k] == clauses[-1]] if words else []
-    if last and last[0] > 0 and tuple(words[k] for k in last) in SIGN_OFFS:
-        dropped.update(last)
+    for phrase in SIGN_OFFS:  # ending the text; one word of it only as a clause of its own
+        start = len(words) - len(phrase)
+        if start >= 0 and tuple(words[start:]) == phrase and (
+                len(phrase) > 1 or (start > 0 and clauses[start - 1] != clauses[start])):
+            dropped.update(range(start, len(words)))
     return dropped
 
 

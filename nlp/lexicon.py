@@ -227,8 +227,8 @@ Without punctuation they still open a clause when the command's shape came befor
 joining word ("and", "that", "can") precedes."""
 
 SIGN_OFFS = frozenset({("over", "and", "out"), ("over",), ("out",)})
-"""A radio sign-off ending the text in a clause of its own: "hexagon at the left. over and out"
-ends the message; "over" there asks for no relation."""
+"""A radio sign-off ending the text ("over" or "out" alone only as a clause of its own):
+"hexagon at the left. over and out" ends the message; "over" there asks for no relation."""
 
 CORRECTION_CLAUSES = frozenset({"no", "wait", "nope", "nah", "sorry", "correction", "oops"})
 """A clause of only these words retracts ("hexagon below rover 4, wait, rover 9")."""
