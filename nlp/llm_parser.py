@@ -346,15 +346,19 @@ class LLMParser:
             elsewhere): decoding never looks at any other, and the full output layer would
             cost a fifth of a one-token step.
         """
-        torch = self._torch
         out = self._body(batch, use_cache=True, **{self._cache_kw: self._cache})
         cache = getattr(out, "cache", None)
         self._cache = cache if cache is not None else out.past_key_values
         last = out.last_hidden_state[0, -1]
         if not self.vocabulary_only:
             return self.model.get_output_embeddings()(last).float()
-        scores = torch.full((self.model.config.vocab_size,), float("-inf"))
-        scores[self._vocabulary] = (last @ self._answer_rows.T).float()
+        return self._answer_scores(last)
+
+    def _answer_scores(self, state):
+        """The next token's scores from an output ``state``, computed only for the answer
+        vocabulary's tokens (-inf elsewhere)."""
+        scores = self._torch.full((self.model.config.vocab_size,), float("-inf"))
+        scores[self._vocabulary] = (state @ self._answer_rows.T).float()
         return scores
 
     def _feed(self, ids: list[int]):
@@ -493,11 +497,7 @@ class LLMParser:
     def gap_after(self, state) -> float:
         """The token gap (:meth:`_refusal_gap`) after the output ``state`` (final norm applied)
         of a prompt's last token: what the head's training data needs, without a parse."""
-        torch = self._torch
-        scores = torch.full((self.model.config.vocab_size,), float("-inf"))
-        scores[self._vocabulary] = (state @ self._answer_rows.T).float()
-        leads, ends = self._leads, self._ends
-        return self._refusal_gap(scores, leads[0], ends[0])
+        return self._refusal_gap(self._answer_scores(state), self._leads[0], self._ends[0])
 
     def _refusal_gap(self, logp, answer: str, end: str) -> float:
         """log p("none") minus log p(the likeliest shape), on the first token of each.
