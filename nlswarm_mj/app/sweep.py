@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 import os
 import socket
+import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
@@ -140,8 +141,6 @@ def run_cell(entry: SweepController, cell: Cell, budget: TrainBudget, spec: Eval
              keep_checkpoint: bool) -> dict[str, Any]:
     """Train and evaluate one cell (the body of its Ray task): its row, plus ``checkpoint_bytes``
     when ``keep_checkpoint``. Runs on one torch thread (BENCHMARKS.md: a second one only contends)."""
-    import time
-
     import torch
 
     import nlswarm_mj
