@@ -258,14 +258,21 @@ def train(out: Path = DEFAULT_ADAPTER, model_path: str | None = None, examples: 
 def _save(wrapped: dict, out: Path, meta: dict) -> None:
     """The adapter's tensors (fp16) and metadata, as safetensors."""
     import torch
-    from safetensors.torch import save_file
 
     tensors = {}
     for name, module in wrapped.items():
         tensors[name + ".lora_A"] = module.lora_A.detach().to(torch.float16).contiguous()
         tensors[name + ".lora_B"] = module.lora_B.detach().to(torch.float16).contiguous()
+    save_tensors(tensors, out, meta)
+
+
+def save_tensors(tensors: dict, out: Path, meta: dict) -> None:
+    """``tensors`` and string ``meta`` as a safetensors file at ``out``, written beside it first:
+    a stopped run never leaves half a file under the final name."""
+    from safetensors.torch import save_file
+
     out.parent.mkdir(parents=True, exist_ok=True)
-    partial = out.with_name(out.name + ".partial")  # a stopped run never leaves half a file
+    partial = out.with_name(out.name + ".partial")
     save_file(tensors, str(partial), metadata=meta)
     partial.replace(out)
 

@@ -151,7 +151,8 @@ def write(adapter: Path, out: Path, weight, bias, gap: float, info: dict, margin
     """A copy of ``adapter`` with the head added (atomically)."""
     import torch
     from safetensors import safe_open
-    from safetensors.torch import save_file
+
+    from nlp.llm_adapter import save_tensors
 
     with safe_open(str(adapter), "pt") as f:
         meta = dict(f.metadata() or {})
@@ -161,10 +162,7 @@ def write(adapter: Path, out: Path, weight, bias, gap: float, info: dict, margin
     tensors[HEAD_KEY + ".gap"] = torch.tensor([float(gap)])
     meta[HEAD_KEY] = json.dumps(info)
     meta["refusal_margin"] = repr(float(margin))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    partial = out.with_name(out.name + ".partial")
-    save_file(tensors, str(partial), metadata=meta)
-    partial.replace(out)
+    save_tensors(tensors, out, meta)
 
 
 def train(adapter: Path, out: Path, examples: int = 3000, seed: int = 0,
