@@ -16,8 +16,8 @@ policy's weights, and during the first ``critic_warmup`` rollouts trains only th
 (the checkpoint holds no critic; a fresh one would otherwise steer the first updates at random).
 The checkpoint records what it was fine-tuned from (``RLTrained.fine_tuned_from``). Reward per robot and period (the batched env's, documented there): metres
 of progress toward the target, + ``arrival_bonus`` in the period it stops within 0.5 m of it,
-- ``collision_penalty`` in a period it touches a wall, obstacle or robot. The budget is wall
-time (``budget_s``) and/or environment samples (``transitions``, robot-periods); training stops
+- ``collision_penalty`` in a period it touches a wall, obstacle or robot. The budget is time
+(``budget_s``, wall or this process's CPU time: ``budget_clock``) and/or environment samples (``transitions``, robot-periods); training stops
 at the first rollout boundary past either. The last policy is kept (no selection on evaluation
 episodes, so the report seeds stay unseen).
 """
@@ -61,6 +61,10 @@ train with it). BENCHMARKS.md, "Tuning the RL bicycle and tank", has the measure
 rests on: one change at a time, 60 s budget, development seeds 90-99."""
 
 
+BUDGET_CLOCKS = {"wall": time.perf_counter, "cpu": time.process_time}
+"""The clocks a time budget can be counted on."""
+
+
 @dataclass(frozen=True)
 class RLConfig:
     """One RL training run (every field is saved in the checkpoint)."""
@@ -70,7 +74,10 @@ class RLConfig:
     seed: int = 0
     """Seeds the swarms' starts and targets, the network's initial weights and PPO's sampling."""
     budget_s: float | None = 300.0
-    """Wall-time budget (s); None = only ``transitions`` bounds the run."""
+    """Time budget (s) on ``budget_clock``; None = only ``transitions`` bounds the run."""
+    budget_clock: str = "wall"
+    """What ``budget_s`` counts: ``"wall"`` (wall time) or ``"cpu"`` (this process's CPU time, so a
+    cell on a shared machine learns from as many samples as on a quiet one)."""
     transitions: int | None = None
     """Environment-sample budget (robot-periods); None = only ``budget_s`` bounds the run."""
     arena_size: float = 10.0
@@ -115,6 +122,8 @@ class RLConfig:
             raise ValueError(f"critic_warmup must be >= 0 rollouts, got {self.critic_warmup}")
         if self.budget_s is None and self.transitions is None:
             raise ValueError("give a budget: seconds, transitions or both")
+        if self.budget_clock not in BUDGET_CLOCKS:
+            raise ValueError(f"unknown budget clock {self.budget_clock!r}; allowed: {', '.join(BUDGET_CLOCKS)}")
         if self.budget_s is not None and not self.budget_s > 0:
             raise ValueError(f"the budget must be > 0 s, got {self.budget_s}")
         if self.transitions is not None and self.transitions < 1:
@@ -287,6 +296,8 @@ def learn_rl(config: RLConfig, progress: bool = True, warm_start: RLTrained | No
     venv = model.get_env()
     curve: list[dict[str, float]] = []
     started = time.perf_counter()
+    clock = BUDGET_CLOCKS[config.budget_clock]
+    clock_started = clock()
     by_time = config.budget_s is not None
     bar = tqdm(total=float(config.budget_s) if by_time else config.transitions, disable=not progress,
                unit="s" if by_time else "samples", desc=f"RL {config.agent_type}",
@@ -310,7 +321,7 @@ def learn_rl(config: RLConfig, progress: bool = True, warm_start: RLTrained | No
                      "arrival_rate": float(np.mean(swarms)) if swarms else float("nan"),
                      "mean_return": float(np.mean([e[1] for e in episodes])) if episodes else float("nan")}
             curve.append(point)
-            bar.n = min(wall, bar.total) if by_time else min(venv.samples, bar.total)
+            bar.n = min(clock() - clock_started, bar.total) if by_time else min(venv.samples, bar.total)
             if swarms:
                 bar.set_postfix_str(f"arrived {100 * point['arrival_rate']:.0f} %, {venv.samples} samples")
             bar.refresh()
@@ -318,7 +329,7 @@ def learn_rl(config: RLConfig, progress: bool = True, warm_start: RLTrained | No
         def _on_rollout_start(self) -> None:
             if warmup and len(curve) == warmup:
                 _freeze_actor(model, False)
-            over_time = by_time and time.perf_counter() - started >= config.budget_s
+            over_time = by_time and clock() - clock_started >= config.budget_s
             over_samples = config.transitions is not None and venv.samples >= config.transitions
             self.over = over_time or over_samples
 

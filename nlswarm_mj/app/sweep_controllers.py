@@ -167,8 +167,11 @@ class RLSweepController:
 
     name: str = "rl"
     budget_s: float = 60.0
-    """Training wall time of a cell without ``budget.transitions`` (BENCHMARKS.md: 60 s, twice the
-    smallest budget at which the holonomic policy saturated)."""
+    """Training time of a cell without ``budget.transitions`` (BENCHMARKS.md: 60 s, twice the
+    smallest budget at which the holonomic policy saturated), counted on ``budget_clock``."""
+    budget_clock: str = "cpu"
+    """The worker's CPU time, not wall time: a wall budget gives a cell on a loaded machine fewer
+    samples (BENCHMARKS.md, "CML vs deep RL on both simulators": 9 297 where a quiet cell gets ~10x)."""
 
     mujoco_share: float = 0.5
     """Share of a MuJoCo cell's budget spent fine-tuning on MuJoCo (the rest trains on kinematic)."""
@@ -194,7 +197,7 @@ class RLSweepController:
         def part(fraction: float) -> dict[str, Any]:
             if budget.transitions is not None:
                 return {"transitions": max(1, round(budget.transitions * fraction)), "budget_s": None}
-            return {"budget_s": self.budget_s * fraction}
+            return {"budget_s": self.budget_s * fraction, "budget_clock": self.budget_clock}
 
         config = RLConfig.for_type(agent_type, seed=seed, **part(1.0 - share))
         trained = learn_rl(config, progress=False)

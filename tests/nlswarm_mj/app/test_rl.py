@@ -7,6 +7,7 @@ import pytest
 import torch
 
 from cml.checkpoint import CheckpointError
+from nlswarm_mj.app import rl_training
 from nlswarm_mj.app.rl_checkpoint import load_any, load_rl, save_rl
 from nlswarm_mj.app.rl_training import RLConfig, RLTrained, learn_rl, make_model, policy_weights
 from nlswarm_mj.app.training import default_checkpoint
@@ -39,6 +40,18 @@ def test_untrained_rl_config_refuses_unknown_sim_and_no_budget():
         RLConfig(sim="isaac")
     with pytest.raises(ValueError, match="budget"):
         RLConfig(budget_s=None, transitions=None)
+
+
+def test_rl_budget_counts_the_clock_it_names(monkeypatch):
+    """A CPU-time budget ends the run by the CPU clock: a clock that jumps 1 s per reading ends a 3 s
+    budget after the first rollout, where 3 s of wall time would run many of these tiny rollouts."""
+    with pytest.raises(ValueError, match="wall, cpu"):
+        RLConfig(budget_clock="sundial")
+    readings = iter(range(10**6))
+    monkeypatch.setitem(rl_training.BUDGET_CLOCKS, "cpu", lambda: float(next(readings)))
+    trained = learn_rl(RLConfig(budget_s=3, budget_clock="cpu", swarms=2, n_agents=3, n_steps=16, batch_size=32,
+                                n_epochs=1, seed=2), progress=False)
+    assert len(trained.curve) == 1 and trained.env_samples == 2 * 3 * 16
 
 
 def test_load_any_tells_cml_from_rl_and_refuses_junk(tmp_path):
