@@ -114,6 +114,124 @@ class _LoRALinear:
         return LoRALinear()
 
 
+def lower_states(model, sequences: list[list[list[int]]], first: int, pad: int, log=print) -> list:
+    """The output of the frozen layers below ``first`` for each batch of token sequences, run
+    once (training then runs only the top layers): right padding keeps every real token's state
+    exact, as attention is causal and padding only follows."""
+    import torch
+
+    start = time.perf_counter()
+    cached = []
+    with torch.inference_mode():
+        for number, seqs in enumerate(sequences):
+            width = max(len(s) for s in seqs)
+            ids = torch.tensor([s + [pad] * (width - len(s)) for s in seqs])
+            hidden = model.model.embed_tokens(ids)
+            position_ids = torch.arange(width).unsqueeze(0)
+            rope = model.model.rotary_emb(hidden, position_ids)
+            for layer in model.model.layers[:first]:
+                hidden = layer(hidden, position_embeddings=rope, position_ids=position_ids)
+            cached.append(hidden.clone())
+            if number % 50 == 0:
+                log(f"lower layers: batch {number}/{len(sequences)}, "
+                    f"{time.perf_counter() - start:.0f} s")
+    return cached
+
+
+def top_states(model, hidden, first: int):
+    """The layers from ``first`` up on cached lower-layer states (with gradients)."""
+    import torch
+
+    position_ids = torch.arange(hidden.shape[1]).unsqueeze(0)
+    rope = model.model.rotary_emb(hidden, position_ids)
+    for layer in model.model.layers[first:]:
+        hidden = layer(hidden, position_embeddings=rope, position_ids=position_ids)
+    return hidden
+
+
+def wrap_top_layers(model, first: int, rank: int, alpha: float) -> dict:
+    """Wrap every :data:`TARGETS` projection of the layers from ``first`` up in a LoRA module;
+    returns them by their weight's module name (the adapter file's key)."""
+    layers = model.model.layers
+    wrapped = {}
+    for index in range(first, len(layers)):
+        for target in TARGETS:
+            owner_name, attr = target.split(".")
+            owner = getattr(layers[index], owner_name)
+            module = _LoRALinear.wrap(getattr(owner, attr), rank, alpha)
+            setattr(owner, attr, module)
+            wrapped[f"model.layers.{index}.{target}"] = module
+    return wrapped
+
+
+def load_lora(wrapped: dict, f) -> None:
+    """Copy an open adapter file's LoRA tensors into the ``wrapped`` modules."""
+    import torch
+
+    with torch.no_grad():
+        for name, module in wrapped.items():
+            module.lora_A.copy_(f.get_tensor(name + ".lora_A").float())
+            module.lora_B.copy_(f.get_tensor(name + ".lora_B").float())
+
+
+def run_steps(batches: list, epochs: int, seed: int, optimizer, schedule, step_loss, save,
+              save_every: int, log, start: float) -> tuple[list[float], int]:
+    """The training loop of the adapter and of the slot heads: ``epochs`` passes over the cached
+    ``batches`` in an order shuffled by ``seed``, one optimizer step per batch on
+    ``step_loss(batch)``; ``save(step, loss text)`` every ``save_every`` steps.
+
+    Returns:
+        Every step's loss, and the number of steps.
+    """
+    import random
+
+    rng = random.Random(seed)
+    running: list[float] = []
+    step = 0
+    total = epochs * len(batches)
+    for epoch in range(epochs):
+        rng.shuffle(batches)
+        for item in batches:
+            loss = step_loss(item)
+            loss.backward()
+            optimizer.step()
+            schedule.step()
+            optimizer.zero_grad()
+            running.append(loss.item())
+            step += 1
+            recent = sum(running[-25:]) / len(running[-25:])
+            if save_every and step % save_every == 0:
+                save(step, f"{recent:.5f}")
+            if step % 25 == 0:
+                log(f"epoch {epoch + 1}/{epochs} step {step}/{total} loss {recent:.4f}, "
+                    f"{time.perf_counter() - start:.0f} s")
+        log(f"epoch {epoch + 1} mean loss {sum(running[-len(batches):]) / len(batches):.4f}")
+    return running, step
+
+
+def warm_cosine(optimizer, total: int):
+    """The learning-rate schedule of adapter training: 30 steps of warm-up, cosine decay."""
+    import torch
+
+    return torch.optim.lr_scheduler.LambdaLR(
+        optimizer, lambda step: min(1.0, (step + 1) / 30) * 0.5 * (1 + math.cos(math.pi * step / total)))
+
+
+def frozen_base(model_path: str | None, seed: int, threads: int):
+    """The bare model as an :class:`LLMParser` (compact prompt), every weight frozen, torch
+    seeded and on ``threads`` threads: where adapter training starts."""
+    import torch
+
+    from nlp.llm_parser import LLMParser
+
+    torch.manual_seed(seed)
+    torch.set_num_threads(threads)
+    parser = LLMParser(model_path, adapter=None, compact=True)
+    for p in parser.model.parameters():
+        p.requires_grad_(False)
+    return parser
+
+
 def reported_texts() -> set[str]:
     """The texts of the sets the backend is reported on, which training must never see."""
     from nlp.evaluation import SETS, load_examples
@@ -130,19 +248,12 @@ def train(out: Path = DEFAULT_ADAPTER, model_path: str | None = None, examples: 
     Returns:
         The metadata written with it, with the final training loss.
     """
-    import random
-
     import torch
 
     from nlp.llm_data import generate
-    from nlp.llm_parser import LLMParser
 
-    torch.manual_seed(seed)
-    torch.set_num_threads(threads)
-    parser = LLMParser(model_path, adapter=None, compact=True)
+    parser = frozen_base(model_path, seed, threads)
     model = parser.model
-    for p in model.parameters():
-        p.requires_grad_(False)
     n_layers = model.config.num_hidden_layers
     first = n_layers - top_layers
     data = generate(examples, seed=seed, exclude=reported_texts())
@@ -156,39 +267,19 @@ def train(out: Path = DEFAULT_ADAPTER, model_path: str | None = None, examples: 
     answer_rows = model.lm_head.weight[torch.tensor(vocabulary)].detach()
     position = torch.full((model.config.vocab_size,), -1, dtype=torch.long)
     position[torch.tensor(vocabulary)] = torch.arange(len(vocabulary))
-    layers = model.model.layers
-
-    # the frozen lower layers once: right padding keeps every real token's state exact, as
-    # attention is causal and padding only follows
     start = time.perf_counter()
+    sequences = [[encoded[i][0] + encoded[i][1] for i in members] for members in batches]
+    lower = lower_states(model, sequences, first, pad, log)
     cached = []
-    with torch.inference_mode():
-        for number, members in enumerate(batches):
-            seqs = [encoded[i][0] + encoded[i][1] for i in members]
-            width = max(len(s) for s in seqs)
-            ids = torch.tensor([s + [pad] * (width - len(s)) for s in seqs])
-            labels = torch.full_like(ids, -100)
-            for row, i in enumerate(members):
-                p, a = encoded[i]
-                labels[row, len(p): len(p) + len(a)] = torch.tensor(a)
-            hidden = model.model.embed_tokens(ids)
-            position_ids = torch.arange(width).unsqueeze(0)
-            rope = model.model.rotary_emb(hidden, position_ids)
-            for layer in layers[:first]:
-                hidden = layer(hidden, position_embeddings=rope, position_ids=position_ids)
-            cached.append((hidden.clone(), labels))
-            if number % 50 == 0:
-                log(f"lower layers: batch {number}/{len(batches)}, "
-                    f"{time.perf_counter() - start:.0f} s")
+    for members, hidden in zip(batches, lower):
+        labels = torch.full(hidden.shape[:2], -100, dtype=torch.long)
+        for row, i in enumerate(members):
+            p, a = encoded[i]
+            labels[row, len(p): len(p) + len(a)] = torch.tensor(a)
+        cached.append((hidden, labels))
 
-    wrapped = {}
-    for index in range(first, n_layers):
-        for target in TARGETS:
-            owner_name, attr = target.split(".")
-            owner = getattr(layers[index], owner_name)
-            module = _LoRALinear.wrap(getattr(owner, attr), rank, alpha)
-            setattr(owner, attr, module)
-            wrapped[f"model.layers.{index}.{target}"] = module
+    wrapped = wrap_top_layers(model, first, rank, alpha)
+
     def meta(loss: str, steps: int) -> dict:
         return {"rank": str(rank), "alpha": str(alpha), "layers": f"{first}-{n_layers - 1}",
                 "targets": ",".join(TARGETS), "base": json.dumps(_signature(model)),
@@ -206,49 +297,26 @@ def train(out: Path = DEFAULT_ADAPTER, model_path: str | None = None, examples: 
             old = f.metadata() or {}
             recipe = json.loads(old.get("recipe", "[]")) or [
                 {k: old.get(k) for k in ("examples", "seed", "epochs", "lr", "batch")}]
-            for name, module in wrapped.items():
-                module.lora_A.copy_(f.get_tensor(name + ".lora_A").float())
-                module.lora_B.copy_(f.get_tensor(name + ".lora_B").float())
+            load_lora(wrapped, f)
     params = [p for m in wrapped.values() for p in (m.lora_A, m.lora_B)]
     optimizer = torch.optim.AdamW(params, lr=lr, weight_decay=0.0)
     total = epochs * len(cached)
-    schedule = torch.optim.lr_scheduler.LambdaLR(
-        optimizer, lambda step: min(1.0, (step + 1) / 30) * 0.5 * (1 + math.cos(math.pi * step / total)))
-    rng = random.Random(seed)
-    loss_value = float("nan")
-    step = 0
-    for epoch in range(epochs):
-        rng.shuffle(cached)
-        running = []
-        for hidden, labels in cached:
-            width = hidden.shape[1]
-            position_ids = torch.arange(width).unsqueeze(0)
-            rope = model.model.rotary_emb(hidden, position_ids)
-            h = hidden
-            for layer in layers[first:]:
-                h = layer(h, position_embeddings=rope, position_ids=position_ids)
-            # predict token t+1 from position t, on the answer only, scored among the
-            # answer vocabulary (decoding is restricted to it, so that is the choice it makes)
-            target = labels[:, 1:]
-            mask = target != -100
-            states = model.model.norm(h[:, :-1][mask])
-            logits = (states @ answer_rows.T).float()
-            loss = torch.nn.functional.cross_entropy(logits, position[target[mask]])
-            loss.backward()
-            optimizer.step()
-            schedule.step()
-            optimizer.zero_grad()
-            running.append(loss.item())
-            step += 1
-            if save_every and step % save_every == 0:
-                _save(wrapped, out, meta(f"{sum(running[-25:]) / len(running[-25:]):.5f}", step))
-            if step % 25 == 0:
-                loss_value = sum(running[-25:]) / len(running[-25:])
-                log(f"epoch {epoch + 1}/{epochs} step {step}/{total} loss {loss_value:.4f}, "
-                    f"{time.perf_counter() - start:.0f} s")
-        loss_value = sum(running) / max(len(running), 1)
-        log(f"epoch {epoch + 1} mean loss {loss_value:.4f}")
+    schedule = warm_cosine(optimizer, total)
 
+    def step_loss(item):
+        hidden, labels = item
+        h = top_states(model, hidden, first)
+        # predict token t+1 from position t, on the answer only, scored among the
+        # answer vocabulary (decoding is restricted to it, so that is the choice it makes)
+        target = labels[:, 1:]
+        mask = target != -100
+        logits = (model.model.norm(h[:, :-1][mask]) @ answer_rows.T).float()
+        return torch.nn.functional.cross_entropy(logits, position[target[mask]])
+
+    running, step = run_steps(cached, epochs, seed, optimizer, schedule, step_loss,
+                              lambda n, text: _save(wrapped, out, meta(text, n)), save_every,
+                              log, start)
+    loss_value = sum(running[-len(cached):]) / max(len(cached), 1)
     written = meta(f"{loss_value:.5f}", step)
     _save(wrapped, out, written)
     log(f"wrote {out} ({out.stat().st_size / 2**20:.1f} MB) in {time.perf_counter() - start:.0f} s")
@@ -257,13 +325,18 @@ def train(out: Path = DEFAULT_ADAPTER, model_path: str | None = None, examples: 
 
 def _save(wrapped: dict, out: Path, meta: dict) -> None:
     """The adapter's tensors (fp16) and metadata, as safetensors."""
+    save_tensors(lora_tensors(wrapped), out, meta)
+
+
+def lora_tensors(wrapped: dict) -> dict:
+    """The ``wrapped`` modules' LoRA matrices as the adapter file stores them (fp16)."""
     import torch
 
     tensors = {}
     for name, module in wrapped.items():
         tensors[name + ".lora_A"] = module.lora_A.detach().to(torch.float16).contiguous()
         tensors[name + ".lora_B"] = module.lora_B.detach().to(torch.float16).contiguous()
-    save_tensors(tensors, out, meta)
+    return tensors
 
 
 def save_tensors(tensors: dict, out: Path, meta: dict) -> None:

@@ -529,3 +529,67 @@ def generate_balanced(n: int, seed: int = 0,
     rng = random.Random(seed)
     return _distinct(n, exclude, lambda count: (refusal_of_the_conventions(rng), None)
                      if count % 2 else random_command(rng))
+
+
+_SHORT_PLACES: dict[str, tuple[str, ...]] = {
+    "top_left": ("top left", "upper left", "nw corner", "top-left", "northwest"),
+    "top_right": ("top right", "upper right", "ne corner", "top-right", "northeast"),
+    "bottom_left": ("bottom left", "lower left", "sw corner", "bottom-left", "southwest"),
+    "bottom_right": ("bottom right", "lower right", "se corner", "bottom-right", "southeast"),
+    "top": ("the top", "top", "north", "the top edge"),
+    "bottom": ("the bottom", "bottom", "south", "the bottom edge"),
+    "left": ("the left", "left side", "west", "the left edge"),
+    "right": ("the right", "right side", "east", "the right edge"),
+    "center": ("the center", "center", "the middle", "centre", "middle"),
+}
+"""Places as a hurried user types them ("line at the top", "star top left")."""
+
+_SHORT_VERBS = ("form", "make", "form", "make", "do", "build", "create", "get in", "", "")
+
+
+def short_command(rng: random.Random) -> tuple[str, Command]:
+    """A command as short and bare as most refusals are: "form a circle", "square around 7",
+    "line at the top", "hex left of bot 2" — so that a short text is no sign of a refusal.
+    The decisions are docs/nlp.md's: no place is ``at center``; a number right after a
+    relation in a sentence with a shape is an agent."""
+    shape = rng.choice(SHAPES)
+    word = rng.choice(SHAPE_WORDS[shape][:3])
+    verb = rng.choice(_SHORT_VERBS)
+    article = rng.choice(("a ", "a ", "", "the "))
+    if article == "a " and word[0] in "aeiou":
+        article = "an "
+    np_ = f"{verb} {article}{word}".strip()
+    roll = rng.random()
+    if roll < 0.3:
+        return np_, Command(shape, "at", "center")
+    if roll < 0.55:
+        k = _agent_number(rng)
+        prep = rng.choice(("around", "around", "left_of", "right_of", "above", "below"))
+        relation = rng.choice(RELATION_WORDS[prep][:3])
+        who = str(k) if rng.random() < 0.4 else f"{rng.choice(AGENT_NOUNS[:4])} {k}"
+        return f"{np_} {relation} {who}", Command(shape, prep, f"agent {k}")
+    if roll < 0.85:
+        obj = rng.choice(PLACES)
+        at = rng.choice(("at ", "in ", "on ", "", "at "))
+        return f"{np_} {at}{rng.choice(_SHORT_PLACES[obj])}", Command(shape, "at", obj)
+    k = _agent_number(rng)
+    return f"{word} {rng.choice(AGENT_NOUNS[:4])} {k}", Command(shape, "around", f"agent {k}")
+
+
+def generate_for_heads(n: int, seed: int = 0,
+                       exclude: Iterable[str] = ()) -> list[tuple[str, Command | None]]:
+    """``n`` distinct (text, Command or None) pairs for the slot heads (:mod:`nlp.llm_slot_heads`):
+    half of them to refuse (:func:`refusal_of_the_conventions`), half commands, a third of those
+    short and bare (:func:`short_command`, typo'd as often as the rest), so that neither the
+    length nor the typos of a text say whether it is a command."""
+    rng = random.Random(seed)
+
+    def draw(count: int) -> tuple[str, Command | None]:
+        if count % 2:
+            return refusal_of_the_conventions(rng), None
+        if rng.random() < 1 / 3:
+            text, command = short_command(rng)
+            return _surface(rng, text), command
+        return random_command(rng)
+
+    return _distinct(n, exclude, draw)

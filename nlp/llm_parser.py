@@ -38,6 +38,7 @@ import copy
 import importlib.util
 import inspect
 import json
+import math
 import os
 from functools import cache
 from pathlib import Path
@@ -239,12 +240,20 @@ class LLMParser:
         self.refusal_head = None
         """``(weight, bias, gap weight, layers, margin)`` of the adapter's trained refusal
         decision (:mod:`nlp.llm_refusal_head`), or None: refuse by the "none" token's gap."""
+        self.slot_heads = None
+        """The adapter's slot-wise heads (:mod:`nlp.llm_slot_heads`), or None: decode. With
+        heads a parse is one forward pass over the prompt; :attr:`refusal_margin` is then the
+        margin of the intent head's log-odds."""
         if self.adapter is not None and self.compact:
+            from nlp import llm_slot_heads
             from nlp.llm_refusal_head import load
 
             self.refusal_head = load(self.adapter)
             if self.refusal_head is not None:
                 self.refusal_margin = self.refusal_head[4]
+            heads = llm_slot_heads.load(self.adapter)
+            if heads is not None:
+                self.slot_heads, self.refusal_margin = heads
         self.last_refusal_gap = float("nan")
         if self.compact:
             self._leads, self._ends, self._value_prefix = ("", "", ""), (";", ";", "\n"), " "
@@ -454,6 +463,8 @@ class LLMParser:
         leads, ends, pre = self._leads, self._ends, self._value_prefix
         answer = leads[0]
         prompt = self._ids(full[len(self._prefix_text):]) + self._ids(answer)
+        if self.slot_heads is not None:
+            return self._parse_with_heads(text, prompt)
         if self.refusal_head is None:
             logp = self._feed(prompt)
             gap = self._refusal_gap(logp, answer, ends[0])
@@ -479,6 +490,20 @@ class LLMParser:
             return Command.from_dict(json.loads(command_json))
         except ValueError as error:
             raise ParseError(f"the language model's answer is no valid command: {error}") from None
+
+    def _parse_with_heads(self, text: str, prompt: list[int]) -> Command:
+        """One forward pass over the prompt; the slot heads read its output states."""
+        from nlp.llm_slot_heads import decide, intent_gap, pooled_states
+
+        out = self._body(self._torch.tensor([prompt]), use_cache=True,
+                         **{self._cache_kw: self._cache})
+        cache = getattr(out, "cache", None)
+        self._cache = cache if cache is not None else out.past_key_values
+        features = pooled_states(out.last_hidden_state, 0, [len(prompt)])[0]
+        self.last_refusal_gap = intent_gap(self.slot_heads, features)
+        if self.last_refusal_gap > self.refusal_margin:
+            raise ParseError(f"the language model found no formation command in {text!r}")
+        return decide(self.slot_heads, features, math.inf)
 
     def _feed_and_decide(self, prompt: list[int], answer: str, end: str):
         """Feed the prompt, and score the refusal head on the states that pass computed, with

@@ -96,10 +96,13 @@ def test_shipped_adapter_is_small_safetensors() -> None:
         meta = f.metadata()
         keys = list(f.keys())
     assert meta["base"] and int(meta["rank"]) > 0
-    lora = [k for k in keys if not k.startswith("refusal_head.")]  # the trained refusal head
+    # beside the LoRA: a trained refusal head, or slot heads (nlp/llm_slot_heads.py)
+    lora = [k for k in keys if not k.startswith(("refusal_head.", "slot_heads."))]
     assert lora and all(k.endswith((".lora_A", ".lora_B")) for k in lora)
     assert {k.rsplit(".", 1)[0].split(".", 3)[-1] for k in lora} <= set(TARGETS)
-    assert set(keys) - set(lora) <= {"refusal_head.weight", "refusal_head.bias", "refusal_head.gap"}
+    assert set(keys) - set(lora) <= {"refusal_head.weight", "refusal_head.bias", "refusal_head.gap",
+                                     "slot_heads.w1", "slot_heads.b1", "slot_heads.w2",
+                                     "slot_heads.b2"}
 
 
 @pytest.fixture(scope="module")
@@ -186,6 +189,9 @@ def test_llm_backend_is_reachable_through_parse(llm, monkeypatch) -> None:
 def test_scoring_only_the_answer_vocabulary_decides_as_the_whole_vocabulary(llm,
                                                                           monkeypatch) -> None:
     texts = [text for text, _ in GOLDEN[:6]] + ["hello, how are you?", "form a dodecahedron"]
+    monkeypatch.setattr(llm, "slot_heads", None)  # heads read no token scores: decode
+    monkeypatch.setattr(llm, "refusal_margin", 0.0 if llm.refusal_head is None
+                        else llm.refusal_head[4])
 
     def outcomes():
         found = []
@@ -226,6 +232,7 @@ def test_a_hugging_face_folder_loads_through_the_same_code(llm, tmp_path) -> Non
 
     same = LLMParser(tmp_path, adapter=None, compact=llm.compact)
     same.refusal_margin, same.refusal_head = llm.refusal_margin, llm.refusal_head
+    same.slot_heads = llm.slot_heads  # the heads live in the adapter file, not in the weights
     assert answers(same) == answers(llm)
     few_shot = LLMParser(tmp_path, adapter=None, compact=False)
     assert not few_shot.compact
