@@ -2,7 +2,9 @@
 
 An adapted model refuses when its refusal score exceeds a margin: log p("none") minus the
 likeliest shape's (``nlp.llm_parser.REFUSAL_MARGIN``), or, for an adapter with a refusal head
-(``nlp/llm_refusal_head.py``), the head's log-odds of refusing (its margin is stored with it). This parses every example once with refusal by margin
+(``nlp/llm_refusal_head.py``), the head's log-odds of refusing, or, for one with slot heads
+(``nlp/llm_slot_heads.py``), the intent head's log-odds of "refuse" (either margin is stored
+with the adapter). This parses every example once with refusal by margin
 switched off, keeps each one's gap and answer, and scores every candidate margin from them:
 exact match over the commands, and refusals, for each. The margin chosen maximises their sum
 (commands and non-commands weigh equally whatever their counts), the smaller on a tie.

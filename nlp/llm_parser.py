@@ -21,7 +21,10 @@ the schema; none is shipped yet, see docs/nlp.md), merged into its weights at lo
 model needs no examples: it reads
 ``Command: <text>`` and answers ``Answer: circle; around; agent 6`` (the compact format it was
 trained on), decoded with the same trie, then built into the same JSON and validated the same
-way. A model the adapter was not trained for (the paper's 8B LLaMA from a local folder) gets the
+way — unless the adapter file carries slot heads (:mod:`nlp.llm_slot_heads`): then a parse is
+ONE forward pass over the prompt, and small classifiers on its output states give intent,
+shape, preposition, object and the agent number's digits, with no decoding. A model the
+adapter was not trained for (the paper's 8B LLaMA from a local folder) gets the
 few-shot JSON prompt as before.
 
 Models load from disk only (``local_files_only``; ``HF_HUB_OFFLINE`` is set): a Hugging Face
@@ -499,7 +502,8 @@ class LLMParser:
                          **{self._cache_kw: self._cache})
         cache = getattr(out, "cache", None)
         self._cache = cache if cache is not None else out.past_key_values
-        features = pooled_states(out.last_hidden_state, 0, [len(prompt)])[0]
+        features = pooled_states(out.last_hidden_state, 0, [len(prompt)],
+                                 self.slot_heads.get("query"))[0]
         self.last_refusal_gap = intent_gap(self.slot_heads, features)
         if self.last_refusal_gap > self.refusal_margin:
             raise ParseError(f"the language model found no formation command in {text!r}")

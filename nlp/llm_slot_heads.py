@@ -41,18 +41,24 @@ SLOTS: tuple[tuple[str, tuple[str, ...]], ...] = (
 hundreds digit of the agent number."""
 
 
-def pooled_states(states, start: int, lengths):
-    """Per row: the output state at its last real token and the mean over positions ``start ..
-    length - 1`` (the text's tokens), layer-normalised: the heads' input."""
+def pooled_states(states, start: int, lengths, query=None):
+    """Per row: the output state at its last real token, the mean over positions ``start ..
+    length - 1`` (the text's tokens) and, given a learned ``query``, the text's states averaged
+    by their softmax attention to it (a pointer to, e.g., the agent number's tokens, which the
+    last token and the mean blur), layer-normalised: the heads' input."""
     import torch
 
     width = states.shape[1]
     positions = torch.arange(width).unsqueeze(0)
     lengths = torch.as_tensor(lengths).unsqueeze(1)
-    inside = ((positions >= start) & (positions < lengths)).float().unsqueeze(-1)
-    mean = (states * inside).sum(dim=1) / inside.sum(dim=1)
-    last = states[torch.arange(states.shape[0]), lengths[:, 0] - 1]
-    features = torch.cat([last, mean], dim=-1).float()
+    inside = (positions >= start) & (positions < lengths)
+    weights = inside.float().unsqueeze(-1)
+    parts = [states[torch.arange(states.shape[0]), lengths[:, 0] - 1],
+             (states * weights).sum(dim=1) / weights.sum(dim=1)]
+    if query is not None:
+        scores = (states.float() @ query).masked_fill(~inside, float("-inf"))
+        parts.append((torch.softmax(scores, dim=1).unsqueeze(-1) * states).sum(dim=1))
+    features = torch.cat(parts, dim=-1).float()
     return torch.nn.functional.layer_norm(features, features.shape[-1:])
 
 
@@ -69,15 +75,21 @@ def head_logits(params: dict, features) -> dict:
     return logits
 
 
-def init_params(width: int, hidden: int, seed: int) -> dict:
+def init_params(width: int, hidden: int, seed: int, attention: bool = True) -> dict:
+    """Fresh heads for output states of ``width``; ``attention`` adds the pointer ``query``
+    (zero: it starts as the mean)."""
     import torch
 
     g = torch.Generator().manual_seed(seed)
     outputs = sum(len(c) for _, c in SLOTS)
-    return {"w1": torch.randn(width, hidden, generator=g) / width ** 0.5,
-            "b1": torch.zeros(hidden),
-            "w2": torch.randn(hidden, outputs, generator=g) / hidden ** 0.5 * 0.1,
-            "b2": torch.zeros(outputs)}
+    features = (3 if attention else 2) * width
+    params = {"w1": torch.randn(features, hidden, generator=g) / features ** 0.5,
+              "b1": torch.zeros(hidden),
+              "w2": torch.randn(hidden, outputs, generator=g) / hidden ** 0.5 * 0.1,
+              "b2": torch.zeros(outputs)}
+    if attention:
+        params["query"] = torch.zeros(width)
+    return params
 
 
 def targets(command: Command | None) -> list[int]:
@@ -123,7 +135,8 @@ def load(path: Path):
         meta = f.metadata() or {}
         if HEADS_KEY not in meta:
             return None
-        params = {k: f.get_tensor(f"{HEADS_KEY}.{k}").float() for k in ("w1", "b1", "w2", "b2")}
+        params = {k.split(".", 1)[1]: f.get_tensor(k).float() for k in f.keys()
+                  if k.startswith(HEADS_KEY + ".")}
         return params, float(meta.get("intent_margin", "0"))
 
 
@@ -159,7 +172,7 @@ def loss(params: dict, features, labels):
 def train(resume: Path, out: Path, examples: int = 4000, epochs: int = 2, seed: int = 0,
           hidden: int = 256, lr: float = 5e-4, head_lr: float = 3e-3, batch: int = 16,
           threads: int = 1, margin: float = 0.0, save_every: int = 0,
-          model_path: str | None = None, log=print) -> dict:
+          model_path: str | None = None, attention: bool = True, log=print) -> dict:
     """Train slot heads jointly with the LoRA of ``resume`` (its layers, rank and alpha) on
     generated data and write adapter + heads to ``out``."""
     import torch
@@ -191,7 +204,7 @@ def train(resume: Path, out: Path, examples: int = 4000, epochs: int = 2, seed: 
     cached = [(h, [len(prompts[i]) for i in b], torch.tensor([labels[i] for i in b]))
               for h, b in zip(states, batches)]
     params = {k: torch.nn.Parameter(v) for k, v in
-              init_params(2 * model.config.hidden_size, hidden, seed).items()}
+              init_params(model.config.hidden_size, hidden, seed, attention).items()}
     lora = [p for m in wrapped.values() for p in (m.lora_A, m.lora_B)]
     optimizer = torch.optim.AdamW([{"params": lora, "lr": lr},
                                    {"params": list(params.values()), "lr": head_lr}],
@@ -201,6 +214,7 @@ def train(resume: Path, out: Path, examples: int = 4000, epochs: int = 2, seed: 
     recipe = json.loads(old.get("recipe", "[]"))
     info = {"hidden": hidden, "examples": examples, "epochs": epochs, "seed": seed, "lr": lr,
             "head_lr": head_lr, "batch": batch, "resumed_from": resume.name,
+            "attention": attention,
             "features": "output state at the last prompt token and mean over the text, "
                         "layer-normalised; one GELU layer; a classifier per slot",
             "slots": [[name, list(classes)] for name, classes in SLOTS]}
@@ -218,7 +232,7 @@ def train(resume: Path, out: Path, examples: int = 4000, epochs: int = 2, seed: 
     def step_loss(item):
         hidden_states, lengths, target = item
         h = model.model.norm(top_states(model, hidden_states, first))
-        return loss(params, pooled_states(h, len(prefix), lengths), target)
+        return loss(params, pooled_states(h, len(prefix), lengths, params.get("query")), target)
 
     running, step = run_steps(cached, epochs, seed, optimizer, schedule, step_loss, write,
                               save_every, log, start)
@@ -246,6 +260,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="refuse when the intent head's log-odds exceed this (chosen on dev)")
     parser.add_argument("--save-every", type=int, default=0)
     parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--no-attention", action="store_true",
+                        help="no attention-pooled features (the last token and the mean only)")
     parser.add_argument("--only-margin", action="store_true",
                         help="--resume has heads: only write it to --out with this --margin")
     args = parser.parse_args(argv)
@@ -259,7 +275,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     train(args.resume, args.out, args.examples, args.epochs, args.seed, args.hidden, args.lr,
           args.head_lr, args.batch, args.threads, args.margin, args.save_every, args.model,
-          log=lambda line: print(line, flush=True))
+          not args.no_attention, log=lambda line: print(line, flush=True))
     return 0
 
 

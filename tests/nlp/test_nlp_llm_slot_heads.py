@@ -63,9 +63,10 @@ def test_heads_trained_on_separable_features_decide_every_slot_back() -> None:
                 Command("diamond", "below", "agent 40"), None,
                 Command("triangle", "right_of", "agent 0"), Command("pentagon", "at", "bottom")]
     g = torch.Generator().manual_seed(0)
-    features = torch.randn(len(commands), 32, generator=g)
+    features = torch.randn(len(commands), 64, generator=g)  # two pooled states of 32
     labels = torch.tensor([targets(c) for c in commands])
-    params = {k: torch.nn.Parameter(v) for k, v in init_params(32, 64, seed=0).items()}
+    params = {k: torch.nn.Parameter(v)
+              for k, v in init_params(32, 64, seed=0, attention=False).items()}
     optimizer = torch.optim.Adam(params.values(), lr=1e-2)
     for _ in range(300):
         optimizer.zero_grad()
@@ -82,9 +83,12 @@ def test_pooled_states_ignore_right_padding() -> None:
 
     g = torch.Generator().manual_seed(1)
     states = torch.randn(2, 7, 5, generator=g)
-    both = pooled_states(states, 2, [7, 4])
-    assert torch.allclose(both[1], pooled_states(states[1:, :4], 2, [4])[0], atol=1e-6)
-    assert torch.allclose(both[0], pooled_states(states[:1], 2, [7])[0], atol=1e-6)
+    for query in (None, torch.randn(5, generator=g)):
+        both = pooled_states(states, 2, [7, 4], query)
+        assert both.shape == (2, 10 if query is None else 15)
+        alone = pooled_states(states[1:, :4], 2, [4], query)[0]
+        assert torch.allclose(both[1], alone, atol=1e-6)
+        assert torch.allclose(both[0], pooled_states(states[:1], 2, [7], query)[0], atol=1e-6)
 
 
 def test_heads_round_trip_through_the_adapter_file(tmp_path) -> None:
@@ -133,7 +137,8 @@ def test_a_parse_with_heads_is_one_pass_on_the_features_they_were_trained_on() -
     with torch.inference_mode():
         states = llm.model.get_decoder()(torch.tensor([s + [0] * (width - len(s)) for s in seqs]),
                                          use_cache=False).last_hidden_state
-        batched = pooled_states(states, len(prefix), [len(s) for s in seqs])
+        batched = pooled_states(states, len(prefix), [len(s) for s in seqs],
+                                llm.slot_heads.get("query"))
     calls = []
     hook = llm.model.get_decoder().register_forward_hook(lambda *_: calls.append(1))
     try:
