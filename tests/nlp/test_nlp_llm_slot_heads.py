@@ -4,6 +4,9 @@ pass scoring the heads on the features they were trained on."""
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import pytest
 
 from tasks.command import PLACES, SHAPES, Command
@@ -122,14 +125,15 @@ def test_a_parse_with_heads_is_one_pass_on_the_features_they_were_trained_on() -
 
     from nlp.errors import ParseError
     from nlp.llm_adapter import DEFAULT_ADAPTER
-    from nlp.llm_parser import get_parser
+    from nlp.llm_parser import ADAPTER_ENV_VAR, get_parser
     from nlp.llm_slot_heads import intent_gap, pooled_states
 
-    if not DEFAULT_ADAPTER.is_file():
+    adapter = Path(os.environ.get(ADAPTER_ENV_VAR) or DEFAULT_ADAPTER)  # or one to check
+    if not adapter.is_file():
         pytest.skip("no LoRA adapter is shipped yet")
-    llm = get_parser()
+    llm = get_parser(adapter=adapter)
     if llm.slot_heads is None:
-        pytest.skip("the shipped adapter has no slot heads")
+        pytest.skip("the adapter has no slot heads")
     texts = ["form a circle around agent 1", "hello there", "a star at the top"]
     prefix = llm._ids(llm._prefix_text)
     seqs = [prefix + llm.teacher_ids(text, None)[0] for text in texts]
