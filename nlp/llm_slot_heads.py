@@ -4,7 +4,8 @@ Decoding the answer token by token costs a forward pass per slot value and agent
 in all, ~180 ms each on a loaded 2-core CPU), and refusal by one token's log-odds was the
 adapter's weakest decision (BENCHMARKS.md, "The LLM backend, step by step"). Here a small
 network reads the adapted model's output states of the prompt ``Command: <text>\\nAnswer:`` —
-the state at its last token and the mean over the text's tokens, layer-normalised — through
+the state at its last token, the mean over the text's tokens and (by default) the text's states
+pooled by attention to a learned query, layer-normalised — through
 one hidden layer into one classifier per slot: intent (command / refuse), shape, preposition,
 object (the nine places or "agent"), and the agent number's hundreds, tens and units digits
 (0..999, the schema's range). The heads are trained jointly with the LoRA of the top layers
@@ -15,9 +16,11 @@ The heads are a property of an adapter file that has them (``slot_heads.*`` tens
 ``slot_heads`` JSON metadata entry; ``intent_margin``, chosen on ``dev``): a parser whose
 adapter has none decodes as before (the 8B local-folder path included).
 
-Train (one torch thread; resuming from adapter A):
+Train (one torch thread, resuming from adapter A; adapter E of BENCHMARKS.md, ~24 minutes on two
+shared CPU cores; its margin then chosen on ``dev`` with ``bench/llm_refusal_margin.py`` and
+written with ``--only-margin``):
     .venv/bin/python -m nlp.llm_slot_heads --resume bench/results/llm_adapter_issue12_a.safetensors \\
-        --examples 4000 --epochs 2 --threads 1 --out OUT.safetensors
+        --examples 5000 --epochs 2 --threads 1 --save-every 50 --out E.safetensors
 """
 
 from __future__ import annotations
