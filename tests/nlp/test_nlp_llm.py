@@ -102,7 +102,7 @@ def test_shipped_adapter_is_small_safetensors() -> None:
     assert {k.rsplit(".", 1)[0].split(".", 3)[-1] for k in lora} <= set(TARGETS)
     assert set(keys) - set(lora) <= {"refusal_head.weight", "refusal_head.bias", "refusal_head.gap",
                                      "slot_heads.w1", "slot_heads.b1", "slot_heads.w2",
-                                     "slot_heads.b2"}
+                                     "slot_heads.b2", "slot_heads.query"}
 
 
 @pytest.fixture(scope="module")
