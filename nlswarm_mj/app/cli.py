@@ -489,6 +489,9 @@ def _add_planner_flags(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--goal", choices=GOALS,
                    help="goal: any heading at the target cell (mean, or nearest member), the paper's masked observation, "
                         "or that with the heading towards the target")
+    p.add_argument("--reverse-beyond", dest="reverse_beyond", type=float,
+                   help="with goal bearing: a target more than this many degrees (90-180) off a robot's heading "
+                        "gets the goal heading away from it (the robot backs up to it)")
     p.add_argument("--hold", action=argparse.BooleanOptionalAction, default=None,
                    help="decide once per node: hold each action until the node changes")
     p.add_argument("--align", action=argparse.BooleanOptionalAction, default=None,

@@ -73,6 +73,10 @@ class PlannerOptions:
     goal: str = "cell"
     """``cell`` (any heading at the target cell, mean embedding), ``nearest`` (the same as a goal set),
     ``paper`` (target obs masked to current values) or ``bearing`` (masked, heading towards the target)."""
+    reverse_beyond: float | None = None
+    """With goal ``bearing``: a target more than this many degrees off a robot's heading gets the goal heading
+    away from it, so the robot backs up to it rather than turn round (``nlswarm_mj.control.reverse_goal``);
+    None = the heading towards the target, always."""
     readout: str = "cell"
     """Observation code: ``cell`` (one-hot node, the paper) or ``interpolated`` (bilinear population code)."""
     arrive_radius: float | None = None
@@ -128,6 +132,9 @@ class PlannerOptions:
             raise ValueError(f"close_in must be > 0 m or None, got {self.close_in!r}")
         if self.edge_margin is not None and not 0 < self.edge_margin < 0.5:
             raise ValueError(f"edge_margin must be a fraction of a bin in (0, 0.5) or None, got {self.edge_margin!r}")
+        if self.reverse_beyond is not None and not (90 <= self.reverse_beyond < 180 and self.goal == "bearing"):
+            raise ValueError(f"reverse_beyond must be an angle in [90, 180) degrees with goal 'bearing' or None, "
+                             f"got {self.reverse_beyond!r} with goal {self.goal!r}")
         if self.settle is not None and not self.settle > 0:
             raise ValueError(f"settle must be > 0 m or None, got {self.settle!r}")
 
@@ -174,7 +181,8 @@ class CMLController:
         self.coding = coding
         self.discretiser = d
         self.options = options
-        self.latent = LatentGoal(model, d, options.goal, options.readout)
+        self.latent = LatentGoal(model, d, options.goal, options.readout,
+                                 None if options.reverse_beyond is None else np.radians(options.reverse_beyond))
         """The read-out s and the goal state s* (``options.goal``, ``options.readout``)."""
         if planner is None:
             from cml.planner import Planner as planner

@@ -11,7 +11,8 @@ turn near the target is not mistaken for progress towards the mean of all headin
 from the robot to its target instead of the robot's own heading (in the target's cell: its own):
 "be at the target, facing the way there". A robot that cannot turn in place (the bicycle) must
 turn while it is still far; with any heading accepted, a U-turn only pays once it is almost done,
-beyond any short lookahead, and bicycles wandered off (30 % success).
+beyond any short lookahead, and bicycles wandered off (30 % success). With ``reverse_beyond`` a
+target far behind the robot gets the heading away from it instead (``nlswarm_mj.control.reverse_goal``).
 
 Read-out. ``readout="cell"`` is the paper's: the observation is the one-hot node of the robot's
 cell, s = W_q o. Inside the goal cell s = s*, so the CML cannot say where in the cell the target
@@ -39,6 +40,7 @@ from numpy.typing import ArrayLike, NDArray
 from nlswarm_mj.control.arrays import like
 from nlswarm_mj.control.discretise import Discretiser
 from nlswarm_mj.control.located import Located
+from nlswarm_mj.control.reverse_goal import goal_headings
 
 if TYPE_CHECKING:
     from cml import CognitiveMapLearner
@@ -50,11 +52,15 @@ READOUTS: tuple[str, ...] = ("cell", "interpolated")
 class LatentGoal:
     """s and s* of robots of one type, for one goal mode and read-out.
 
+    ``reverse_beyond``: with goal ``bearing``, the angle (rad) off a robot's heading beyond which its target
+    gets the goal heading away from it (``nlswarm_mj.control.reverse_goal``); None = always towards it.
+
     Raises:
         ValueError: unknown goal mode or read-out.
     """
 
-    def __init__(self, model: CognitiveMapLearner | Any, discretiser: Discretiser, goal: str, readout: str) -> None:
+    def __init__(self, model: CognitiveMapLearner | Any, discretiser: Discretiser, goal: str, readout: str,
+                 reverse_beyond: float | None = None) -> None:
         if goal not in GOALS:
             raise ValueError(f"unknown goal mode {goal!r}; allowed: {', '.join(GOALS)}")
         if readout not in READOUTS:
@@ -63,6 +69,7 @@ class LatentGoal:
         self.discretiser = discretiser
         self.goal = goal
         self.readout = readout
+        self.reverse_beyond = reverse_beyond
         self._per_cell = discretiser.n_headings * discretiser.n_steer
         self._kept: tuple[Any, bytes, Any] | None = None
         """(W_q, the targets' bytes, s*) of the last call, for read-only numpy W_q."""
@@ -96,8 +103,7 @@ class LatentGoal:
             masked[:, :2] = targets[:, :2]
             if self.goal == "bearing":
                 far = where.cells != where.target_cells
-                dx, dy = (targets[:, :2] - states[:, :2]).T
-                masked[far, 2] = np.arctan2(dy, dx)[far]
+                masked[far, 2] = goal_headings(states, targets, self.reverse_beyond)[far]
             return self.latent_states(masked)
         raise AssertionError(self.goal)  # every goal mode is one of the above
 

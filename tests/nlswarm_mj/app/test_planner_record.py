@@ -43,3 +43,14 @@ def test_evaluate_lays_an_edge_margin_over_the_checkpoints_and_refuses_one_outsi
     code = cli.main(["evaluate", "--agent-type", "tank", "--sim", "kinematic", "--episodes", "1", "--edge-margin", "0.7"])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "edge_margin must be a fraction of a bin in (0, 0.5)" in err[0]
+
+
+def test_evaluate_lays_a_reverse_angle_over_the_checkpoints_and_refuses_one_ahead_of_the_robot(tmp_path: Path,
+                                                                                              capsys) -> None:
+    shipped = training.load_default("tank", "kinematic").controller.options
+    recorded = _evaluate(tmp_path, "--goal", "bearing", "--reverse-beyond", "135")
+    assert recorded == asdict(replace(shipped, goal="bearing", reverse_beyond=135.0))
+    code = cli.main(["evaluate", "--agent-type", "bicycle", "--sim", "kinematic", "--episodes", "1",
+                     "--reverse-beyond", "45"])  # fmt: skip
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "reverse_beyond must be an angle in [90, 180)" in err[0]

@@ -1,0 +1,60 @@
+"""Backing up to a target behind: goal 'bearing' with the heading away from a target far off the robot's heading."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from nlswarm_mj.app import training
+from nlswarm_mj.control.controller import PlannerOptions
+from nlswarm_mj.control.reverse_goal import goal_headings
+
+
+def _poses(heading: float, bearings_deg: list[float]) -> tuple[np.ndarray, np.ndarray]:
+    """A robot at the origin facing ``heading`` and a target 2 m off at each bearing from that heading."""
+    angles = heading + np.radians(bearings_deg)
+    states = np.tile([0.0, 0.0, heading, 0.0, 0.0, 0.0], (len(angles), 1))
+    return states, 2.0 * np.column_stack([np.cos(angles), np.sin(angles)])
+
+
+def _wrapped(a: np.ndarray) -> np.ndarray:
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+def test_a_target_beyond_the_angle_gets_the_heading_away_from_it_and_the_others_the_heading_towards_it() -> None:
+    heading = 2.8  # near the wrap at +-pi
+    bearings = [0.0, 60.0, -100.0, 130.0, -150.0, 179.0]
+    states, targets = _poses(heading, bearings)
+    towards = np.arctan2(targets[:, 1], targets[:, 0])
+    np.testing.assert_allclose(goal_headings(states, targets, None), towards)
+    got = goal_headings(states, targets, math.radians(120.0))
+    behind = np.abs(bearings) > 120.0
+    np.testing.assert_allclose(_wrapped(got[~behind] - towards[~behind]), 0.0, atol=1e-12)
+    np.testing.assert_allclose(np.abs(_wrapped(got[behind] - towards[behind])), np.pi, atol=1e-12)
+    assert np.all((got >= -np.pi) & (got < np.pi))
+    # backing up along the goal heading: it is within 180 - 120 = 60 degrees of the robot's own
+    assert np.all(np.abs(_wrapped(got[behind] - heading)) < math.radians(60.0))
+
+
+@pytest.mark.parametrize(("angle", "goal"), [(80.0, "bearing"), (180.0, "bearing"), (135.0, "cell")])
+def test_the_angle_is_one_behind_the_robot_with_goal_bearing(angle: float, goal: str) -> None:
+    with pytest.raises(ValueError, match="reverse_beyond must be an angle in"):
+        PlannerOptions(goal=goal, reverse_beyond=angle)
+
+
+def test_the_goal_state_of_a_robot_with_its_target_behind_is_the_node_facing_away() -> None:
+    """With the one-hot read-out s* is W_q of one node: the target's cell and the goal heading's bin."""
+    trained = training.load_default("bicycle", "mujoco")
+    options = dataclasses.replace(trained.controller.options, reverse_beyond=135.0)
+    c = trained.with_options(options).controller
+    d = c.discretiser
+    states, targets = _poses(0.0, [170.0, 20.0])
+    goals = np.asarray(c.goal_states(states, targets))
+    at_target = np.column_stack([targets, np.radians([-10.0, 20.0]), np.zeros((2, 3))])  # away from the 1st, towards the 2nd
+    np.testing.assert_allclose(goals, np.asarray(c.latent_states(at_target)))
+    facing = at_target.copy()
+    facing[0, 2] = math.radians(170.0)
+    assert d.nodes(at_target)[0] != d.nodes(facing)[0]  # not goal 'bearing''s node
+    np.testing.assert_allclose(np.asarray(trained.controller.goal_states(states, targets))[0],
+                               np.asarray(c.latent_states(facing))[0])
