@@ -492,6 +492,8 @@ def _add_planner_flags(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--reverse-beyond", dest="reverse_beyond", type=float,
                    help="with goal bearing: a target more than this many degrees (90-180) off a robot's heading "
                         "gets the goal heading away from it (the robot backs up to it)")
+    p.add_argument("--reverse-within", dest="reverse_within", type=float,
+                   help="with --reverse-beyond: only targets no farther than this (m)")
     p.add_argument("--hold", action=argparse.BooleanOptionalAction, default=None,
                    help="decide once per node: hold each action until the node changes")
     p.add_argument("--align", action=argparse.BooleanOptionalAction, default=None,

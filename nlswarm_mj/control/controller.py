@@ -77,6 +77,8 @@ class PlannerOptions:
     """With goal ``bearing``: a target more than this many degrees off a robot's heading gets the goal heading
     away from it, so the robot backs up to it rather than turn round (``nlswarm_mj.control.reverse_goal``);
     None = the heading towards the target, always."""
+    reverse_within: float | None = None
+    """With ``reverse_beyond``: only targets no farther than this (m) get the heading away (None = at any distance)."""
     readout: str = "cell"
     """Observation code: ``cell`` (one-hot node, the paper) or ``interpolated`` (bilinear population code)."""
     arrive_radius: float | None = None
@@ -135,6 +137,8 @@ class PlannerOptions:
         if self.reverse_beyond is not None and not (90 <= self.reverse_beyond < 180 and self.goal == "bearing"):
             raise ValueError(f"reverse_beyond must be an angle in [90, 180) degrees with goal 'bearing' or None, "
                              f"got {self.reverse_beyond!r} with goal {self.goal!r}")
+        if self.reverse_within is not None and not (self.reverse_within > 0 and self.reverse_beyond is not None):
+            raise ValueError(f"reverse_within must be > 0 m with reverse_beyond, or None, got {self.reverse_within!r}")
         if self.settle is not None and not self.settle > 0:
             raise ValueError(f"settle must be > 0 m or None, got {self.settle!r}")
 
@@ -182,7 +186,8 @@ class CMLController:
         self.discretiser = d
         self.options = options
         self.latent = LatentGoal(model, d, options.goal, options.readout,
-                                 None if options.reverse_beyond is None else np.radians(options.reverse_beyond))
+                                 None if options.reverse_beyond is None else np.radians(options.reverse_beyond),
+                                 options.reverse_within)
         """The read-out s and the goal state s* (``options.goal``, ``options.readout``)."""
         if planner is None:
             from cml.planner import Planner as planner

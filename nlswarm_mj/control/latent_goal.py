@@ -53,14 +53,15 @@ class LatentGoal:
     """s and s* of robots of one type, for one goal mode and read-out.
 
     ``reverse_beyond``: with goal ``bearing``, the angle (rad) off a robot's heading beyond which its target
-    gets the goal heading away from it (``nlswarm_mj.control.reverse_goal``); None = always towards it.
+    gets the goal heading away from it (``nlswarm_mj.control.reverse_goal``), where it is no farther than
+    ``reverse_within`` (m, None = at any distance); None = always towards it.
 
     Raises:
         ValueError: unknown goal mode or read-out.
     """
 
     def __init__(self, model: CognitiveMapLearner | Any, discretiser: Discretiser, goal: str, readout: str,
-                 reverse_beyond: float | None = None) -> None:
+                 reverse_beyond: float | None = None, reverse_within: float | None = None) -> None:
         if goal not in GOALS:
             raise ValueError(f"unknown goal mode {goal!r}; allowed: {', '.join(GOALS)}")
         if readout not in READOUTS:
@@ -70,6 +71,7 @@ class LatentGoal:
         self.goal = goal
         self.readout = readout
         self.reverse_beyond = reverse_beyond
+        self.reverse_within = reverse_within
         self._per_cell = discretiser.n_headings * discretiser.n_steer
         self._kept: tuple[Any, bytes, Any] | None = None
         """(W_q, the targets' bytes, s*) of the last call, for read-only numpy W_q."""
@@ -103,7 +105,7 @@ class LatentGoal:
             masked[:, :2] = targets[:, :2]
             if self.goal == "bearing":
                 far = where.cells != where.target_cells
-                masked[far, 2] = goal_headings(states, targets, self.reverse_beyond)[far]
+                masked[far, 2] = goal_headings(states, targets, self.reverse_beyond, self.reverse_within)[far]
             return self.latent_states(masked)
         raise AssertionError(self.goal)  # every goal mode is one of the above
 

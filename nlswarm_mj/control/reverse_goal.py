@@ -18,14 +18,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 
-def goal_headings(states: NDArray[np.float64], targets: NDArray[np.float64],
-                  reverse_beyond: float | None) -> NDArray[np.float64]:
+def goal_headings(states: NDArray[np.float64], targets: NDArray[np.float64], reverse_beyond: float | None,
+                  reverse_within: float | None = None) -> NDArray[np.float64]:
     """The heading (rad) of goal 'bearing' for each robot (B,): towards its target, or away from it where the
-    target lies more than ``reverse_beyond`` (rad, None = never) off the robot's heading ``states[:, 2]``."""
+    target lies more than ``reverse_beyond`` (rad, None = never) off the robot's heading ``states[:, 2]`` and,
+    with ``reverse_within`` (m), no farther than that."""
     dx, dy = (targets[:, :2] - states[:, :2]).T
     bearing = np.arctan2(dy, dx)
     if reverse_beyond is None:
         return bearing
-    off = np.abs((bearing - states[:, 2] + np.pi) % (2.0 * np.pi) - np.pi)
+    behind = np.abs((bearing - states[:, 2] + np.pi) % (2.0 * np.pi) - np.pi) > reverse_beyond
+    if reverse_within is not None:
+        behind &= np.hypot(dx, dy) <= reverse_within
     away = (bearing + 2.0 * np.pi) % (2.0 * np.pi) - np.pi  # bearing + pi, in [-pi, pi)
-    return np.where(off > reverse_beyond, away, bearing)
+    return np.where(behind, away, bearing)

@@ -58,3 +58,17 @@ def test_the_goal_state_of_a_robot_with_its_target_behind_is_the_node_facing_awa
     assert d.nodes(at_target)[0] != d.nodes(facing)[0]  # not goal 'bearing''s node
     np.testing.assert_allclose(np.asarray(trained.controller.goal_states(states, targets))[0],
                                np.asarray(c.latent_states(facing))[0])
+
+
+def test_with_a_distance_only_the_targets_behind_within_it_get_the_heading_away() -> None:
+    states, targets = _poses(0.0, [170.0, 170.0, 10.0])
+    targets[1] *= 2.0  # 4 m off, the others 2 m
+    towards = np.arctan2(targets[:, 1], targets[:, 0])
+    got = goal_headings(states, targets, math.radians(135.0), reverse_within=2.5)
+    np.testing.assert_allclose(np.abs(_wrapped(got - towards)), [np.pi, 0.0, 0.0], atol=1e-12)
+
+
+@pytest.mark.parametrize(("within", "beyond"), [(0.0, 135.0), (2.0, None)])
+def test_the_distance_is_positive_and_needs_the_angle(within: float, beyond: float | None) -> None:
+    with pytest.raises(ValueError, match="reverse_within must be > 0 m with reverse_beyond"):
+        PlannerOptions(goal="bearing", reverse_beyond=beyond, reverse_within=within)
