@@ -72,3 +72,51 @@ def test_with_a_distance_only_the_targets_behind_within_it_get_the_heading_away(
 def test_the_distance_is_positive_and_needs_the_angle(within: float, beyond: float | None) -> None:
     with pytest.raises(ValueError, match="reverse_within must be > 0 m with reverse_beyond"):
         PlannerOptions(goal="bearing", reverse_beyond=beyond, reverse_within=within)
+
+
+def _hops_to_goal_cell(trained: training.Trained, pose: list[float], target: list[float]) -> tuple[int, float]:
+    """A lone MuJoCo bicycle's node changes until it enters its target's cell (at most 150 periods), and the
+    shortest path's on the graph its training data revealed: what ``nlswarm evaluate``'s path-length ratio counts."""
+    from cml.reference import shortest_path_lengths
+    from nlswarm_mj.sim.env import parallel_env
+
+    c = trained.controller
+    env = parallel_env(**trained.config.env_kwargs(), n_agents=1, gating=False, max_cycles=150)
+    try:
+        obs, _ = env.reset(seed=0, options={"poses": np.array([pose])})
+        goal = np.array([target])
+        env.set_targets(goal)
+        c.reset()
+        states = np.stack(list(obs.values())).astype(np.float64)
+        node, goals = c.discretiser.nodes(states), c.goal_nodes(goal)
+        start, hops = node.copy(), 0
+        for _ in range(150):
+            if np.isin(node, goals).any():
+                break
+            obs, *_ = env.step(dict(zip(env.possible_agents, c.act(states, goal).tolist())))
+            states = np.stack(list(obs.values())).astype(np.float64)
+            new = c.discretiser.nodes(states)
+            hops, node = hops + int(new[0] != node[0]), new
+        assert np.isin(node, goals).any(), "never entered its goal cell"
+    finally:
+        env.close()
+    return hops, float(shortest_path_lengths(trained.graph, start)[0, goals[0]].min())
+
+
+@pytest.mark.parametrize(("bearing_deg", "distance"), [(175.0, 0.8), (-165.0, 1.2)])
+def test_a_mujoco_bicycle_backs_into_a_goal_cell_just_behind_it_instead_of_turning_round(bearing_deg: float,
+                                                                                         distance: float) -> None:
+    """Goal 'bearing' made it turn round on a 0.6 m steering circle: about 20 node changes for a shortest path
+    of 2-3 backward hops (dev seeds 78-79: the robots with their target behind within 2.5 m averaged a ratio of
+    4.6); with the heading away it backs straight in."""
+    trained = training.load_default("bicycle", "mujoco")
+    facing = dataclasses.replace(trained.controller.options, edge_margin=0.1, reverse_beyond=None, reverse_within=None)
+    backing = dataclasses.replace(facing, reverse_beyond=135.0, reverse_within=2.5)
+    heading, b = 0.3, 0.3 + math.radians(bearing_deg)
+    pose = [0.1, 0.2, heading]
+    target = [0.1 + distance * math.cos(b), 0.2 + distance * math.sin(b)]
+    turned, shortest = _hops_to_goal_cell(trained.with_options(facing), pose, target)
+    backed, same = _hops_to_goal_cell(trained.with_options(backing), pose, target)
+    assert same == shortest <= 3
+    assert turned >= 4 * shortest  # the U-turn
+    assert backed <= shortest + 1
