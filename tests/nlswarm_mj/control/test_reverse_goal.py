@@ -46,8 +46,9 @@ def test_the_angle_is_one_behind_the_robot_with_goal_bearing(angle: float, goal:
 def test_the_goal_state_of_a_robot_with_its_target_behind_is_the_node_facing_away() -> None:
     """With the one-hot read-out s* is W_q of one node: the target's cell and the goal heading's bin."""
     trained = training.load_default("bicycle", "mujoco")
-    options = dataclasses.replace(trained.controller.options, reverse_beyond=135.0)
+    options = dataclasses.replace(trained.controller.options, reverse_beyond=135.0, reverse_within=None)
     c = trained.with_options(options).controller
+    plain = trained.with_options(dataclasses.replace(options, reverse_beyond=None)).controller
     d = c.discretiser
     states, targets = _poses(0.0, [170.0, 20.0])
     goals = np.asarray(c.goal_states(states, targets))
@@ -56,7 +57,7 @@ def test_the_goal_state_of_a_robot_with_its_target_behind_is_the_node_facing_awa
     facing = at_target.copy()
     facing[0, 2] = math.radians(170.0)
     assert d.nodes(at_target)[0] != d.nodes(facing)[0]  # not goal 'bearing''s node
-    np.testing.assert_allclose(np.asarray(trained.controller.goal_states(states, targets))[0],
+    np.testing.assert_allclose(np.asarray(plain.goal_states(states, targets))[0],
                                np.asarray(c.latent_states(facing))[0])
 
 
@@ -106,17 +107,16 @@ def _hops_to_goal_cell(trained: training.Trained, pose: list[float], target: lis
 @pytest.mark.parametrize(("bearing_deg", "distance"), [(175.0, 0.8), (-165.0, 1.2)])
 def test_a_mujoco_bicycle_backs_into_a_goal_cell_just_behind_it_instead_of_turning_round(bearing_deg: float,
                                                                                          distance: float) -> None:
-    """Goal 'bearing' made it turn round on a 0.6 m steering circle: about 20 node changes for a shortest path
-    of 2-3 backward hops (dev seeds 78-79: the robots with their target behind within 2.5 m averaged a ratio of
-    4.6); with the heading away it backs straight in."""
-    trained = training.load_default("bicycle", "mujoco")
-    facing = dataclasses.replace(trained.controller.options, edge_margin=0.1, reverse_beyond=None, reverse_within=None)
-    backing = dataclasses.replace(facing, reverse_beyond=135.0, reverse_within=2.5)
+    """The shipped controller. Goal 'bearing' made it turn round on a 0.6 m steering circle: about 20 node changes
+    for a shortest path of 2-3 backward hops (dev seeds 78-79: the robots with their target behind within 2.5 m
+    averaged a ratio of 4.6); with the heading away it backs straight in."""
+    shipped = training.load_default("bicycle", "mujoco")
+    facing = dataclasses.replace(shipped.controller.options, reverse_beyond=None, reverse_within=None)
     heading, b = 0.3, 0.3 + math.radians(bearing_deg)
     pose = [0.1, 0.2, heading]
     target = [0.1 + distance * math.cos(b), 0.2 + distance * math.sin(b)]
-    turned, shortest = _hops_to_goal_cell(trained.with_options(facing), pose, target)
-    backed, same = _hops_to_goal_cell(trained.with_options(backing), pose, target)
+    turned, shortest = _hops_to_goal_cell(shipped.with_options(facing), pose, target)
+    backed, same = _hops_to_goal_cell(shipped, pose, target)
     assert same == shortest <= 3
     assert turned >= 4 * shortest  # the U-turn
     assert backed <= shortest + 1
