@@ -41,7 +41,6 @@ import copy
 import importlib.util
 import inspect
 import json
-import math
 import os
 from functools import cache
 from pathlib import Path
@@ -358,13 +357,17 @@ class LLMParser:
             elsewhere): decoding never looks at any other, and the full output layer would
             cost a fifth of a one-token step.
         """
-        out = self._body(batch, use_cache=True, **{self._cache_kw: self._cache})
-        cache = getattr(out, "cache", None)
-        self._cache = cache if cache is not None else out.past_key_values
-        last = out.last_hidden_state[0, -1]
+        last = self._run(batch)[0, -1]
         if not self.vocabulary_only:
             return self.model.get_output_embeddings()(last).float()
         return self._answer_scores(last)
+
+    def _run(self, batch):
+        """The model's output states of ``batch`` after the cached tokens; the cache grows by them."""
+        out = self._body(batch, use_cache=True, **{self._cache_kw: self._cache})
+        cache = getattr(out, "cache", None)
+        self._cache = cache if cache is not None else out.past_key_values
+        return out.last_hidden_state
 
     def _answer_scores(self, state):
         """The next token's scores from an output ``state``, computed only for the answer
@@ -496,18 +499,14 @@ class LLMParser:
 
     def _parse_with_heads(self, text: str, prompt: list[int]) -> Command:
         """One forward pass over the prompt; the slot heads read its output states."""
-        from nlp.llm_slot_heads import decide, intent_gap, pooled_states
+        from nlp.llm_slot_heads import pooled_states, read
 
-        out = self._body(self._torch.tensor([prompt]), use_cache=True,
-                         **{self._cache_kw: self._cache})
-        cache = getattr(out, "cache", None)
-        self._cache = cache if cache is not None else out.past_key_values
-        features = pooled_states(out.last_hidden_state, 0, [len(prompt)],
+        features = pooled_states(self._run(self._torch.tensor([prompt])), 0, [len(prompt)],
                                  self.slot_heads.get("query"))[0]
-        self.last_refusal_gap = intent_gap(self.slot_heads, features)
+        self.last_refusal_gap, command = read(self.slot_heads, features)
         if self.last_refusal_gap > self.refusal_margin:
             raise ParseError(f"the language model found no formation command in {text!r}")
-        return decide(self.slot_heads, features, math.inf)
+        return command
 
     def _feed_and_decide(self, prompt: list[int], answer: str, end: str):
         """Feed the prompt, and score the refusal head on the states that pass computed, with

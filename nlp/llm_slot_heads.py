@@ -106,22 +106,27 @@ def targets(command: Command | None) -> list[int]:
             OBJECTS.index(obj), *digits]
 
 
-def decide(params: dict, features, margin: float) -> Command | None:
-    """The command the heads read from one prompt's features, or None (refuse): refusal when the
-    intent head's log-odds of "refuse" exceed ``margin``.
+def read(params: dict, features) -> tuple[float, Command]:
+    """What the heads read from one prompt's features, from one evaluation of them: the intent
+    head's log-odds of "refuse", and the command the other heads pick.
 
     Raises:
         ValueError: the answer is no valid command (it cannot be: every class is a schema value).
     """
     logits = head_logits(params, features)
     intent = logits["intent"]
-    if float(intent[1] - intent[0]) > margin:
-        return None
     pick = {name: int(logits[name].argmax()) for name, _ in SLOTS}
     obj = OBJECTS[pick["object"]]
     if obj == "agent":
         obj = "agent " + str(int("".join(str(pick[f"digit{i}"]) for i in range(DIGITS))))
-    return Command(SHAPES[pick["shape"]], PREPOSITIONS[pick["preposition"]], obj)
+    return float(intent[1] - intent[0]), Command(SHAPES[pick["shape"]], PREPOSITIONS[pick["preposition"]], obj)
+
+
+def decide(params: dict, features, margin: float) -> Command | None:
+    """The command the heads read from one prompt's features, or None (refuse): refusal when the
+    intent head's log-odds of "refuse" exceed ``margin``."""
+    gap, command = read(params, features)
+    return None if gap > margin else command
 
 
 def intent_gap(params: dict, features) -> float:
