@@ -339,6 +339,15 @@ def lora_tensors(wrapped: dict) -> dict:
     return tensors
 
 
+def read_tensors(path: Path) -> tuple[dict, dict]:
+    """Every tensor and the string metadata of a safetensors file (an adapter, to be written
+    again with something added by :func:`save_tensors`)."""
+    from safetensors import safe_open
+
+    with safe_open(str(path), "pt") as f:
+        return {k: f.get_tensor(k) for k in f.keys()}, dict(f.metadata() or {})
+
+
 def save_tensors(tensors: dict, out: Path, meta: dict) -> None:
     """``tensors`` and string ``meta`` as a safetensors file at ``out``, written beside it first:
     a stopped run never leaves half a file under the final name."""

@@ -150,13 +150,11 @@ def fit(x, refuse, l2: float = 1e-3, steps: int = 300):
 def write(adapter: Path, out: Path, weight, bias, gap: float, info: dict, margin: float) -> None:
     """A copy of ``adapter`` with the head added (atomically)."""
     import torch
-    from safetensors import safe_open
 
-    from nlp.llm_adapter import save_tensors
+    from nlp.llm_adapter import read_tensors, save_tensors
 
-    with safe_open(str(adapter), "pt") as f:
-        meta = dict(f.metadata() or {})
-        tensors = {k: f.get_tensor(k) for k in f.keys() if not k.startswith(HEAD_KEY)}
+    tensors, meta = read_tensors(adapter)
+    tensors = {k: v for k, v in tensors.items() if not k.startswith(HEAD_KEY)}
     tensors[HEAD_KEY + ".weight"] = weight.float().contiguous()
     tensors[HEAD_KEY + ".bias"] = bias.float().reshape(1).contiguous()
     tensors[HEAD_KEY + ".gap"] = torch.tensor([float(gap)])

@@ -150,13 +150,9 @@ def load(path: Path):
 
 def with_margin(adapter: Path, out: Path, margin: float) -> None:
     """A copy of ``adapter`` (which has heads) whose intent margin is ``margin`` (atomically)."""
-    from safetensors import safe_open
+    from nlp.llm_adapter import read_tensors, save_tensors
 
-    from nlp.llm_adapter import save_tensors
-
-    with safe_open(str(adapter), "pt") as f:
-        meta = dict(f.metadata() or {})
-        tensors = {k: f.get_tensor(k) for k in f.keys()}
+    tensors, meta = read_tensors(adapter)
     if HEADS_KEY not in meta:
         raise ValueError(f"adapter {str(adapter)!r} has no slot heads")
     meta["intent_margin"] = repr(float(margin))
