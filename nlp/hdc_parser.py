@@ -888,9 +888,9 @@ def _is_formation_verb(word: str) -> bool:
 
     A four-letter word is a typo of a verb only by two letters swapped: one letter changed,
     dropped or added there mostly spells another word ("live", "sand", "fell": like, stand,
-    fall).
+    fall). A known verb of another kind is no typo either ("charge the files" is not "change").
     """
-    return word in FORMATION_VERBS or (word not in LEXICON and len(word) >= 4 and any(
+    return word in FORMATION_VERBS or (word not in LEXICON and word not in ONE_ROBOT_VERBS and len(word) >= 4 and any(
         len(verb) >= 4 and one_keystroke(word, verb) and (
             len(word) > 4 or sorted(word) == sorted(verb))
         for verb in FORMATION_VERBS

@@ -367,6 +367,7 @@ REFUSALS: list[tuple[str, str]] = [
     ("erase all the files", "no formation asked for"),
     ("list all files", "no formation asked for"),
     ("copy every file", "no formation asked for"),
+    ("charge the files now", "no formation asked for"),  # "charge" is a robot errand, not a typo of "change"
     ("make a copy of the file", "no formation asked for"),
     ("define pentagon", "no formation asked for"),
     ("move agent 3 forward", "no shape"),
