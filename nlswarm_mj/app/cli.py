@@ -251,7 +251,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     if seen:
         print(f"  note: seed{'s' if len(seen) > 1 else ''} {', '.join(map(str, seen))} "
               f"{'were' if len(seen) > 1 else 'was'} used while developing (docs/seeds.md); "
-              "report figures on --seeds 100-104")
+              "report figures on seeds nobody tuned on (docs/seeds.md names the fresh ones)")
     if args.json:
         write_json(args.json, payload)
     return 0
