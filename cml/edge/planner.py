@@ -22,6 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from cml.edge.model import EdgeCML
 from cml.edge.revisit_memory import RevisitMemory
+from nlswarm_mj.control.row_memo import RowMemo
 
 
 class EdgePlanner:
@@ -63,6 +64,9 @@ class EdgePlanner:
         """Forget the visit memory of the given agent ids (all when None)."""
         if agents is None:
             self._memory = RevisitMemory(self.revisit_memory)
+            self._kept_scores = RowMemo()
+            """Each (node, goal set)'s scores this episode (``nlswarm_mj.control.row_memo``: a tank asks again at
+            nodes it has asked at; the scores depend on the node and the goal set alone)."""
             return
         self._memory.reset(np.asarray(agents, dtype=np.int64).reshape(-1).tolist())
 
@@ -93,7 +97,18 @@ class EdgePlanner:
 
     def _scores(self, nodes: NDArray[np.int64], goal_states: NDArray[np.float32],
                 states: NDArray[np.float32] | None = None) -> NDArray[np.float32]:
-        """(B, n_actions): eq. 5 for k = 1; the best imagined closeness (to the nearest member of a goal set)."""
+        """(B, n_actions): eq. 5 for k = 1; the best imagined closeness (to the nearest member of a goal set).
+
+        Goal sets with the one-hot read-out: a (node, goal set) scored before in this episode is not imagined
+        again (its row of the batch is each row's own: the product is one (G, dim) block per row)."""
+        if goal_states.ndim == 3 and states is None:
+            return self._kept_scores.rows(nodes.tolist(), goal_states,
+                                          lambda rows: self._imagine(nodes[rows], goal_states[rows]))
+        return self._imagine(nodes, goal_states, states)
+
+    def _imagine(self, nodes: NDArray[np.int64], goal_states: NDArray[np.float32],
+                 states: NDArray[np.float32] | None = None) -> NDArray[np.float32]:
+        """:meth:`_scores`, every row imagined."""
         s = self.model.embed(nodes) if states is None else states
         if goal_states.ndim == 3:
             r = goal_states - s[:, None, :]  # (B, G, dim)

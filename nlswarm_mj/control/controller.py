@@ -241,6 +241,9 @@ class CMLController:
         self.planner.reset()
         for piece in self.pieces:
             piece.reset()
+        self._kept_targets: tuple | None = None
+        """(the targets' shape and bytes, which have one, their cells) of the last period: targets stay put for many
+        periods, and these are functions of the targets alone (a dozen numpy calls a period fewer)."""
 
     def goal_states(self, states: NDArray[np.float64], targets: NDArray[np.float64]) -> Any:
         """s* of each robot (B, dim) for its target (x, y) (``LatentGoal.goal_states``)."""
@@ -272,8 +275,14 @@ class CMLController:
         """
         s = np.atleast_2d(np.asarray(states, dtype=np.float64))
         t = np.atleast_2d(np.asarray(targets, dtype=np.float64))
-        has_target = np.isfinite(t).all(axis=1)
-        where = Located(self.discretiser, s, t, partial_targets=True)  # discretised once, for every piece
+        key = (t.shape, t.tobytes())
+        if self._kept_targets is not None and self._kept_targets[0] == key:  # the same targets as last period
+            has_target, target_cells = self._kept_targets[1:]
+            where = Located(self.discretiser, s, t, partial_targets=True, target_cells=target_cells)
+        else:
+            has_target = np.isfinite(t).all(axis=1)
+            where = Located(self.discretiser, s, t, partial_targets=True)  # discretised once, for every piece
+            self._kept_targets = (key, _read_only(has_target), _read_only(where.target_cells))
         if self._arrive_by_cell:  # the paper's arrival: in the target's cell (its node, for goal "paper"); a robot
             arrived = (where.cells == where.target_cells) & has_target  # without a target has target cell −1
         else:
@@ -319,3 +328,9 @@ class CMLController:
         latent = None if self.options.readout == "cell" else decision.latent  # "cell": the planner embeds the nodes
         codes = self.planner.act(nodes, decision.goals, code_mask, agents=rows, states=latent, scores=decision.scores)
         period.actions[rows] = np.where(blocked, self.stop_action, self.coding.actions(codes))
+
+
+def _read_only(a: NDArray) -> NDArray:
+    """``a``, which the next periods are handed again, made read-only (no piece may write it)."""
+    a.flags.writeable = False
+    return a

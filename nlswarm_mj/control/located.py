@@ -41,11 +41,15 @@ class Located:
         partial_targets: rows without a finite target get cell −1 and weight 0 (the controller,
             which never plans for them); False = such a target raises ``ValueError`` as the
             discretiser does.
+        target_cells: :attr:`target_cells` when the caller has them (the controller keeps them while the
+            targets stay the same), None = computed on first use.
     """
 
     def __init__(self, discretiser: Discretiser, states: NDArray[np.float64], targets: NDArray[np.float64] | None = None,
-                 partial_targets: bool = False) -> None:
+                 partial_targets: bool = False, target_cells: NDArray[np.int64] | None = None) -> None:
         self.discretiser, self.states, self.targets = discretiser, states, targets
+        if target_cells is not None:
+            self.__dict__["target_cells"] = target_cells  # what ``_once`` would store
         self.partial_targets = partial_targets
         self.per_cell = discretiser.n_headings * discretiser.n_steer
         self._parent: Located | None = None

@@ -63,6 +63,7 @@ from nlswarm_mj.control.hold import Hold
 from nlswarm_mj.control.latent_goal import LatentGoal
 from nlswarm_mj.control.node_hold import TARGET_MOVE
 from nlswarm_mj.control.piece import Decision, Period, Piece, grow_rows
+from nlswarm_mj.control.row_memo import RowMemo
 
 FORWARD, BACKWARD, LEFT, RIGHT = 0, 1, 2, 3
 """The tank's motion actions (``agents.SPECS['tank']``: forward, backward, rotate_left, rotate_right, stop)."""
@@ -114,9 +115,14 @@ class TankDetour(Piece):
         self.hold, self.latent, self.scores, self.codes, self.predicted = hold, latent, scores, codes, predicted
         self.min_distance, self.max_periods = float(min_distance), int(max_periods)
         self.min_leg = float(min_leg)
+        w_q = getattr(getattr(latent, "model", None), "W_q", None)
+        self._kept_distances = RowMemo() if isinstance(w_q, np.ndarray) and not w_q.flags.writeable else None
+        """Each (cell, goal)'s latent distance this episode, where the matrices never change (``cml.edge``)."""
         self.reset()
 
     def reset(self) -> None:
+        if self._kept_distances is not None:
+            self._kept_distances.clear()
         self.move = np.full(0, -1, dtype=np.int64)
         """World move (heading bin) the robot follows along, −1 = not detouring."""
         self.side = np.zeros(0, dtype=np.int64)
@@ -341,7 +347,15 @@ class TankDetour(Piece):
         return choices
 
     def _cell_distance(self, cells: NDArray[np.int64], goals: Any) -> NDArray[np.float64]:
-        """min over the cell's headings and the goal's members of ‖s* − s‖: the CML's cost-to-go of the cell."""
+        """min over the cell's headings and the goal's members of ‖s* − s‖: the CML's cost-to-go of the cell (a
+        (cell, goal) asked before in this episode is not computed again, where the matrices are fixed)."""
+        if self._kept_distances is None:
+            return self._nearest_distance(cells, goals)
+        return self._kept_distances.rows(cells.tolist(), goals,
+                                         lambda rows: self._nearest_distance(cells[rows], goals[rows]))
+
+    def _nearest_distance(self, cells: NDArray[np.int64], goals: Any) -> NDArray[np.float64]:
+        """:meth:`_cell_distance`, computed."""
         every = self.latent._embeddings(self.latent._cell_nodes(cells))  # (K, H, dim)
         g = goals if goals.ndim == 3 else goals[:, None, :]  # (K, G, dim)
         return as_numpy(nearest_distance(every, g))

@@ -62,3 +62,30 @@ def test_tree_scores_equal_the_per_sequence_sums_where_the_last_step_decides(goa
     np.testing.assert_array_equal(planner._scores(nodes, goal_states), want)
     shorter = EdgePlanner(model, lookahead=2, successors=successors)  # the same sequences' prefixes, one code less
     assert (_per_sequence(shorter, model.embed(nodes), goal_states) != want).any()  # the third code matters here
+
+
+def test_kept_scores_equal_the_whole_batch_imagined() -> None:
+    """A (node, goal set) scored before in the episode comes from the planner's memo: every call still equals the
+    whole batch imagined at once and the per-sequence sums, for nodes met with other goal sets and batches of
+    kept and new rows mixed; a reset forgets them."""
+    rng = np.random.default_rng(5)
+    n_states, n_actions, dim = 40, 6, 32
+    model = EdgeCML(rng.normal(0, 1.0, (dim, n_states)).astype(np.float32),
+                    rng.normal(0, 0.3, (dim, n_actions)).astype(np.float32))
+    successors = rng.random((n_actions, n_actions)) < 0.6
+    successors[:, 0] = True
+    planner = EdgePlanner(model, lookahead=3, successors=successors)
+    pool_nodes = rng.integers(0, 6, 10)  # few nodes: each met with several goal sets
+    pool_goals = np.moveaxis(model.W_q[:, rng.integers(0, n_states, (10, 4))], 0, -1).copy()
+    imagined = []
+    planner._imagine = lambda nodes, goals, states=None, run=planner._imagine: imagined.append(len(nodes)) or run(
+        nodes, goals, states)
+    for _ in range(60):
+        pick = rng.integers(0, 10, rng.integers(1, 4))
+        nodes, goals = pool_nodes[pick], pool_goals[pick]
+        got = planner._scores(nodes, goals)
+        np.testing.assert_array_equal(got, _per_sequence(planner, model.embed(nodes), goals))
+    assert sum(imagined) <= 10 + 3  # each pair imagined about once
+    planner.reset()
+    planner._scores(pool_nodes[:1], pool_goals[:1])
+    assert imagined[-1] == 1  # forgotten: imagined again
