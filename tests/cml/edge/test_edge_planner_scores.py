@@ -44,17 +44,23 @@ def test_tree_scores_equal_the_per_sequence_sums(lookahead: int, goal_set: bool)
     np.testing.assert_array_equal(got, want)
 
 
-@pytest.mark.parametrize("goal_set", [False, True])
-def test_tree_scores_equal_the_per_sequence_sums_where_the_last_step_decides(goal_set: bool) -> None:
-    """Small moves toward far goals: the best prefix is often a whole 3-code sequence, so a wrong sum or parent
-    at the deepest level changes the scores (with unit moves the first code alone wins almost everywhere)."""
-    rng = np.random.default_rng(11)
+def _small_moves_planner(rng: np.random.Generator) -> tuple[EdgeCML, np.ndarray, EdgePlanner]:
+    """A 3-step planner whose moves are small beside the distances between nodes (40 nodes, 6 codes)."""
     n_states, n_actions, dim = 40, 6, 32
     model = EdgeCML(rng.normal(0, 1.0, (dim, n_states)).astype(np.float32),
                     rng.normal(0, 0.3, (dim, n_actions)).astype(np.float32))
     successors = rng.random((n_actions, n_actions)) < 0.6
     successors[:, 0] = True
-    planner = EdgePlanner(model, lookahead=3, successors=successors)
+    return model, successors, EdgePlanner(model, lookahead=3, successors=successors)
+
+
+@pytest.mark.parametrize("goal_set", [False, True])
+def test_tree_scores_equal_the_per_sequence_sums_where_the_last_step_decides(goal_set: bool) -> None:
+    """Small moves toward far goals: the best prefix is often a whole 3-code sequence, so a wrong sum or parent
+    at the deepest level changes the scores (with unit moves the first code alone wins almost everywhere)."""
+    rng = np.random.default_rng(11)
+    model, successors, planner = _small_moves_planner(rng)
+    n_states = model.n_states
     nodes = rng.integers(0, n_states, 9)
     goal_nodes = rng.integers(0, n_states, (9, 4)) if goal_set else rng.integers(0, n_states, 9)
     goal_states = np.moveaxis(model.W_q[:, goal_nodes], 0, -1).copy()
@@ -69,12 +75,8 @@ def test_kept_scores_equal_the_whole_batch_imagined() -> None:
     whole batch imagined at once and the per-sequence sums, for nodes met with other goal sets and batches of
     kept and new rows mixed; a reset forgets them."""
     rng = np.random.default_rng(5)
-    n_states, n_actions, dim = 40, 6, 32
-    model = EdgeCML(rng.normal(0, 1.0, (dim, n_states)).astype(np.float32),
-                    rng.normal(0, 0.3, (dim, n_actions)).astype(np.float32))
-    successors = rng.random((n_actions, n_actions)) < 0.6
-    successors[:, 0] = True
-    planner = EdgePlanner(model, lookahead=3, successors=successors)
+    model, successors, planner = _small_moves_planner(rng)
+    n_states = model.n_states
     pool_nodes = rng.integers(0, 6, 10)  # few nodes: each met with several goal sets
     pool_goals = np.moveaxis(model.W_q[:, rng.integers(0, n_states, (10, 4))], 0, -1).copy()
     imagined = []
