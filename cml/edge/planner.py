@@ -55,6 +55,7 @@ class EdgePlanner:
         """Per prefix length j + 1: the prefixes' last codes, half their prefix norms (a column), the index of each
         one's parent prefix (None at the first level) and where each first code's run of prefixes starts."""
         self._firsts = self._levels[0][0]
+        self._every_first = np.array_equal(self._firsts, np.arange(n_a))
         self._walk = _flat_walk(self._levels)
         """The tree as one array of prefixes, level after level: (every prefix's last code, half its norm (a column),
         per level after the first its rows and its parents' rows, where each level's run of each first code starts)."""
@@ -135,8 +136,11 @@ class EdgePlanner:
         half_best = np.maximum.reduceat(prefix, runs, axis=0).reshape(self.lookahead, len(self._firsts), -1).max(axis=0)
         closeness = 2 * half_best
         closeness -= offset
+        nearest = closeness.reshape(-1, batch, members).max(axis=2).T  # the nearest member
+        if self._every_first:  # every code starts a sequence (the tank's): the scores are the nearest members'
+            return nearest
         best = np.full((batch, self.model.n_actions), -np.inf, dtype=closeness.dtype)
-        best[:, self._firsts] = closeness.reshape(-1, batch, members).max(axis=2).T  # the nearest member
+        best[:, self._firsts] = nearest
         return best
 
     def _agent_ids(self, agents: ArrayLike | None, batch: int) -> list[int]:

@@ -19,5 +19,6 @@ class Approach(Piece):
 
     def start(self, period: Period) -> None:
         coast = self.hold.state.coasting(period.states, period.targets, period.arrived, period.distances)
-        period.coasting |= coast
-        period.actions[coast] = self.hold.state.held_by(coast)
+        if coast.any():  # most periods no robot coasts
+            period.coasting |= coast
+            period.actions[coast] = self.hold.state.held_by(coast)

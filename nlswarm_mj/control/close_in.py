@@ -49,15 +49,25 @@ class CloseIn(Piece):
         """Per robot, whether this piece moved it last period (the approach piece's held drive is stale then)."""
 
     def start(self, period: Period) -> None:
-        grow_rows(self, len(period.arrived), {"closing": False})
-        mine = period.arrived & self.closing[: len(period.arrived)]
-        far = period.distances > self.radius  # NaN (no target) compares False
-        done = mine & ~far  # brought within the radius: it stops there, whatever the approach held
-        period.actions[done], period.coasting[done] = STOP, False
-        self.closing[:] = False
-        rows = np.flatnonzero(period.arrived & (~period.coasting | mine) & far)
-        if len(rows) == 0:
+        n = len(period.arrived)
+        grow_rows(self, n, {"closing": False})
+        # row by row in Python: a few robots, a dozen numpy calls fewer than the array form, the same tests
+        radius, rows = self.radius, []
+        closing = self.closing.tolist()
+        for i, (arrived, coasting, distance) in enumerate(zip(period.arrived.tolist(), period.coasting.tolist(),
+                                                              period.distances.tolist())):
+            if not arrived:
+                continue
+            mine, far = closing[i], distance > radius  # NaN (no target) compares False
+            if mine and not far:  # brought within the radius: it stops there, whatever the approach held
+                period.actions[i], period.coasting[i] = STOP, False
+            elif far and (not coasting or mine):
+                rows.append(i)
+        if any(closing):
+            self.closing[:] = False
+        if not rows:
             return
+        rows = np.array(rows, dtype=np.int64)
         self.closing[rows] = True
         offset = period.targets[rows] - period.states[rows, :2]
         error = np.arctan2(offset[:, 1], offset[:, 0]) - period.states[rows, 2]

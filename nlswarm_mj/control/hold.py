@@ -50,12 +50,13 @@ class Hold(Piece):
         return rows[self.due[rows]]
 
     def finish(self, period: Period, rows: NDArray[np.int64]) -> None:
-        active = period.active
-        done = ~active & ~period.coasting
-        if np.count_nonzero(done):  # most periods every robot is still on its way
-            self.state.release(done)
+        # row by row in Python: a few robots, the array form's five numpy calls fewer, the same tests
+        active = [has and not arrived for has, arrived in zip(period.has_target.tolist(), period.arrived.tolist())]
+        done = [not a and not c for a, c in zip(active, period.coasting.tolist())]
+        if any(done):  # most periods every robot is still on its way
+            self.state.release(np.array(done))
         if len(rows):
             period.actions[rows] = self.state.record(rows, period.nodes[rows], period.actions[rows],
                                                      period.targets[rows], period.states[rows])
-        elif np.count_nonzero(active):  # nobody decided: every hold ages (``record`` of no robot)
+        elif any(active):  # nobody decided: every hold ages (``record`` of no robot)
             self.state.age()

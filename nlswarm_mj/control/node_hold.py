@@ -103,7 +103,8 @@ class NodeHold:
             pose[:, : states.shape[1]] = states
         step = pose - self._pose
         shift = np.hypot(step[:, 0], step[:, 1]).tolist()  # NaN (no pose yet): every comparison below is False
-        drift = np.hypot(targets[:, 0] - self._target[:, 0], targets[:, 1] - self._target[:, 1]).tolist()
+        gap = targets[:, :2] - self._target  # the same elementwise differences, one call
+        drift = np.hypot(gap[:, 0], gap[:, 1]).tolist()
         self._pose = pose
         # the per-robot tests in plain Python: a dozen comparisons on each of a few robots cost less than the
         # dozen numpy calls over them (each 1-2 µs on 10 rows, a seventh of a tank's step); the same IEEE

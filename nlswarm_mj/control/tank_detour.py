@@ -157,9 +157,10 @@ class TankDetour(Piece):
         n = len(period.nodes)
         self._grow(n)
         targets, pose, cells = period.targets[:, :2], period.states[:, :3], period.where.cells
-        drift = np.hypot(targets[:, 0] - self.target[:n, 0], targets[:, 1] - self.target[:n, 1]).tolist()
-        shift = np.hypot(pose[:, 0] - self.pose[:n, 0], pose[:, 1] - self.pose[:n, 1]).tolist()
-        turn = (pose[:, 2] - self.pose[:n, 2]).tolist()
+        gap, step = targets - self.target[:n], pose - self.pose[:n]  # the same elementwise differences, two calls
+        drift = np.hypot(gap[:, 0], gap[:, 1]).tolist()
+        shift = np.hypot(step[:, 0], step[:, 1]).tolist()
+        turn = step[:, 2].tolist()
         move, periods, spin = self.move[:n].tolist(), self.periods[:n].tolist(), self.spin[:n].tolist()
         # row by row in Python: a few robots, some twenty numpy calls fewer than the array form, the same operations
         moved_rows, new_rows, on_rows, pi = [], [], [], np.pi
@@ -199,9 +200,9 @@ class TankDetour(Piece):
         ids = decision.rows
         out = np.array(mask, dtype=np.int8, copy=True)
         nodes = period.nodes[ids]
-        codes = self.codes(nodes[:, None], _MOTIONS[None, :])  # (K, 4)
-        scores = self.scores(decision, nodes)
-        best = np.argmax(scores[np.arange(len(ids))[:, None], codes], axis=1).tolist()  # env action, ungated
+        codes = self.codes(nodes[:, None], _MOTIONS[None, :]).tolist()  # (K, 4)
+        scores = self.scores(decision, nodes).tolist()
+        best = [_first_max([row[c] for c in four]) for row, four in zip(scores, codes)]  # env action, ungated
         # row by row in Python: a few robots, some thirty numpy calls fewer than the array form, the same operations
         move, periods, hit_distance = self.move.tolist(), self.periods.tolist(), self.hit_distance.tolist()
         spin, far_from, seen, seen_age = self.spin.tolist(), period.distances[ids].tolist(), self.seen, self.seen_age
@@ -373,3 +374,14 @@ class TankDetour(Piece):
         grow_rows(self, n, {"move": -1, "side": 0, "hit_distance": np.inf, "periods": 0, "leg_start": np.nan,
                             "clear_turns": 0, "spin": 0.0, "pose": np.nan,
                             "seen": UNKNOWN, "seen_age": 0, "cell": -1, "driven": False, "target": np.nan})
+
+
+def _first_max(values: list[float]) -> int:
+    """``np.argmax`` of a few floats: the first largest, or the first NaN (which numpy's argmax takes as largest)."""
+    best = 0
+    for k, value in enumerate(values):
+        if value != value:  # NaN
+            return k
+        if value > values[best]:
+            best = k
+    return best
