@@ -26,6 +26,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from nlswarm_mj.agents import AGENT_TYPES, BICYCLE_MAX_STEER
 
+_FEW = 64
+"""Up to this many rows :meth:`Discretiser.nodes` works row by row in Python (fewer steps than numpy's calls)."""
+
 
 class Discretiser:
     """Map robot states to node indices and back, for one agent type.
@@ -104,6 +107,8 @@ class Discretiser:
                 f"{self.agent_type} states need at least {need} columns (x, y, theta), got shape {s.shape}"
             )
         used = s[:, : need + (self.n_steer > 1 and s.shape[1] > 3)]
+        if self.n_steer == 1 and len(s) <= _FEW:
+            return self._few_nodes(used)
         if not np.isfinite(used).all():
             raise ValueError(f"states must be finite, got {used.tolist()}")
         node = self._position_cells(s)
@@ -115,6 +120,26 @@ class Discretiser:
             is_ = np.floor((steer + BICYCLE_MAX_STEER) / self._steer_width).astype(np.int64)
             node = node * self.n_steer + np.clip(is_, 0, self.n_steer - 1)
         return node
+
+    def _few_nodes(self, used: NDArray[np.float64]) -> NDArray[np.int64]:
+        """:meth:`nodes` of a few rows (x, y[, theta]) without steering bins, row by row in Python: a tank period's ten
+        robots cost some fifteen numpy calls in the array form, about 40 µs, several times this loop. The same IEEE
+        operations: ``(v + half) / cell`` in float64, ``floor`` then the clamp to the edge cells, and the heading
+        bin as ``round`` (half to even, as ``np.round``) of ``theta / width`` modulo the bins (floored, as numpy's
+        integer ``%``)."""
+        half, cell, top, side, floor = self.arena_size / 2.0, self.cell_size, self.n_side - 1, self.n_side, math.floor
+        width, bins = self._heading_width, self.n_headings
+        rows = used.tolist()
+        try:  # floor and round of a NaN or an infinity raise: a state that is not finite
+            if used.shape[1] > 2:
+                out = [(min(max(floor((y + half) / cell), 0), top) * side + min(max(floor((x + half) / cell), 0), top))
+                       * bins + round(theta / width) % bins for x, y, theta in rows]
+            else:
+                out = [min(max(floor((y + half) / cell), 0), top) * side + min(max(floor((x + half) / cell), 0), top)
+                       for x, y in rows]
+        except (ValueError, OverflowError):
+            raise ValueError(f"states must be finite, got {rows}") from None
+        return np.array(out, dtype=np.int64)
 
     def soft_nodes(self, states: ArrayLike) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
         """A population code of each state over the four nearest cell centres (bilinear weights).
