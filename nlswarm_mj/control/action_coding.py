@@ -24,6 +24,10 @@ from nlswarm_mj.control.discretise import Discretiser
 CODINGS: tuple[str, ...] = ("plain", "heading")
 
 
+_FEW = 16
+"""Up to this many deciding robots :meth:`ActionCoding.code_mask_or_block` works row by row in Python."""
+
+
 @dataclass(frozen=True)
 class ActionCoding:
     """Maps (node, env action) to a CML action code and back, for one agent type."""
@@ -84,11 +88,27 @@ class ActionCoding:
         """:meth:`code_mask`, except that a row whose every motion is gated gets its node's whole block, and which
         rows those are (B,): the controller makes them wait, and plans the others (one block built, not two)."""
         nodes = np.asarray(nodes, dtype=np.int64)
+        if action_mask is not None and self.kind == "heading" and len(nodes) <= _FEW:
+            return self._few_code_mask_or_block(nodes, action_mask)
         motion = self._motion(nodes, action_mask)
         blocked = ~motion.any(axis=1)
         if np.count_nonzero(blocked):
             motion[blocked] = True
         return self._in_blocks(nodes, motion), blocked
+
+    def _few_code_mask_or_block(self, nodes: NDArray[np.int64],
+                                action_mask: ArrayLike) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """:meth:`code_mask_or_block` of a few deciding robots (a tank decision has one to three), row by row in
+        Python: the same blocks and entries (``!= 0`` is ``astype(bool)``), half the array form's numpy calls."""
+        n_motion, d = self.n_motion, self.discretiser
+        mask = np.zeros((len(nodes), self.n_codes), dtype=bool)
+        blocked = []
+        for k, (node, row) in enumerate(zip(nodes.tolist(), np.asarray(action_mask)[:, :n_motion].tolist())):
+            block = (node // d.n_steer) % d.n_headings  # :meth:`group`
+            free = [value != 0 for value in row]
+            blocked.append(not any(free))
+            mask[k, block * n_motion:(block + 1) * n_motion] = True if blocked[-1] else free
+        return mask, np.array(blocked, dtype=bool)
 
     def _motion(self, nodes: NDArray[np.int64], action_mask: ArrayLike | None) -> NDArray[np.bool_]:
         """The permitted motion actions (B, n_motion), a new array."""

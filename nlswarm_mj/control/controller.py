@@ -273,8 +273,9 @@ class CMLController:
         Returns:
             env actions, shape (B,).
         """
-        s = np.atleast_2d(np.asarray(states, dtype=np.float64))
-        t = np.atleast_2d(np.asarray(targets, dtype=np.float64))
+        s, t = np.asarray(states, dtype=np.float64), np.asarray(targets, dtype=np.float64)
+        if s.ndim != 2 or t.ndim != 2:  # one robot's row (the controller's own batches pass as they are)
+            s, t = np.atleast_2d(s), np.atleast_2d(t)
         key = (t.shape, t.tobytes())
         if self._kept_targets is not None and self._kept_targets[0] == key:  # the same targets as last period
             has_target, target_cells = self._kept_targets[1:]
