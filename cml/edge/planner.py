@@ -22,6 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from cml.edge.model import EdgeCML
 from cml.edge.revisit_memory import RevisitMemory
+from nlswarm_mj.control.row_memo import RowMemo
 
 
 class EdgePlanner:
@@ -54,6 +55,7 @@ class EdgePlanner:
         """Per prefix length j + 1: the prefixes' last codes, half their prefix norms (a column), the index of each
         one's parent prefix (None at the first level) and where each first code's run of prefixes starts."""
         self._firsts = self._levels[0][0]
+        self._every_first = np.array_equal(self._firsts, np.arange(n_a))
         self._walk = _flat_walk(self._levels)
         """The tree as one array of prefixes, level after level: (every prefix's last code, half its norm (a column),
         per level after the first its rows and its parents' rows, where each level's run of each first code starts)."""
@@ -63,6 +65,9 @@ class EdgePlanner:
         """Forget the visit memory of the given agent ids (all when None)."""
         if agents is None:
             self._memory = RevisitMemory(self.revisit_memory)
+            self._kept_scores = RowMemo()
+            """Each (node, goal set)'s scores this episode (``nlswarm_mj.control.row_memo``: a tank asks again at
+            nodes it has asked at; the scores depend on the node and the goal set alone)."""
             return
         self._memory.reset(np.asarray(agents, dtype=np.int64).reshape(-1).tolist())
 
@@ -93,7 +98,18 @@ class EdgePlanner:
 
     def _scores(self, nodes: NDArray[np.int64], goal_states: NDArray[np.float32],
                 states: NDArray[np.float32] | None = None) -> NDArray[np.float32]:
-        """(B, n_actions): eq. 5 for k = 1; the best imagined closeness (to the nearest member of a goal set)."""
+        """(B, n_actions): eq. 5 for k = 1; the best imagined closeness (to the nearest member of a goal set).
+
+        Goal sets with the one-hot read-out: a (node, goal set) scored before in this episode is not imagined
+        again (its row of the batch is each row's own: the product is one (G, dim) block per row)."""
+        if goal_states.ndim == 3 and states is None:
+            return self._kept_scores.rows(nodes.tolist(), goal_states,
+                                          lambda rows: self._imagine(nodes[rows], goal_states[rows]))
+        return self._imagine(nodes, goal_states, states)
+
+    def _imagine(self, nodes: NDArray[np.int64], goal_states: NDArray[np.float32],
+                 states: NDArray[np.float32] | None = None) -> NDArray[np.float32]:
+        """:meth:`_scores`, every row imagined."""
         s = self.model.embed(nodes) if states is None else states
         if goal_states.ndim == 3:
             r = goal_states - s[:, None, :]  # (B, G, dim)
@@ -120,8 +136,11 @@ class EdgePlanner:
         half_best = np.maximum.reduceat(prefix, runs, axis=0).reshape(self.lookahead, len(self._firsts), -1).max(axis=0)
         closeness = 2 * half_best
         closeness -= offset
+        nearest = closeness.reshape(-1, batch, members).max(axis=2).T  # the nearest member
+        if self._every_first:  # every code starts a sequence (the tank's): the scores are the nearest members'
+            return nearest
         best = np.full((batch, self.model.n_actions), -np.inf, dtype=closeness.dtype)
-        best[:, self._firsts] = closeness.reshape(-1, batch, members).max(axis=2).T  # the nearest member
+        best[:, self._firsts] = nearest
         return best
 
     def _agent_ids(self, agents: ArrayLike | None, batch: int) -> list[int]:
