@@ -25,7 +25,8 @@ Circling. Eq. 5 may pick the same hard steer at every node of a circle round the
 enters its cell nor comes within the settle radius (0.6-0.7 m off, lap after lap: the revisit memory is
 shorter than the circle). A bicycle within ``leash`` of its target whose heading has turned a full
 circle without getting ``PROGRESS`` m closer has arrived as near as its map takes it, and closes in as
-above. A push does not turn a bicycle round, so a parked bicycle pushed off its point is the planner's.
+above, while its patience for that target lasts: a bicycle whose manoeuvre timed out is not held
+arrived by its laps (it stood still a metre off to the end of the command, MuJoCo development seed 97). A push does not turn a bicycle round, so a parked bicycle pushed off its point is the planner's.
 """
 
 from __future__ import annotations
@@ -146,7 +147,10 @@ class BicycleCloseIn(Piece):
         heading[:] = theta
         closer = moved | (distance < best - PROGRESS)
         best[closer], turned[closer] = np.where(np.isnan(distance[closer]), np.inf, distance[closer]), 0.0
-        circling = period.has_target & ~period.arrived & (distance <= self.leash) & (turned >= 2 * np.pi)
+        # only while it may still manoeuvre for this target: once its patience is spent the planner has it back
+        # (arrived by circling after that, it stood still where it was, a metre off, to the end of the command)
+        circling = (period.has_target & ~period.arrived & (distance <= self.leash) & (turned >= 2 * np.pi)
+                    & (self.spent[:n] < self.patience))
         period.arrived[circling] = True
 
     def _motions(self, states: NDArray[np.float64], targets: NDArray[np.float64], last: NDArray[np.int64],

@@ -19,7 +19,7 @@ composition: the goal state (``goal``) and the read-out s = W_q o (``readout``,
 ``nlswarm_mj.control.latent_goal``), and the planner's lookahead and revisit memory (``cml.Planner``).
 The others are pieces (``nlswarm_mj.control.piece``), built in the order of :data:`PIECE_ORDER`,
 whose hooks run in that order every period: arrival by distance, settling, hold, approach,
-commit, unstick, detour.
+closing in where a tank is fenced in, closing in, commit, unstick, detour.
 """
 
 from __future__ import annotations
@@ -39,6 +39,7 @@ from nlswarm_mj.control.bicycle_close_in import BicycleCloseIn
 from nlswarm_mj.control.close_in import CloseIn
 from nlswarm_mj.control.commit import Commit
 from nlswarm_mj.control.detour import DetourPiece
+from nlswarm_mj.control.fenced_close_in import FencedCloseIn
 from nlswarm_mj.control.hold import Hold
 from nlswarm_mj.control.latent_goal import GOALS, READOUTS, LatentGoal
 from nlswarm_mj.control.located import Located
@@ -52,9 +53,11 @@ if TYPE_CHECKING:
 
 __all__ = ["GOALS", "PIECE_ORDER", "READOUTS", "CMLController", "PlannerOptions"]
 
-PIECE_ORDER: tuple[str, ...] = ("arrive_radius", "arrive_stalled", "settle", "hold", "approach", "close_in", "commit", "unstick", "detour")
+PIECE_ORDER: tuple[str, ...] = ("arrive_radius", "arrive_stalled", "settle", "hold", "approach", "close_in_fenced", "close_in",
+                                 "commit", "unstick", "detour")
 """The options that add a piece, in the order the pieces' hooks run: arrival (by distance, where
-the gate holds a robot, then settling, which widens it and keeps it) must be known before the hold decides who asks the CML (approach and commit refine the hold's decision), and the
+the gate holds a robot, then settling, which widens it and keeps it) must be known before the hold decides who asks the CML (approach and commit refine the hold's decision), a
+tank fenced in counts as arrived before the close-in moves arrived tanks, and the
 unstick memory narrows the gate's mask before the detour narrows it to one move."""
 
 
@@ -108,6 +111,10 @@ class PlannerOptions:
     faces it and drives up to it (``nlswarm_mj.control.close_in``), a bicycle drives an arc through it,
     reversing first where none fits (``nlswarm_mj.control.bicycle_close_in``); None = off, it stays where
     the cell arrival left it."""
+    close_in_fenced: bool = False
+    """Tanks, with ``close_in`` and ``detour`` (ignored without them): a tank whose detour has seen all four ways of its cell blocked closes
+    in along the target's bearing, between the heading bins, until it leaves the cell or that drive is vetoed
+    (``nlswarm_mj.control.fenced_close_in``); False = it waits for a way along a bin."""
     commit: bool = False
     """With ``hold``: at a new node a robot keeps the drive it holds while that drive still closes
     in on the goal in latent space (``nlswarm_mj.control.commit``)."""
@@ -216,6 +223,13 @@ class CMLController:
         if o.close_in is not None and d.agent_type == "holonomic":
             raise ValueError("close_in is a manoeuvre of robots with a heading: tanks and bicycles only, got holonomic")
         hold = Hold(d, o.align, o.edge_margin) if o.hold else None
+        detour = None if not o.detour else (
+            DetourPiece(self.model, min_distance=d.cell_size,
+                        planner_scores=o.lookahead == 1 and o.readout == "interpolated")
+            if d.agent_type == "holonomic" else
+            TankDetour(hold, self.latent, self._ungated_scores, self.coding.codes,
+                       lambda codes: self.model.W_v[:, codes].T, d.n_headings,
+                       min_distance=d.cell_size, min_leg=d.cell_size / 2))
         built = {
             "arrive_radius": None if o.arrive_radius is None else ArriveWithin(o.arrive_radius),
             "arrive_stalled": None if o.arrive_stalled is None else ArriveStalled(o.arrive_stalled),
@@ -224,15 +238,11 @@ class CMLController:
             "approach": Approach(hold) if hold is not None and o.approach else None,
             "close_in": None if o.close_in is None else (
                 CloseIn(o.close_in) if d.agent_type == "tank" else BicycleCloseIn(o.close_in)),
+            "close_in_fenced": FencedCloseIn(detour, o.close_in)
+            if o.close_in_fenced and o.close_in is not None and isinstance(detour, TankDetour) else None,
             "commit": Commit(hold, self.model, self.coding, self.latent) if hold is not None and o.commit else None,
             "unstick": Unstick(o.unstick, self.coding.n_motion, d.agent_type != "holonomic") if o.unstick else None,
-            "detour": None if not o.detour else (
-                DetourPiece(self.model, min_distance=d.cell_size,
-                            planner_scores=o.lookahead == 1 and o.readout == "interpolated")
-                if d.agent_type == "holonomic" else
-                TankDetour(hold, self.latent, self._ungated_scores, self.coding.codes,
-                           lambda codes: self.model.W_v[:, codes].T, d.n_headings,
-                           min_distance=d.cell_size, min_leg=d.cell_size / 2)),
+            "detour": detour,
         }
         return tuple(built[name] for name in PIECE_ORDER if built[name] is not None)
 

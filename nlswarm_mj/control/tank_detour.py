@@ -140,6 +140,8 @@ class TankDetour(Piece):
         self.cell = np.zeros(0, dtype=np.int64)
         self.driven = np.zeros(0, dtype=bool)
         """The robot drove since its hit (before that, a blocked side gives way to the other)."""
+        self.waited = np.zeros(0, dtype=bool)
+        """The robot waits behind a vetoed drive within ``min_distance`` of its target (its last decision)."""
         self.target = np.zeros((0, 2))
 
     @property
@@ -179,6 +181,7 @@ class TankDetour(Piece):
             self.target[moved_rows] = targets[moved_rows]
         if new_rows:
             self.seen[new_rows] = UNKNOWN
+        self.waited[:n] &= period.active
         self.seen_age[:n] += 1
         self.seen[:n][(self.seen[:n] == BLOCKED) & (self.seen_age[:n] >= FORGET)] = UNKNOWN
         self.cell[:n] = cells
@@ -246,8 +249,10 @@ class TankDetour(Piece):
             for k in self._hit_spinning(ids, np.array(spinning, dtype=np.int64), cells, decision.goals,
                                         positions).nonzero()[0].tolist():
                 on[k] = True
+        self.waited[ids] = False
         if waiting:
             out[waiting, :4] = 0
+            self.waited[ids[waiting]] = True
         r = [k for k in range(len(rows)) if on[k]]
         if not r:
             return out
@@ -358,4 +363,5 @@ class TankDetour(Piece):
             return
         grow_rows(self, n, {"move": -1, "side": 0, "hit_distance": np.inf, "periods": 0, "leg_start": np.nan,
                             "clear_turns": 0, "spin": 0.0, "pose": np.nan,
-                            "seen": UNKNOWN, "seen_age": 0, "cell": -1, "driven": False, "target": np.nan})
+                            "seen": UNKNOWN, "seen_age": 0, "cell": -1, "driven": False, "waited": False,
+                            "target": np.nan})

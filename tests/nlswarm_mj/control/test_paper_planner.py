@@ -46,8 +46,8 @@ def test_the_paper_options_switch_every_piece_off() -> None:
     controller = training.load_default("tank", "kinematic").with_options(paper).controller
     assert controller.pieces == ()
     shipped = training.load_default("tank", "kinematic").controller
-    # settle, hold, approach, close_in, commit, detour
-    assert len(shipped.pieces) == 6 and PIECE_ORDER.index("hold") < PIECE_ORDER.index("commit")
+    # settle, hold, approach, close_in where fenced in, close_in, commit, detour
+    assert len(shipped.pieces) == 7 and PIECE_ORDER.index("hold") < PIECE_ORDER.index("commit")
 
 
 def test_the_controller_with_paper_options_is_the_papers_planner_on_the_simulator() -> None:
