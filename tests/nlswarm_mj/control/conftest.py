@@ -44,11 +44,12 @@ def drive() -> Callable[..., tuple[float, np.ndarray]]:
 
 
 def drive_tank_among(poses: np.ndarray, robot: int, target: tuple[float, float], periods: int,
-                     scripted: Callable[[int], dict[str, int]] = lambda k: {}) -> tuple[np.ndarray, np.ndarray]:
-    """``robot`` planned by the shipped kinematic tank controller toward ``target`` under the run's gate
-    (±60°, 0.35 m), the other robots stopped but for ``scripted(period)`` ({agent name: action}): its
+                     scripted: Callable[[int], dict[str, int]] = lambda k: {},
+                     controller=None) -> tuple[np.ndarray, np.ndarray]:
+    """``robot`` planned by the shipped kinematic tank controller (or ``controller``) toward ``target`` under the
+    run's gate (±60°, 0.35 m), the other robots stopped but for ``scripted(period)`` ({agent name: action}): its
     positions (periods + 1 × 2) and the actions it was sent."""
-    controller = training.load_default("tank", "kinematic").controller
+    controller = training.load_default("tank", "kinematic").controller if controller is None else controller
     env = parallel_env(agent_types="tank", backend="kinematic", n_agents=len(poses), clearance=0.35,
                        gate_cone=math.radians(60), max_cycles=10**6)
     name, goal = f"agent_{robot}", np.array([target], dtype=np.float64)

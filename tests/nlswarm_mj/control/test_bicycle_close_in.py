@@ -96,6 +96,24 @@ def test_a_bicycle_that_turned_a_full_circle_near_its_target_without_getting_clo
     assert period.arrived[0] and int(period.actions[0]) != STOP
 
 
+def test_a_bicycle_whose_patience_is_spent_is_not_held_arrived_by_its_laps() -> None:
+    # MuJoCo development seed 97, "form a star in the center": a bicycle circled its target, closed in until its
+    # patience ran out, and then stood still 1.14 m off, every motion permitted, to the end of the command: its
+    # laps kept it arrived, and an arrived bicycle whose patience is spent is moved by nobody
+    piece = BicycleCloseIn(0.4, patience=3)
+    for k in range(42):  # 0.65 m round the target, as above: a full circle, then arrived by its laps
+        angle = 2 * np.pi * k / 40
+        period = _period(0.65 * np.cos(angle), 0.65 * np.sin(angle), angle + np.pi / 2, arrived=False)
+        piece.start(period)
+    assert period.arrived[0]
+    for _ in range(3):  # its patience: three periods of closing in that bring it no closer (the gate holds it)
+        period = _period(1.0, 0.0, np.pi / 2, arrived=False)
+        piece.start(period)
+    period = _period(1.0, 0.0, np.pi / 2, arrived=False)
+    piece.start(period)
+    assert not period.arrived[0]  # the planner has it back
+
+
 def test_a_parked_bicycle_pushed_off_its_point_is_left_to_the_planner() -> None:
     piece = BicycleCloseIn(0.4)
     for k in range(60):  # pushed sideways from 0.2 to 0.8 m, its heading unchanged

@@ -4,15 +4,19 @@ but a heading between two bins points through a gap between its neighbours (form
 development seed 42, "surround agent 4": agent 9 waited there, 0.71 m from its point, for the last
 50 s of the command; the gate's forward was free at headings 105-150°, the target's bearing 131°).
 
-The shipped tank detour waits there: a way out between the bins was built and measured on the
-development matrix and not kept (BENCHMARKS.md, "Tank-only swarms: a way out between the heading
-bins, measured and not kept"), so this is a known miss, kept as a strict expected failure: it fails
-the suite the day the tank reaches its point, so that the mark is removed then."""
+The shipped tank closes in along the target's bearing there (``fenced_close_in.py``,
+``PlannerOptions.close_in_fenced``); without it the tank detour waits, as it did before round 21."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
+
+from nlswarm_mj.app import training
+from nlswarm_mj.control.fenced_close_in import FencedCloseIn
+from nlswarm_mj.control.tank_detour import TankDetour
 
 STOP = 4  # the tank's env action ``stop``
 
@@ -23,8 +27,22 @@ FENCE = np.array([[-2.724, -0.689, 0.022], [-2.25, 0.019, -0.114], [-4.168, -1.1
 POINT = (-3.496, 0.538)
 
 
-@pytest.mark.xfail(strict=True, reason="fenced at all four heading bins, the tank detour waits (issue 11, known miss)")
 def test_a_tank_fenced_at_its_four_heading_bins_takes_the_heading_between_them_to_its_point(drive_tank) -> None:
     path, actions = drive_tank(FENCE, 9, POINT, 300)
     assert np.hypot(*(path[-1] - POINT)) <= 0.5
     assert (actions[-20:] == STOP).all()  # and it stopped there
+
+
+def test_without_closing_in_along_the_bearing_the_fenced_tank_waits_where_it_is(drive_tank) -> None:
+    trained = training.load_default("tank", "kinematic")
+    assert trained.controller.options.close_in_fenced  # shipped on
+    waiting = trained.with_options(dataclasses.replace(trained.controller.options, close_in_fenced=False)).controller
+    path, _ = drive_tank(FENCE, 9, POINT, 300, controller=waiting)
+    assert np.hypot(*(path - POINT).T).min() > 0.5  # never within the success radius of its point
+
+
+def test_bad_arguments_are_refused() -> None:
+    detour = next(p for p in training.load_default("tank", "kinematic").controller.pieces if isinstance(p, TankDetour))
+    for radius, rest, reach in ((0.0, 30, 1.5), (0.4, -1, 1.5), (2.0, 30, 1.5)):
+        with pytest.raises(ValueError, match="fenced close-in needs"):
+            FencedCloseIn(detour, radius, rest, reach)
