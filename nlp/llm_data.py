@@ -576,20 +576,115 @@ def short_command(rng: random.Random) -> tuple[str, Command]:
     return f"{word} {rng.choice(AGENT_NOUNS[:4])} {k}", Command(shape, "around", f"agent {k}")
 
 
+_SPOKEN_NOUNS = ("agent", "robot", "bot", "drone", "unit", "agent", "robot")
+
+
+def _spoken_number(rng: random.Random) -> int:
+    roll = rng.random()
+    if roll < 0.7:
+        return rng.randint(0, 20)
+    return rng.randint(21, 99) if roll < 0.9 else rng.randint(100, MAX_AGENT_NUMBER)
+
+
+def spoken_agent(rng: random.Random, k: int) -> str:
+    """Agent K as people say it rather than type it: "agent one", "robot number seven", "the
+    second robot", "the 3rd drone", "bot 3" (:func:`agent_phrase` writes words for a share only;
+    the words are where the heads' agent digits failed)."""
+    noun = rng.choice(_SPOKEN_NOUNS)
+    forms = [f"{noun} {number_words(k, rng)}", f"{noun} {number_words(k, rng)}",
+             f"{noun} number {number_words(k, rng)}", f"the {noun} {number_words(k, rng)}",
+             f"{noun} {k}"]
+    if k >= 1:
+        forms += [f"the {ordinal_words(k, rng)} {noun}", f"the {ordinal_words(k, rng)} {noun}",
+                  f"the {ordinal_digits(k)} {noun}"]
+    return rng.choice(forms)
+
+
+def spoken_agent_command(rng: random.Random) -> tuple[str, Command]:
+    """A command about an agent said in words, every relation equally often."""
+    k = _spoken_number(rng)
+    prep = rng.choice([p for p in PREPOSITIONS if p != "at"])
+    command = Command(rng.choice(SHAPES), prep, f"agent {k}")
+    return _command_text(rng, command, spoken_agent(rng, k)), command
+
+
+_AROUND_VERBS = ("surround", "encircle", "gather around", "gather round", "circle around",
+                 "form around", "form up around", "get around", "everyone around",
+                 "all robots surround", "orbit", "close in around", "make a formation around",
+                 "form a formation around", "arrange yourselves around", "spread out around",
+                 "around", "position yourselves around", "group around", "circle", "ring")
+
+
+def implied_circle(rng: random.Random) -> tuple[str, Command]:
+    """An ``around``-word with no shape: a circle (docs/nlp.md: "surround agent 4", "gather
+    around the center", "form a formation around agent 2"); a place is literal ("surround the
+    top left corner" is ``around top_left``)."""
+    verb = rng.choice(_AROUND_VERBS)
+    opener = rng.choice(("", "", "", "", "", "please ", "team, ", "ok "))
+    closer = rng.choice(("", "", "", "", "", " please", " now", " right away"))
+    if rng.random() < 0.7:
+        k = _agent_number(rng)
+        who = spoken_agent(rng, k) if rng.random() < 0.4 else agent_phrase(rng, k)
+        return f"{opener}{verb} {who}{closer}", Command("circle", "around", f"agent {k}")
+    if verb in ("circle", "ring"):  # "ring the top left" may be a ring at it
+        verb = "gather around"
+    obj = rng.choice(PLACES)
+    place = rng.choice([p for p in PLACE_PHRASES[obj] if " of the " not in p])
+    return f"{opener}{verb} {place}{closer}", Command("circle", "around", obj)
+
+
+MIRROR = {"left_of": "right_of", "right_of": "left_of", "above": "below", "below": "above"}
+"""Each directed relation and its opposite."""
+
+
+def mirrored_commands(rng: random.Random) -> list[tuple[str, Command]]:
+    """A relation command and its mirror ("... above robot 4" and "... below robot 4"), drawn
+    from the same random state so that mostly only the relation's words differ: the two
+    directions of every relation equally often, side by side (the heads flipped them)."""
+    shape, prep = rng.choice(SHAPES), rng.choice(tuple(MIRROR))
+    k = _agent_number(rng)
+    obj = f"agent {k}" if rng.random() < 0.75 else rng.choice(PLACES)
+    spoken = rng.random() < 0.3
+    state = rng.getstate()
+    out = []
+    for relation in (prep, MIRROR[prep]):
+        rng.setstate(state)
+        command = Command(shape, relation, obj)
+        agent = None if command.agent is None else \
+            spoken_agent(rng, k) if spoken else agent_phrase(rng, k)
+        out.append((_surface(rng, _command_text(rng, command, agent)), command))
+    return out
+
+
 def generate_for_heads(n: int, seed: int = 0,
                        exclude: Iterable[str] = ()) -> list[tuple[str, Command | None]]:
     """``n`` distinct (text, Command or None) pairs for the slot heads (:mod:`nlp.llm_slot_heads`):
-    half of them to refuse (:func:`refusal_of_the_conventions`), half commands, a third of those
-    short and bare (:func:`short_command`, typo'd as often as the rest), so that neither the
-    length nor the typos of a text say whether it is a command."""
+    half of them to refuse (:func:`refusal_of_the_conventions`), half commands: two fifths short
+    and bare (:func:`short_command`, typo'd as often as the rest), so that neither the length
+    nor the typos of a text say whether it is a command; agents said in words
+    (:func:`spoken_agent_command`), the implied circle (:func:`implied_circle`), relations with
+    their mirrors (:func:`mirrored_commands`), and the rest from :func:`random_command`."""
     rng = random.Random(seed)
+    pending: list[tuple[str, Command]] = []
 
     def draw(count: int) -> tuple[str, Command | None]:
         if count % 2:
             return refusal_of_the_conventions(rng), None
-        if rng.random() < 1 / 3:
+        if pending:
+            return pending.pop()
+        roll = rng.random()
+        if roll < 0.4:
             text, command = short_command(rng)
-            return _surface(rng, text), command
-        return random_command(rng)
+        elif roll < 0.52:
+            text, command = spoken_agent_command(rng)
+        elif roll < 0.64:
+            text, command = implied_circle(rng)
+        elif roll < 0.76:
+            first, second = mirrored_commands(rng)
+            pending.append(second)
+            return first
+        else:
+            return random_command(rng)
+        return _surface(rng, text), command
 
     return _distinct(n, exclude, draw)

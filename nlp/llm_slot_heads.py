@@ -178,7 +178,9 @@ def train(resume: Path, out: Path, examples: int = 4000, epochs: int = 2, seed: 
           threads: int = 1, margin: float = 0.0, save_every: int = 0,
           model_path: str | None = None, attention: bool = True, log=print) -> dict:
     """Train slot heads jointly with the LoRA of ``resume`` (its layers, rank and alpha) on
-    generated data and write adapter + heads to ``out``."""
+    generated data and write adapter + heads to ``out``. If ``resume`` has heads, training
+    continues from them (their hidden width and attention query; ``hidden`` and ``attention``
+    are then ignored), otherwise they start fresh."""
     import torch
     from safetensors import safe_open
 
@@ -207,8 +209,12 @@ def train(resume: Path, out: Path, examples: int = 4000, epochs: int = 2, seed: 
     states = lower_states(model, [[prompts[i] for i in b] for b in batches], first, pad, log)
     cached = [(h, [len(prompts[i]) for i in b], torch.tensor([labels[i] for i in b]))
               for h, b in zip(states, batches)]
-    params = {k: torch.nn.Parameter(v) for k, v in
-              init_params(model.config.hidden_size, hidden, seed, attention).items()}
+    previous = load(resume)  # heads of an adapter that has them are trained on, not redrawn
+    start_params = previous[0] if previous else \
+        init_params(model.config.hidden_size, hidden, seed, attention)
+    attention = "query" in start_params
+    hidden = start_params["w1"].shape[1]
+    params = {k: torch.nn.Parameter(v.clone()) for k, v in start_params.items()}
     lora = [p for m in wrapped.values() for p in (m.lora_A, m.lora_B)]
     optimizer = torch.optim.AdamW([{"params": lora, "lr": lr},
                                    {"params": list(params.values()), "lr": head_lr}],
@@ -218,6 +224,7 @@ def train(resume: Path, out: Path, examples: int = 4000, epochs: int = 2, seed: 
     recipe = json.loads(old.get("recipe", "[]"))
     info = {"hidden": hidden, "examples": examples, "epochs": epochs, "seed": seed, "lr": lr,
             "head_lr": head_lr, "batch": batch, "resumed_from": resume.name,
+            "resumed_heads": previous is not None,
             "attention": attention,
             "features": "output state at the last prompt token and mean over the text, "
                         "layer-normalised; one GELU layer; a classifier per slot",
