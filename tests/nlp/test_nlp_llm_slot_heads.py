@@ -55,6 +55,45 @@ def test_short_commands_follow_the_conventions() -> None:
     assert sorted(lengths)[len(lengths) // 2] <= 5
 
 
+def test_spoken_agents_and_implied_circles_are_labelled_as_the_rule_parser_reads_them() -> None:
+    """The new command kinds follow docs/nlp.md's conventions: the project's rule-based parser
+    (which parses every labelled set) reads nearly all of their clean texts as labelled; the
+    few it does not are its own gaps ("wedge") or a side word next to a closer ("the right
+    now")."""
+    import random
+
+    from nlp.errors import ParseError
+    from nlp.hdc_parser import parse_hdc
+    from nlp.llm_data import implied_circle, spoken_agent_command
+
+    def read(text: str):
+        try:
+            return parse_hdc(text)
+        except ParseError:
+            return None
+
+    rng = random.Random(0)
+    for kind in (implied_circle, spoken_agent_command):
+        pairs = [kind(rng) for _ in range(200)]
+        assert sum(read(text) == command for text, command in pairs) >= 190, kind.__name__
+    circles = [implied_circle(rng)[1] for _ in range(100)]
+    assert {(c.shape, c.preposition) for c in circles} == {("circle", "around")}
+    assert any(c.agent is None for c in circles) and any(c.agent is not None for c in circles)
+
+
+def test_mirrored_commands_differ_only_in_the_direction() -> None:
+    import random
+
+    from nlp.llm_data import MIRROR, mirrored_commands
+
+    rng = random.Random(3)
+    for _ in range(100):
+        (text, command), (mirror_text, mirror) = mirrored_commands(rng)
+        assert MIRROR[command.preposition] == mirror.preposition
+        assert (command.shape, command.object) == (mirror.shape, mirror.object)
+        assert text != mirror_text
+
+
 def test_heads_trained_on_separable_features_decide_every_slot_back() -> None:
     """``targets`` and ``decide`` agree on every slot's classes (agent digits included)."""
     import torch
