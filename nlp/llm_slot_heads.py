@@ -17,10 +17,14 @@ The heads are a property of an adapter file that has them (``slot_heads.*`` tens
 adapter has none decodes as before (the 8B local-folder path included).
 
 Train (one torch thread, resuming from adapter A; adapter E of BENCHMARKS.md, ~24 minutes on two
-shared CPU cores; its margin then chosen on ``dev`` with ``bench/llm_refusal_margin.py`` and
-written with ``--only-margin``):
+shared CPU cores, with the generator of commit 1c2f78c; its margin then chosen on ``dev`` with
+``bench/llm_refusal_margin.py`` and written with ``--only-margin``):
     .venv/bin/python -m nlp.llm_slot_heads --resume bench/results/llm_adapter_issue12_a.safetensors \\
         --examples 5000 --epochs 2 --threads 1 --save-every 50 --out E.safetensors
+Adapter F continues E's LoRA and heads on the widened generator (~39 minutes; margin 1.68):
+    .venv/bin/python -m nlp.llm_slot_heads --resume bench/results/llm_adapter_issue12_e.safetensors \\
+        --examples 5000 --seed 1 --epochs 4 --lr 5e-4 --head-lr 2e-3 --threads 1 --save-every 100 \\
+        --out F.safetensors
 """
 
 from __future__ import annotations
