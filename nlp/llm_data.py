@@ -621,7 +621,7 @@ def implied_circle(rng: random.Random) -> tuple[str, Command]:
     top left corner" is ``around top_left``)."""
     verb = rng.choice(_AROUND_VERBS)
     opener = rng.choice(("", "", "", "", "", "please ", "team, ", "ok "))
-    closer = rng.choice(("", "", "", "", "", " please", " now", " right away"))
+    closer = rng.choice(("", "", "", "", "", " please", " thanks", " right away"))  # "the right now"
     if rng.random() < 0.7:
         k = _agent_number(rng)
         who = spoken_agent(rng, k) if rng.random() < 0.4 else agent_phrase(rng, k)

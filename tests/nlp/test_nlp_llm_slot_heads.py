@@ -58,8 +58,7 @@ def test_short_commands_follow_the_conventions() -> None:
 def test_spoken_agents_and_implied_circles_are_labelled_as_the_rule_parser_reads_them() -> None:
     """The new command kinds follow docs/nlp.md's conventions: the project's rule-based parser
     (which parses every labelled set) reads nearly all of their clean texts as labelled; the
-    few it does not are its own gaps ("wedge") or a side word next to a closer ("the right
-    now")."""
+    few it does not are its own gaps ("wedge")."""
     import random
 
     from nlp.errors import ParseError
