@@ -209,6 +209,13 @@ class NodeHold:
             self.age()
         return actions
 
+    def keep(self, rows: NDArray[np.int64], actions: NDArray[np.int64]) -> None:
+        """Hold ``actions`` for ``rows`` as they are, no alignment (a drive at a heading between bins: the
+        tank detour's way out of a fence, ``nlswarm_mj.control.tank_gap``)."""
+        self._action[rows] = actions
+        self._after[rows] = -1
+        self._periods[rows] = 0
+
     def age(self) -> None:
         """Every hold lasts one period more."""
         self._periods += 1

@@ -63,6 +63,7 @@ from nlswarm_mj.control.hold import Hold
 from nlswarm_mj.control.latent_goal import LatentGoal
 from nlswarm_mj.control.node_hold import TARGET_MOVE
 from nlswarm_mj.control.piece import Decision, Period, Piece, grow_rows
+from nlswarm_mj.control.tank_gap import DONE, GapMemory
 
 FORWARD, BACKWARD, LEFT, RIGHT = 0, 1, 2, 3
 """The tank's motion actions (``agents.SPECS['tank']``: forward, backward, rotate_left, rotate_right, stop)."""
@@ -114,6 +115,8 @@ class TankDetour(Piece):
         self.hold, self.latent, self.scores, self.codes, self.predicted = hold, latent, scores, codes, predicted
         self.min_distance, self.max_periods = float(min_distance), int(max_periods)
         self.min_leg = float(min_leg)
+        self.gaps = GapMemory(self.min_leg)
+        """Free drives the gate showed between the bins, and the escape through one (``tank_gap``)."""
         self.reset()
 
     def reset(self) -> None:
@@ -141,6 +144,7 @@ class TankDetour(Piece):
         self.driven = np.zeros(0, dtype=bool)
         """The robot drove since its hit (before that, a blocked side gives way to the other)."""
         self.target = np.zeros((0, 2))
+        self.gaps.reset()
 
     @property
     def active(self) -> NDArray[np.bool_]:
@@ -174,6 +178,7 @@ class TankDetour(Piece):
             spin[i] = spin[i] + abs((turn[i] + pi) % (2 * pi) - pi) if still else 0.0
         self.move[:n], self.periods[:n], self.spin[:n] = move, periods, spin
         if moved_rows:  # most periods no target moves
+            self.gaps.escaping[moved_rows] = -1  # (rows not grown yet are not escaping)
             self.hit_distance[moved_rows] = np.inf
             self.side[moved_rows] = 0
             self.target[moved_rows] = targets[moved_rows]
@@ -183,6 +188,12 @@ class TankDetour(Piece):
         self.seen[:n][(self.seen[:n] == BLOCKED) & (self.seen_age[:n] >= FORGET)] = UNKNOWN
         self.cell[:n] = cells
         self.pose[:n] = pose
+        forget = np.zeros(n, dtype=bool)
+        forget[new_rows + moved_rows] = True
+        self.gaps.see(pose, targets, period.action_mask, period.active, forget)
+        escaping = self.gaps.escaping[:n] >= 0
+        if escaping.any():  # an escape turns to a heading between bins and drives it: it decides every period
+            self.hold.due[escaping] = True
         if on_rows:  # the follower decides at every node, and again where its held drive became gated
             self.hold.due[on_rows] |= self.hold.scheduled[on_rows]
 
@@ -200,20 +211,28 @@ class TankDetour(Piece):
         move, periods, hit_distance = self.move.tolist(), self.periods.tolist(), self.hit_distance.tolist()
         spin, far_from, seen, seen_age = self.spin.tolist(), period.distances[ids].tolist(), self.seen, self.seen_age
         rows, headings, on, best_free = ids.tolist(), [], [], []
+        xy, cells = period.states[:, :2].tolist(), period.where.cells[ids]
+        escape = self._escape(rows, period.states[ids, 2].tolist(), out, xy, cells.tolist())
         for k, (i, node, permitted) in enumerate(zip(rows, nodes.tolist(), out.tolist())):
             heading = node % 4
+            if escape[k]:  # its action is the escape's; off the bin centre the gate's reading is not the bin's
+                headings.append(heading)
+                on.append(False)
+                best_free.append(False)
+                continue
             seen[i, heading] = FREE if permitted[FORWARD] != 0 else BLOCKED
             seen[i, (heading + 2) % 4] = FREE if permitted[BACKWARD] != 0 else BLOCKED
             seen_age[i, heading] = seen_age[i, (heading + 2) % 4] = 0
             headings.append(heading)
             on.append(move[i] >= 0)
             best_free.append(permitted[best[k]] != 0)
-        cells = period.where.cells[ids]
         # the cell's latent distance is read by the detouring robots' leave test and by a hit: neither, not computed
         distance = self._cell_distance(cells, decision.goals) if any(on) else None
         cell_distance = None if distance is None else distance.tolist()
         hits, vetoed_moves, spinning, waiting = [], [], [], []
         for k, i in enumerate(rows):
+            if escape[k]:
+                continue
             if on[k]:
                 leave = best_free[k] and cell_distance[k] < hit_distance[i]
                 if periods[i] >= self.max_periods:  # timed out: that side led nowhere, the next detour takes the other
@@ -251,15 +270,49 @@ class TankDetour(Piece):
         r = [k for k in range(len(rows)) if on[k]]
         if not r:
             return out
-        xy = period.states[:, :2].tolist()
         choices = self._follow([rows[k] for k in r], [headings[k] for k in r], [xy[rows[k]] for k in r])
+        blocked = []
         for k, choice in zip(r, choices):
             if choice == LOST:  # the obstacle lost: the gate's mask, eq. 5 decides
                 continue
             out[k, :4] = 0
-            if choice >= 0:  # every way seen blocked: the controller makes it wait
+            if choice >= 0:
                 out[k, choice] = 1
-        return out
+            elif self.gaps.can_escape(rows[k]):  # every way seen blocked, but a drive between the bins was free
+                blocked.append(k)
+        if blocked:
+            for k in blocked:
+                self.gaps.begin(rows[k], xy[rows[k]], int(cells[k]))
+            self._escape(rows, period.states[ids, 2].tolist(), out, xy, cells.tolist(), blocked)
+        return out  # no action left: the controller makes it wait
+
+    def _escape(self, rows: list[int], theta: list[float], out: NDArray[np.int8], xy: list[list[float]],
+                cells: list[int], among: list[int] | None = None) -> list[bool]:
+        """Narrow ``out`` to the escape's action for the escaping robots (of ``among``, default all);
+        returns which rows now escape (``tank_gap``)."""
+        escape = [False] * len(rows)
+        gaps = self.gaps
+        for k in range(len(rows)) if among is None else among:
+            i = rows[k]
+            if gaps.escaping[i] < 0:
+                continue
+            action = gaps.step(i, theta[k], out[k].tolist(), xy[i], cells[k])
+            if action != DONE:
+                out[k, :4] = 0
+                out[k, action] = 1
+                escape[k] = True
+        return escape
+
+    def finish(self, period: Period, rows: NDArray[np.int64]) -> None:
+        """Send each escape's action as it is: the hold's alignment would square a drive up to the bin
+        centre, back into the fence."""
+        if not len(rows):
+            return
+        action = self.gaps.action[rows]
+        going = action >= 0
+        if going.any():
+            period.actions[rows[going]] = action[going]
+            self.hold.state.keep(rows[going], action[going])
 
     def _hit_spinning(self, ids, s, cells, goals, positions) -> NDArray[np.bool_]:
         """Start detours for the spinning rows ``s`` that have seen a way blocked in this cell, as if the CML's
@@ -354,6 +407,7 @@ class TankDetour(Piece):
         return as_numpy(amin(norms(g - s[:, None, :], 2), 1))
 
     def _grow(self, n: int) -> None:
+        self.gaps.grow(n)
         if len(self.move) >= n:
             return
         grow_rows(self, n, {"move": -1, "side": 0, "hit_distance": np.inf, "periods": 0, "leg_start": np.nan,

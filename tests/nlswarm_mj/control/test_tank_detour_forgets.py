@@ -41,6 +41,9 @@ def test_a_boxed_in_tank_takes_the_way_that_opened_and_reaches_its_target(drive_
 def test_remembering_a_blocked_way_for_ever_leaves_the_tank_waiting_in_its_cell(monkeypatch: pytest.MonkeyPatch,
                                                                                drive_tank) -> None:
     monkeypatch.setattr(tank_detour, "FORGET", 10**9)  # the follower's memory as it was: until the cell changes
+    # and no way out between the bins (its diagonals are free: ``tank_gap`` would drive out), so that this
+    # measures the follower's memory alone
+    monkeypatch.setattr(tank_detour.GapMemory, "can_escape", lambda self, i: False)
     path, actions = drive_tank(BOX, 0, BOX_TARGET, 400, _west_robot_backs_off)
     assert np.hypot(*(path[-1] - BOX[0, :2])) < 0.1 and (actions[-100:] == STOP).all()
 

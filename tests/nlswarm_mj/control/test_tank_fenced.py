@@ -4,15 +4,15 @@ but a heading between two bins points through a gap between its neighbours (form
 development seed 42, "surround agent 4": agent 9 waited there, 0.71 m from its point, for the last
 50 s of the command; the gate's forward was free at headings 105-150°, the target's bearing 131°).
 
-The shipped tank detour waits there: a way out between the bins was built and measured on the
-development matrix and not kept (BENCHMARKS.md, "Tank-only swarms: a way out between the heading
-bins, measured and not kept"), so this is a known miss, kept as a strict expected failure: it fails
-the suite the day the tank reaches its point, so that the mark is removed then."""
+The tank detour waited there (a known miss, kept as a strict expected failure while it did; a
+way out between the bins measured in round 19 was not kept: BENCHMARKS.md, "Tank-only swarms: a way out
+between the heading bins, measured and not kept"). It now keeps the free drive the gate showed while it
+turned to probe the bins and, fenced at all four, turns to that heading and drives out
+(``nlswarm_mj.control.tank_gap``): the tank reaches its point and stops."""
 
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 STOP = 4  # the tank's env action ``stop``
 
@@ -23,7 +23,6 @@ FENCE = np.array([[-2.724, -0.689, 0.022], [-2.25, 0.019, -0.114], [-4.168, -1.1
 POINT = (-3.496, 0.538)
 
 
-@pytest.mark.xfail(strict=True, reason="fenced at all four heading bins, the tank detour waits (issue 11, known miss)")
 def test_a_tank_fenced_at_its_four_heading_bins_takes_the_heading_between_them_to_its_point(drive_tank) -> None:
     path, actions = drive_tank(FENCE, 9, POINT, 300)
     assert np.hypot(*(path[-1] - POINT)) <= 0.5
