@@ -37,6 +37,9 @@ with a way to their target free). Started and ended by the CML:
   to room timed out, development seed 64) — skipping moves seen blocked in this cell — driving it if it is along
   its heading and free, else turning toward it (the turn is held to the bin centre by the hold's
   ``align``; the next decision sees whether that way is free).
+- *fenced*: where every world move is seen blocked but the gate showed a drive free at a heading between
+  the bins while the robot turned (two walls in an arena corner, parked neighbours), it turns to that
+  heading and drives out of its cell (``nlswarm_mj.control.tank_gap``) instead of waiting.
 - *wait*: within ``min_distance`` of the target a vetoed drive stops the robot instead (turning
   away from it is the spin on the spot, next to its target).
 - *lost*: it turned toward the obstacle's side ``LOST_TURNS`` times in a row with no way it would
