@@ -25,3 +25,23 @@ def test_a_tank_in_an_arena_corner_drives_out_to_its_target_and_stops(drive_tank
     path, actions = drive_tank(np.array([[*corner, math.radians(heading)]]), 0, target, 450)
     assert np.hypot(*(path[-1] - target)) <= 0.5
     assert (actions[-20:] == STOP).all()
+
+
+def test_a_mujoco_tank_in_an_arena_corner_drives_out_to_its_target() -> None:
+    """The same corner on MuJoCo with the shipped MuJoCo tank controller: it never moved before either."""
+    from nlswarm_mj.app import training
+    from nlswarm_mj.sim.env import parallel_env
+
+    controller = training.load_default("tank", "mujoco").controller
+    env = parallel_env(agent_types="tank", backend="mujoco", n_agents=1, clearance=0.35, gate_cone=math.radians(60),
+                       max_cycles=10**6)
+    goal = np.array([(0.0, 0.0)])
+    try:
+        obs, infos = env.reset(seed=0, options={"poses": np.array([[4.7, 4.7, 0.0]])})
+        env.set_targets(goal)
+        for _ in range(450):
+            action = int(controller.act(obs["agent_0"][None].astype(np.float64), goal, infos["agent_0"]["action_mask"][None])[0])
+            obs, _, _, _, infos = env.step({"agent_0": action})
+        assert np.hypot(*(obs["agent_0"][:2] - goal[0])) <= 0.5
+    finally:
+        env.close()
