@@ -191,12 +191,9 @@ class TankDetour(Piece):
         self.seen[:n][(self.seen[:n] == BLOCKED) & (self.seen_age[:n] >= FORGET)] = UNKNOWN
         self.cell[:n] = cells
         self.pose[:n] = pose
-        forget = np.zeros(n, dtype=bool)
-        forget[new_rows + moved_rows] = True
-        self.gaps.see(pose, targets, period.action_mask, period.active, forget)
-        escaping = self.gaps.escaping[:n] >= 0
-        if escaping.any():  # an escape turns to a heading between bins and drives it: it decides every period
-            self.hold.due[escaping] = True
+        self.gaps.see(pose, targets, period.action_mask, period.active, new_rows + moved_rows)
+        if self.gaps.any_escaping():  # an escape turns to a heading between bins and drives it: it decides every period
+            self.hold.due[self.gaps.escaping[:n] >= 0] = True
         if on_rows:  # the follower decides at every node, and again where its held drive became gated
             self.hold.due[on_rows] |= self.hold.scheduled[on_rows]
 
@@ -215,7 +212,8 @@ class TankDetour(Piece):
         spin, far_from, seen, seen_age = self.spin.tolist(), period.distances[ids].tolist(), self.seen, self.seen_age
         rows, headings, on, best_free = ids.tolist(), [], [], []
         xy, cells = period.states[:, :2].tolist(), period.where.cells[ids]
-        escape = self._escape(rows, period.states[ids, 2].tolist(), out, xy, cells.tolist())
+        escape = self._escape(rows, period.states[ids, 2].tolist(), out, xy, cells.tolist()) \
+            if self.gaps.any_escaping() else [False] * len(rows)
         for k, (i, node, permitted) in enumerate(zip(rows, nodes.tolist(), out.tolist())):
             heading = node % 4
             if escape[k]:  # its action is the escape's; off the bin centre the gate's reading is not the bin's
@@ -309,7 +307,7 @@ class TankDetour(Piece):
     def finish(self, period: Period, rows: NDArray[np.int64]) -> None:
         """Send each escape's action as it is: the hold's alignment would square a drive up to the bin
         centre, back into the fence."""
-        if not len(rows):
+        if not len(rows) or not self.gaps.any_escaping():
             return
         action = self.gaps.action[rows]
         going = action >= 0

@@ -72,31 +72,41 @@ class GapMemory:
         """The escape's action this period (−1: none), sent as is, past the hold's alignment."""
 
     def see(self, states: NDArray[np.float64], targets: NDArray[np.float64], mask: NDArray[np.integer] | None,
-            active: NDArray[np.bool_], forget: NDArray[np.bool_]) -> None:
-        """Age the kept drives, forget those of ``forget`` rows (a new cell, a new target), keep what the gate
-        permits now where it points nearer the target than the kept one."""
+            active: NDArray[np.bool_], forget: list[int]) -> None:
+        """Age the kept drives, forget those of the ``forget`` rows (a new cell, a new target), keep what the gate
+        permits now where it points nearer the target than the kept one.
+
+        Row by row in Python: a few robots, some twenty numpy calls fewer than the array form (a tenth of a tank's
+        control step on the edge board), the same operations (``%`` is ``np.remainder`` for floats)."""
         n = len(states)
         self.grow(n)
-        self.age[:n] += 1
-        self.escaping[:n][~active] = -1
         self.action[:n] = -1
-        free_to_see = self.escaping[:n] < 0  # an escape keeps its heading until it ends
-        gone = (forget | (self.age[:n] >= FORGET)) & free_to_see
-        self.heading[:n][gone] = np.nan
-        self.off[:n][gone] = np.inf
-        if mask is None:
-            return
-        m = np.asarray(mask)
-        free = (m[:, FORWARD] != 0, m[:, BACKWARD] != 0)
-        bearing = np.arctan2(targets[:, 1] - states[:, 1], targets[:, 0] - states[:, 0])
-        for drive, turn in ((FORWARD, 0.0), (BACKWARD, np.pi)):
-            off = np.abs(np.remainder(states[:, 2] + turn - bearing + np.pi, 2 * np.pi) - np.pi)
-            take = free[drive] & active & free_to_see & (off < self.off[:n])
-            if take.any():
-                self.heading[:n][take] = states[take, 2]
-                self.drive[:n][take] = drive
-                self.off[:n][take] = off[take]
-                self.age[:n][take] = 0
+        heading, drive, off = self.heading[:n].tolist(), self.drive[:n].tolist(), self.off[:n].tolist()
+        age, escaping = (self.age[:n] + 1).tolist(), self.escaping[:n].tolist()
+        gone = set(forget)
+        permitted = None if mask is None else np.asarray(mask)[:, :2].tolist()
+        pose, goal, pi = states[:, :3].tolist(), targets[:, :2].tolist(), math.pi
+        for i, on in enumerate(active.tolist()):
+            if not on:
+                escaping[i] = -1
+            if escaping[i] >= 0:  # an escape keeps its heading until it ends
+                continue
+            if i in gone or age[i] >= FORGET:
+                heading[i], off[i] = math.nan, math.inf
+            if permitted is None or not on:
+                continue
+            x, y, theta = pose[i]
+            bearing = math.atan2(goal[i][1] - y, goal[i][0] - x)
+            for way, turn in ((FORWARD, 0.0), (BACKWARD, pi)):
+                if permitted[i][way]:
+                    gap = abs((theta + turn - bearing + pi) % (2 * pi) - pi)
+                    if gap < off[i]:  # NaN (no target): never
+                        heading[i], drive[i], off[i], age[i] = theta, way, gap, 0
+        self.heading[:n], self.drive[:n], self.off[:n], self.age[:n], self.escaping[:n] = heading, drive, off, age, escaping
+
+    def any_escaping(self) -> bool:
+        """Some robot is escaping (most periods none is)."""
+        return bool(len(self.escaping)) and int(self.escaping.max()) >= 0
 
     def can_escape(self, i: int) -> bool:
         """Robot ``i`` saw a free drive in this cell (a way out where the bins are all blocked)."""
