@@ -4,8 +4,11 @@ but a heading between two bins points through a gap between its neighbours (form
 development seed 42, "surround agent 4": agent 9 waited there, 0.71 m from its point, for the last
 50 s of the command; the gate's forward was free at headings 105-150°, the target's bearing 131°).
 
-The shipped tank closes in along the target's bearing there (``fenced_close_in.py``,
-``PlannerOptions.close_in_fenced``); without it the tank detour waits, as it did before round 21."""
+Two pieces now get it out, each alone: the tank detour keeps the free drive the gate showed while it
+turned to probe the bins and, fenced at all four, turns to that heading and drives out
+(``nlswarm_mj.control.tank_gap``, which also frees a tank trapped in an arena corner far from its
+target); and near its point the tank closes in along the target's bearing (``fenced_close_in.py``,
+``PlannerOptions.close_in_fenced``). With neither, the tank detour waits, as it did before round 21."""
 
 from __future__ import annotations
 
@@ -16,6 +19,7 @@ import pytest
 
 from nlswarm_mj.app import training
 from nlswarm_mj.control.fenced_close_in import FencedCloseIn
+from nlswarm_mj.control import tank_detour
 from nlswarm_mj.control.tank_detour import TankDetour
 
 STOP = 4  # the tank's env action ``stop``
@@ -33,11 +37,29 @@ def test_a_tank_fenced_at_its_four_heading_bins_takes_the_heading_between_them_t
     assert (actions[-20:] == STOP).all()  # and it stopped there
 
 
-def test_without_closing_in_along_the_bearing_the_fenced_tank_waits_where_it_is(drive_tank) -> None:
+def _without_close_in_fenced():
     trained = training.load_default("tank", "kinematic")
     assert trained.controller.options.close_in_fenced  # shipped on
-    waiting = trained.with_options(dataclasses.replace(trained.controller.options, close_in_fenced=False)).controller
-    path, _ = drive_tank(FENCE, 9, POINT, 300, controller=waiting)
+    return trained.with_options(dataclasses.replace(trained.controller.options, close_in_fenced=False)).controller
+
+
+def test_the_way_out_between_the_bins_alone_brings_the_fenced_tank_to_its_point(drive_tank) -> None:
+    path, actions = drive_tank(FENCE, 9, POINT, 300, controller=_without_close_in_fenced())
+    assert np.hypot(*(path[-1] - POINT)) <= 0.5
+    assert (actions[-20:] == STOP).all()
+
+
+def test_closing_in_along_the_bearing_alone_brings_the_fenced_tank_to_its_point(monkeypatch: pytest.MonkeyPatch,
+                                                                               drive_tank) -> None:
+    monkeypatch.setattr(tank_detour.GapMemory, "can_escape", lambda self, i: False)  # no way out between the bins
+    path, actions = drive_tank(FENCE, 9, POINT, 300)
+    assert np.hypot(*(path[-1] - POINT)) <= 0.5
+    assert (actions[-20:] == STOP).all()
+
+
+def test_with_neither_the_fenced_tank_waits_where_it_is(monkeypatch: pytest.MonkeyPatch, drive_tank) -> None:
+    monkeypatch.setattr(tank_detour.GapMemory, "can_escape", lambda self, i: False)
+    path, _ = drive_tank(FENCE, 9, POINT, 300, controller=_without_close_in_fenced())
     assert np.hypot(*(path - POINT).T).min() > 0.5  # never within the success radius of its point
 
 
