@@ -71,26 +71,41 @@ class FencedCloseIn(Piece):
         """Per robot, periods left before it may try the bearing again."""
 
     def start(self, period: Period) -> None:
+        """Row by row in Python where the arrays are a few robots long (every period, on the edge board too): the
+        same comparisons as the array form, which cost some twenty numpy calls a period."""
         n = len(period.nodes)
         grow_rows(self, n, {"cell": -1, "target": np.nan, "resting": 0})
-        cell, target, resting = self.cell[:n], self.target[:n], self.resting[:n]
-        resting[resting > 0] -= 1
-        cells = period.where.cells
-        moved = ~(np.hypot(*(period.targets - target).T) < TARGET_MOVE)  # NaN: no target
-        on = (cell >= 0) & (cell == cells) & ~moved & period.has_target
-        cell[~on] = -1
+        cells = period.where.cells.tolist()
+        cell = self.cell[:n].tolist()
+        resting = [r - 1 if r > 0 else r for r in self.resting[:n].tolist()]
+        has, active, distances = period.has_target.tolist(), period.active.tolist(), period.distances.tolist()
+        closing = [i for i in range(n) if cell[i] >= 0]
+        if closing:  # it goes on in the same cell, toward the same target (NaN: none)
+            kept = (np.hypot(*(period.targets[closing] - self.target[closing]).T) < TARGET_MOVE).tolist()
+            for i, same_target in zip(closing, kept):
+                if not (same_target and cell[i] == cells[i] and has[i]):
+                    cell[i] = -1
         d = self.detour
         k = min(n, len(d.cell))
-        fenced = np.zeros(n, dtype=bool)
-        fenced[:k] = ((d.seen[:k] == BLOCKED).all(axis=1) & (d.cell[:k] == cells[:k])) | d.waited[:k]
-        near = (period.distances > self.radius) & (period.distances <= self.reach)  # NaN: no target, compares False
-        new = fenced & ~on & period.active & (resting == 0) & near
-        cell[new], target[new] = cells[new], period.targets[new]
-        period.arrived[cell >= 0] = True
+        seen, detour_cell, waited = d.seen[:k].tolist(), d.cell[:k].tolist(), d.waited[:k].tolist()
+        new = [i for i in range(k)
+               if cell[i] < 0 and active[i] and resting[i] == 0
+               and self.radius < distances[i] <= self.reach  # NaN (no target): False
+               and (waited[i] or (detour_cell[i] == cells[i] and all(way == BLOCKED for way in seen[i])))]
+        for i in new:
+            cell[i] = cells[i]
+        if new:
+            self.target[new] = period.targets[new]
+        self.cell[:n], self.resting[:n] = cell, resting
+        arrived = [i for i in range(n) if cell[i] >= 0]
+        if arrived:
+            period.arrived[arrived] = True
 
     def finish(self, period: Period, rows: NDArray[np.int64]) -> None:
         n = len(period.nodes)
         closing = self.cell[:n] >= 0
+        if not closing.any():  # most periods: nobody closes in this way
+            return
         vetoed = closing & (period.actions == STOP) & (period.distances > self.radius)  # close-in waits: drive vetoed
         done = closing & ~(period.distances > self.radius)
         self.cell[:n][vetoed | done] = -1
