@@ -14,8 +14,9 @@ target) or one of the four steering arcs (the closest point of the circle it dri
 whose path passes within ``aim`` of the target within ``reach`` metres it takes the one that gets there
 soonest (the motion it is already making is kept while its path passes within ``radius``, so that it does
 not dither); when none does, it reverses straight, which moves the target ahead of it until an arc fits
-(where the gate vetoes the reverse, a longer arc through the target will do, or else one that passes within
-``radius``, where it stops). Only motions the gate permits are taken; with none that helps it waits (stop)
+(where the gate vetoes the reverse, or the target is farther than ``reach``, where reversing only takes it
+farther, a longer path through the target will do, or else one that passes within ``radius``, where it stops;
+with none of those a far target is reversed from all the same). Only motions the gate permits are taken; with none that helps it waits (stop)
 rather than push into a neighbour. Within ``radius`` it stops; the settle piece
 holds it. While it manoeuvres it counts as arrived (the CML is not asked to plan inside its goal cell),
 for at most ``patience`` periods per target and within ``leash`` of the target; after that the
@@ -48,7 +49,8 @@ AIM = 0.2
 PATIENCE = 150
 """Control periods (15 s) a bicycle may manoeuvre for one target."""
 REACH = 1.0
-"""Metres: a path through the target longer than this (most of a circle) is taken only when reversing is vetoed;
+"""Metres: a path through the target longer than this (most of a circle) is taken only when reversing is vetoed
+or the target is farther than this (reversing would only take it farther);
 a short reverse brings the target ahead, where a quarter circle reaches it."""
 PROGRESS = 0.02
 """Metres closer than its best that restart a bicycle's count of turning (as ``arrive_stalled``'s)."""
@@ -171,9 +173,13 @@ class BicycleCloseIn(Piece):
         kept &= near
         reverse = np.zeros((n, m), dtype=bool)
         reverse[:, BACKWARD] = allowed[:, BACKWARD]
-        # in order of preference: a path through the target soon, the motion it is making, a reverse, a long path,
-        # a path that only passes within the radius (it stops there)
-        tiers = (fits & (travel <= self.reach), kept, reverse, fits, near)
+        # a reverse brings a target within reach ahead of the bicycle; one farther than that (arrived by circling,
+        # up to the leash) it only takes farther: it reversed out to the leash, was driven back in, and reversed
+        # again, until its patience ran out (MuJoCo development seed 85)
+        helps = reverse & (np.hypot(offsets[:, 0], offsets[:, 1]) <= self.reach)[:, None]
+        # in order of preference: a path through the target soon, the motion it is making, a reverse that helps,
+        # a long path, a path that only passes within the radius (it stops there), any reverse
+        tiers = (fits & (travel <= self.reach), kept, helps, fits, near, reverse)
         action = np.full(n, STOP, dtype=np.int64)
         open_rows = np.ones(n, dtype=bool)
         for tier in tiers:

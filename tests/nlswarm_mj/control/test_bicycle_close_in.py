@@ -14,6 +14,7 @@ from nlswarm_mj.app import training
 from nlswarm_mj.control.bicycle_close_in import BACKWARD, FORWARD, STEERS, STOP, BicycleCloseIn, motion_paths
 from nlswarm_mj.control.controller import CMLController
 from nlswarm_mj.control.piece import Period
+from nlswarm_mj.sim.env import parallel_env
 
 HARD_LEFT, HARD_RIGHT = STEERS[0], STEERS[-1]
 R_HARD = BICYCLE_WHEELBASE / np.tan(BICYCLE_STEER_ANGLES[0])
@@ -156,3 +157,39 @@ def test_a_bicycle_that_circled_its_target_with_the_wheel_hard_over_now_stops_th
     assert distance > SUCCESS_RADIUS and not (actions[-50:] == STOP).all()
     distance, actions = drive(_controller(), pose, target, steps=300, sim=sim)
     assert distance <= 0.45 and (actions[-50:] == STOP).all()
+
+
+def test_a_bicycle_arrived_by_its_laps_farther_than_the_reach_drives_at_its_target_rather_than_away() -> None:
+    # MuJoCo development seed 85 (episode 3, robot 8): arrived by circling 0.8-1.2 m off, the piece found no path
+    # through the target within its 1.0 m reach and reversed, which only took it farther: out to the leash, driven
+    # back in by the planner, reversed again, for its 15 s of patience; it entered its goal cell 29.7 times the
+    # shortest path late. Its target straight ahead 1.15 m, or 1.14 m off 47° to its right:
+    assert _act(BicycleCloseIn(0.4), 0.0, 1.15, -np.pi / 2) == FORWARD
+    assert _act(BicycleCloseIn(0.4), -0.78, 0.83, 0.0) in (FORWARD, *STEERS)
+    # within the reach a reverse still makes room for an arc (the target square to its left, above)
+    assert _act(BicycleCloseIn(0.4), 0.0, -0.52, 0.0) == BACKWARD
+
+
+@pytest.mark.parametrize("sim", ["kinematic", "mujoco"])
+def test_a_bicycle_closing_in_from_beyond_the_reach_gets_there_in_a_few_periods(sim) -> None:
+    # the piece alone drives the simulated bicycle, held arrived (as its laps hold it): from 1.15 m, the target 47°
+    # to its right, it stops within the radius; it used to reverse away from the target until its patience ran out
+    piece = BicycleCloseIn(0.4)
+    env = parallel_env(agent_types="bicycle", backend=sim, n_agents=1, gating=False, max_cycles=10**6)
+    target = np.array([[0.0, 0.0]])
+    try:
+        obs, infos = env.reset(seed=0, options={"poses": np.array([[-0.78, 0.83, 0.0]])})
+        env.set_targets(target)
+        name, actions = env.possible_agents[0], []
+        for _ in range(150):
+            state = obs[name][None].astype(np.float64)
+            period = Period(states=state, targets=target, nodes=np.zeros(1, dtype=np.int64),
+                            action_mask=infos[name]["action_mask"][None], has_target=np.array([True]),
+                            arrived=np.array([True]), actions=np.array([STOP]), coasting=np.array([False]))
+            piece.start(period)
+            actions.append(int(period.actions[0]))
+            obs, _, _, _, infos = env.step({name: actions[-1]})
+        distance = float(np.hypot(*obs[name][:2]))
+    finally:
+        env.close()
+    assert distance <= 0.4 and actions.count(BACKWARD) == 0 and actions.index(STOP) < 40
