@@ -99,7 +99,7 @@ class GapMemory:
             bearing = math.atan2(goal[i][1] - y, goal[i][0] - x)
             for way, turn in ((FORWARD, 0.0), (BACKWARD, pi)):
                 if permitted[i][way]:
-                    gap = abs((theta + turn - bearing + pi) % (2 * pi) - pi)
+                    gap = abs(_wrap(theta + turn - bearing))
                     if gap < off[i]:  # NaN (no target): never
                         heading[i], drive[i], off[i], age[i] = theta, way, gap, 0
         self.heading[:n], self.drive[:n], self.off[:n], self.age[:n], self.escaping[:n] = heading, drive, off, age, escaping
